@@ -1,0 +1,1 @@
+//! Bed analysis (STUB; the analysis helper replaces this).

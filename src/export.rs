@@ -1,0 +1,1 @@
+//! Exports (STUB; the analysis helper replaces this).

@@ -1,0 +1,103 @@
+//! Scalar and vector types, named tolerances and the one trigonometric kernel every path
+//! event uses.
+//!
+//! Everything geometric imports its types and tolerances from here. Tolerances are
+//! relative: a length tolerance is multiplied by the length it compares (a contact distance
+//! `D = R + r`, a radius), an angle tolerance is in radians, a unit-vector tolerance is
+//! dimensionless.
+//!
+//! Determinism: transcendental functions come from the pure-Rust `libm` crate, never from
+//! the platform's C library, so the same inputs give the same bits on every machine.
+
+/// The scalar of every geometric computation.
+pub type Real = f64;
+/// A point or a vector in the bed frame (micrometres, `z` up).
+pub type Vec3 = nalgebra::Vector3<Real>;
+
+/// Standard gravity, m/s^2 (MODEL.md 1; the paper uses 9.8).
+pub const GRAVITY: Real = 9.81;
+
+/// A sphere touches a surface when its gap is at most this fraction of the contact
+/// distance `D` (MODEL.md 3.1: `|F - c| - D <= 1e-9 D`).
+pub const CONTACT_REL: Real = 1e-9;
+/// Reactions and normal velocities are compared with this slack (MODEL.md 3.1).
+pub const VALIDITY_EPS: Real = 1e-12;
+/// Below this Gram determinant a set of contact normals is treated as dependent.
+pub const GRAM_DET_MIN: Real = 1e-12;
+/// Events closer than this along a path (radians) are one event (MODEL.md 3.2).
+pub const EVENT_ANGLE_EPS: Real = 1e-9;
+/// A sphere lands "dead on top" of another when its horizontal offset is below this
+/// fraction of the contact distance; its slide azimuth is then drawn (MODEL.md 2).
+pub const DEAD_ON_TOP_REL: Real = 1e-12;
+/// Coordination counts a sphere-sphere pair whose gap is below this fraction of the smaller
+/// diameter (MODEL.md 5).
+pub const COORDINATION_GAP_REL: Real = 1e-6;
+/// The invariant checker allows overlaps up to this fraction of the contact distance.
+pub const OVERLAP_REL: Real = 1e-9;
+
+/// Conversions between the API's micrometres and SI metres.
+pub const UM: Real = 1e-6;
+
+/// `acos`, `atan2`, `sin`, `cos` from `libm`: identical bits on every platform.
+pub mod det {
+    use super::Real;
+    #[inline]
+    pub fn sin(x: Real) -> Real {
+        libm::sin(x)
+    }
+    #[inline]
+    pub fn cos(x: Real) -> Real {
+        libm::cos(x)
+    }
+    #[inline]
+    pub fn acos(x: Real) -> Real {
+        libm::acos(x.clamp(-1.0, 1.0))
+    }
+    #[inline]
+    pub fn atan2(y: Real, x: Real) -> Real {
+        libm::atan2(y, x)
+    }
+    #[inline]
+    pub fn exp(x: Real) -> Real {
+        libm::exp(x)
+    }
+    #[inline]
+    pub fn ln(x: Real) -> Real {
+        libm::log(x)
+    }
+    #[inline]
+    pub fn erf(x: Real) -> Real {
+        libm::erf(x)
+    }
+    #[inline]
+    pub fn erfc(x: Real) -> Real {
+        libm::erfc(x)
+    }
+    #[inline]
+    pub fn pow(x: Real, y: Real) -> Real {
+        libm::pow(x, y)
+    }
+}
+
+/// Minimum-image difference of one coordinate on a periodic axis of length `l`
+/// (`l = INFINITY` for a bounded axis: no wrap).
+#[inline]
+pub fn min_image(d: Real, l: Real) -> Real {
+    if l.is_finite() {
+        d - l * (d / l).round()
+    } else {
+        d
+    }
+}
+
+/// Wraps a coordinate into `[0, l)` on a periodic axis; identity when `l` is infinite.
+#[inline]
+pub fn wrap(x: Real, l: Real) -> Real {
+    if l.is_finite() {
+        let w = x - l * (x / l).floor();
+        // `x = -tiny` rounds to `l`; keep the half-open interval.
+        if w >= l { 0.0 } else { w }
+    } else {
+        x
+    }
+}

@@ -1,0 +1,98 @@
+//! The result of a deposition: every sphere's centre, radius, how it came to rest and what
+//! it rests on. Data flows one way: the engine builds a `Packing`, the analysis and the
+//! exports read it.
+
+use crate::math::{Real, Vec3};
+use crate::spec::Boundary;
+use serde::{Deserialize, Serialize};
+
+/// How a sphere came to rest (MODEL.md 3 and 5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RestKind {
+    /// Touching the substrate `z = 0`.
+    Floor,
+    /// On three supports (spheres or walls) whose reactions hold.
+    Three,
+    /// Stuck by adhesion where it hit (MODEL.md 3.3, 2).
+    Stuck,
+    /// At the lowest point of its circle on two supports, held by adhesion.
+    Two,
+    /// At the bottom of one sphere, held by adhesion (`Bo >= 1`).
+    Hang,
+}
+
+impl RestKind {
+    /// Every kind, in the order summaries list them.
+    pub const ALL: [RestKind; 5] = [
+        RestKind::Floor,
+        RestKind::Three,
+        RestKind::Stuck,
+        RestKind::Two,
+        RestKind::Hang,
+    ];
+
+    /// The lowercase name used in CSV and JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RestKind::Floor => "floor",
+            RestKind::Three => "three",
+            RestKind::Stuck => "stuck",
+            RestKind::Two => "two",
+            RestKind::Hang => "hang",
+        }
+    }
+}
+
+/// Marks an unused slot of [`Sphere::supports`].
+pub const NO_SUPPORT: u32 = u32::MAX;
+/// Support id of the floor (plane `z = 0`).
+pub const SUPPORT_FLOOR: u32 = u32::MAX - 1;
+/// Support ids of the walls `x = 0`, `x = Lx`, `y = 0`, `y = Ly` are
+/// `SUPPORT_WALL0 - k` for `k = 0..4`.
+pub const SUPPORT_WALL0: u32 = u32::MAX - 2;
+
+/// One settled sphere.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    /// Centre in micrometres; `x, y` wrapped into `[0, L)` (periodic) or inside the walls;
+    /// `z >= radius`.
+    pub center: Vec3,
+    /// Radius in micrometres, `> 0`.
+    pub radius: Real,
+    /// How it came to rest.
+    pub rest: RestKind,
+    /// The ids of what it rests on: earlier spheres (`< own id`), [`SUPPORT_FLOOR`] or a wall
+    /// id; unused slots hold [`NO_SUPPORT`].
+    pub supports: [u32; 3],
+    /// Sphere-sphere contacts (gap below `COORDINATION_GAP_REL` of the smaller diameter),
+    /// counting later spheres that came to touch it.
+    pub contacts: u16,
+}
+
+/// A finished bed.
+#[derive(Clone, Debug)]
+pub struct Packing {
+    /// Domain size along x and y, micrometres.
+    pub lx: Real,
+    pub ly: Real,
+    pub boundary: Boundary,
+    /// Spheres in drop order; `id` is the index.
+    pub spheres: Vec<Sphere>,
+}
+
+impl Packing {
+    /// Largest diameter in the bed (0 for an empty bed).
+    pub fn d_max(&self) -> Real {
+        self.spheres.iter().map(|s| 2.0 * s.radius).fold(0.0, Real::max)
+    }
+
+    /// Number of spheres of each rest kind, in [`RestKind::ALL`] order.
+    pub fn rest_counts(&self) -> [u64; 5] {
+        let mut c = [0u64; 5];
+        for s in &self.spheres {
+            c[s.rest as usize] += 1;
+        }
+        c
+    }
+}

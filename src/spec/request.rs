@@ -1,0 +1,1 @@
+//! The wire format of a job (STUB; the spec helper replaces this).
