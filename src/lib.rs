@@ -8,3 +8,6 @@ pub mod adhesion;
 pub mod engine;
 pub mod analysis;
 pub mod export;
+pub mod cli;
+#[cfg(feature = "server")]
+pub mod server;

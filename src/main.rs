@@ -1,1 +1,50 @@
-fn main(){}
+//! `powderbed`: the command line. Thin: parse arguments, call into the library.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "powderbed", version, about = "Packing of a poured powder layer by exact sequential deposition")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one job to files.
+    Run(powderbed::cli::RunArgs),
+    /// Measure deposition speed and memory.
+    Bench(powderbed::cli::BenchArgs),
+    /// Run the HTTP service (the default command).
+    #[cfg(feature = "server")]
+    Serve(powderbed::server::ServeArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Run(a)) => powderbed::cli::run(a),
+        Some(Command::Bench(a)) => powderbed::cli::bench(a),
+        #[cfg(feature = "server")]
+        Some(Command::Serve(a)) => serve(a),
+        #[cfg(feature = "server")]
+        None => serve(powderbed::server::ServeArgs::default()),
+        #[cfg(not(feature = "server"))]
+        None => {
+            eprintln!("powderbed was built without the `server` feature: use `powderbed run JOB.json --out DIR`");
+            ExitCode::from(2)
+        }
+    }
+}
+
+#[cfg(feature = "server")]
+fn serve(a: powderbed::server::ServeArgs) -> ExitCode {
+    match powderbed::server::run_serve(a) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("powderbed: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
