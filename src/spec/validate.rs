@@ -21,6 +21,8 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Self { max_particles: 5_000_000 }
+        Self {
+            max_particles: 5_000_000,
+        }
     }
 }

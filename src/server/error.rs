@@ -1,0 +1,248 @@
+//! Every error the API returns, mapped to its status and RFC 9457 problem document in one
+//! `match`. 5xx bodies are opaque; their cause is logged here.
+
+use crate::spec::FieldError;
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde_json::json;
+
+const OGC: &str = "http://www.opengis.net/def/exceptions/ogcapi-processes-1/1.0/";
+const OURS: &str = "urn:powderbed:problem:";
+
+/// An API error.
+#[derive(Debug, thiserror::Error)]
+pub enum ApiError {
+    #[error("malformed JSON: {0}")]
+    MalformedJson(String),
+    #[error("{0}")]
+    BadRequest(String),
+    #[error("authentication required")]
+    Unauthorized,
+    #[error("no such job")]
+    NoSuchJob,
+    #[error("no such resource")]
+    NotFound,
+    #[error("method not allowed")]
+    MethodNotAllowed,
+    #[error("not acceptable")]
+    NotAcceptable(&'static str),
+    #[error("results not ready")]
+    ResultNotReady,
+    #[error("job failed: {0}")]
+    JobFailed(String),
+    #[error("job dismissed")]
+    JobDismissed,
+    #[error("body over the limit")]
+    PayloadTooLarge(usize),
+    #[error("unsupported media type")]
+    UnsupportedMediaType,
+    #[error("invalid job specification")]
+    Invalid(Vec<FieldError>),
+    #[error("idempotency key reused with a different request")]
+    IdempotencyKeyReused,
+    #[error("queue full")]
+    QueueFull,
+    #[error("shutting down")]
+    ShuttingDown,
+    #[error("not ready: {0}")]
+    NotReady(String),
+    #[error("store unavailable: {0}")]
+    StoreUnavailable(String),
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+impl From<crate::server::store::StoreError> for ApiError {
+    fn from(e: crate::server::store::StoreError) -> Self {
+        ApiError::StoreUnavailable(e.0)
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        use ApiError::*;
+        // (status, type, title, detail, extra members, Retry-After seconds)
+        let (status, ty, title, detail, errors, retry) = match &self {
+            MalformedJson(m) => (
+                StatusCode::BAD_REQUEST,
+                format!("{OURS}malformed-json"),
+                "Malformed JSON",
+                m.clone(),
+                None,
+                None,
+            ),
+            BadRequest(m) => (
+                StatusCode::BAD_REQUEST,
+                format!("{OURS}bad-request"),
+                "Bad request",
+                m.clone(),
+                None,
+                None,
+            ),
+            Unauthorized => (
+                StatusCode::UNAUTHORIZED,
+                format!("{OURS}unauthorized"),
+                "Unauthorized",
+                "send `Authorization: Bearer <token>`".into(),
+                None,
+                None,
+            ),
+            NoSuchJob => (
+                StatusCode::NOT_FOUND,
+                format!("{OGC}no-such-job"),
+                "No such job",
+                "no job has this id".into(),
+                None,
+                None,
+            ),
+            NotFound => (
+                StatusCode::NOT_FOUND,
+                format!("{OURS}not-found"),
+                "Not found",
+                "no such resource".into(),
+                None,
+                None,
+            ),
+            MethodNotAllowed => (
+                StatusCode::METHOD_NOT_ALLOWED,
+                format!("{OURS}method-not-allowed"),
+                "Method not allowed",
+                "this resource does not support this method".into(),
+                None,
+                None,
+            ),
+            NotAcceptable(offer) => (
+                StatusCode::NOT_ACCEPTABLE,
+                format!("{OURS}not-acceptable"),
+                "Not acceptable",
+                format!("available: {offer}"),
+                None,
+                None,
+            ),
+            ResultNotReady => (
+                StatusCode::NOT_FOUND,
+                format!("{OGC}result-not-ready"),
+                "Result not ready",
+                "the job has not finished; poll its status or watch its events".into(),
+                None,
+                Some(2),
+            ),
+            JobFailed(m) => (
+                StatusCode::CONFLICT,
+                format!("{OURS}job-failed"),
+                "Job failed",
+                m.clone(),
+                None,
+                None,
+            ),
+            JobDismissed => (
+                StatusCode::GONE,
+                format!("{OURS}job-dismissed"),
+                "Job dismissed",
+                "the job was dismissed; it has no results".into(),
+                None,
+                None,
+            ),
+            PayloadTooLarge(limit) => (
+                StatusCode::PAYLOAD_TOO_LARGE,
+                format!("{OURS}payload-too-large"),
+                "Payload too large",
+                format!("the request body is over the limit of {limit} bytes"),
+                None,
+                None,
+            ),
+            UnsupportedMediaType => (
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                format!("{OURS}unsupported-media-type"),
+                "Unsupported media type",
+                "send the job as `Content-Type: application/json`".into(),
+                None,
+                None,
+            ),
+            Invalid(errs) => (
+                StatusCode::UNPROCESSABLE_ENTITY,
+                format!("{OURS}invalid-job"),
+                "Invalid job specification",
+                format!("{} problem(s) in the job", errs.len()),
+                Some(errs.clone()),
+                None,
+            ),
+            IdempotencyKeyReused => (
+                StatusCode::UNPROCESSABLE_ENTITY,
+                format!("{OURS}idempotency-key-reused"),
+                "Idempotency key reused",
+                "this Idempotency-Key was used with a different request body".into(),
+                None,
+                None,
+            ),
+            QueueFull => (
+                StatusCode::SERVICE_UNAVAILABLE,
+                format!("{OURS}queue-full"),
+                "Queue full",
+                "too many jobs are waiting; retry later".into(),
+                None,
+                Some(10),
+            ),
+            ShuttingDown => (
+                StatusCode::SERVICE_UNAVAILABLE,
+                format!("{OURS}shutting-down"),
+                "Shutting down",
+                "the service is stopping; retry shortly".into(),
+                None,
+                Some(5),
+            ),
+            NotReady(m) => (
+                StatusCode::SERVICE_UNAVAILABLE,
+                format!("{OURS}not-ready"),
+                "Not ready",
+                m.clone(),
+                None,
+                Some(5),
+            ),
+            StoreUnavailable(cause) => {
+                tracing::error!(cause = %cause, "job store unavailable");
+                (
+                    StatusCode::SERVICE_UNAVAILABLE,
+                    format!("{OURS}store-unavailable"),
+                    "Store unavailable",
+                    "the job store cannot be reached or written (disk full or unwritable?)".into(),
+                    None,
+                    Some(30),
+                )
+            }
+            Internal(cause) => {
+                tracing::error!(cause = %cause, "internal error");
+                (
+                    StatusCode::INTERNAL_SERVER_ERROR,
+                    format!("{OURS}internal"),
+                    "Internal error",
+                    "an internal error occurred; it has been logged".into(),
+                    None,
+                    None,
+                )
+            }
+        };
+        let mut body = json!({
+            "type": ty,
+            "title": title,
+            "status": status.as_u16(),
+            "detail": detail,
+        });
+        if let Some(errs) = errors {
+            body["errors"] = serde_json::to_value(errs).unwrap_or_default();
+        }
+        let mut resp = (status, body.to_string()).into_response();
+        let h = resp.headers_mut();
+        h.insert(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/problem+json"),
+        );
+        if let Some(s) = retry {
+            h.insert(header::RETRY_AFTER, HeaderValue::from(s));
+        }
+        if matches!(self, Unauthorized) {
+            h.insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+        }
+        resp
+    }
+}

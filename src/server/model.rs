@@ -1,0 +1,193 @@
+//! The job as the service sees it: its status, its stored record, and the OGC status
+//! document (`statusInfo`) built from a record and its live progress.
+
+use serde::Serialize;
+use serde_json::{Value, json};
+use time::OffsetDateTime;
+use time::format_description::well_known::Rfc3339;
+use uuid::Uuid;
+
+/// The only process this service offers.
+pub const PROCESS_ID: &str = "deposition";
+
+/// OGC API - Processes 1.0 job status.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JobStatus {
+    Accepted,
+    Running,
+    Successful,
+    Failed,
+    Dismissed,
+}
+
+impl JobStatus {
+    pub const ALL: [JobStatus; 5] = [
+        JobStatus::Accepted,
+        JobStatus::Running,
+        JobStatus::Successful,
+        JobStatus::Failed,
+        JobStatus::Dismissed,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobStatus::Accepted => "accepted",
+            JobStatus::Running => "running",
+            JobStatus::Successful => "successful",
+            JobStatus::Failed => "failed",
+            JobStatus::Dismissed => "dismissed",
+        }
+    }
+
+    /// Parses a stored or requested status; `succeeded` (the 2.0 draft's spelling) is
+    /// accepted as `successful`.
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "accepted" => JobStatus::Accepted,
+            "running" => JobStatus::Running,
+            "successful" | "succeeded" => JobStatus::Successful,
+            "failed" => JobStatus::Failed,
+            "dismissed" => JobStatus::Dismissed,
+            _ => return None,
+        })
+    }
+
+    /// No further change will happen.
+    pub fn is_terminal(self) -> bool {
+        matches!(
+            self,
+            JobStatus::Successful | JobStatus::Failed | JobStatus::Dismissed
+        )
+    }
+}
+
+/// A stored job, without its specification (kept apart: it can be 64 KiB).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobRecord {
+    pub id: Uuid,
+    pub status: JobStatus,
+    /// Human-readable state; for a failed job, the error.
+    pub message: Option<String>,
+    /// The effective seed (named by the job or drawn at submission).
+    pub seed: u64,
+    pub placed: u64,
+    pub total: u64,
+    pub total_is_estimate: bool,
+    pub created: OffsetDateTime,
+    pub started: Option<OffsetDateTime>,
+    pub finished: Option<OffsetDateTime>,
+    pub updated: OffsetDateTime,
+    /// Bumped on every change of the status document; the weak ETag and the SSE `id:`.
+    pub version: u64,
+}
+
+/// A record plus what only the running worker knows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    pub rec: JobRecord,
+    /// Current mean surface height, micrometres (running jobs only).
+    pub mean_height_um: Option<f64>,
+    /// Placement rate since this run started, spheres per second.
+    pub spheres_per_s: Option<f64>,
+}
+
+impl Snapshot {
+    pub fn of(rec: JobRecord) -> Self {
+        Self {
+            rec,
+            mean_height_um: None,
+            spheres_per_s: None,
+        }
+    }
+
+    /// Percent done, 0-100 (100 only once successful).
+    pub fn progress(&self) -> u8 {
+        let r = &self.rec;
+        match r.status {
+            JobStatus::Successful => 100,
+            _ if r.total == 0 => 0,
+            _ => ((r.placed.min(r.total) * 100) / r.total).min(99) as u8,
+        }
+    }
+
+    /// Seconds left at the current rate, if running and the rate is known.
+    pub fn eta_s(&self) -> Option<f64> {
+        let rate = self.spheres_per_s.filter(|r| *r > 0.0)?;
+        (self.rec.status == JobStatus::Running)
+            .then(|| (self.rec.total.saturating_sub(self.rec.placed)) as f64 / rate)
+    }
+
+    /// The OGC `statusInfo` document.
+    pub fn status_doc(&self) -> Value {
+        let r = &self.rec;
+        let base = format!("/jobs/{}", r.id);
+        json!({
+            "jobID": r.id.to_string(),
+            "processID": PROCESS_ID,
+            "type": "process",
+            "status": r.status.as_str(),
+            "message": r.message.clone().unwrap_or_else(|| default_message(r.status).into()),
+            "progress": self.progress(),
+            "placed": r.placed,
+            "total": r.total,
+            "total_is_estimate": r.total_is_estimate,
+            "mean_height_um": self.mean_height_um,
+            "spheres_per_s": self.spheres_per_s,
+            "created": rfc3339(r.created),
+            "started": r.started.map(rfc3339),
+            "finished": r.finished.map(rfc3339),
+            "updated": rfc3339(r.updated),
+            "eta_s": self.eta_s(),
+            "seed": r.seed,
+            "links": [
+                {"href": base, "rel": "self", "type": "application/json", "title": "this job"},
+                {"href": format!("{base}/events"), "rel": "events",
+                 "type": "text/event-stream", "title": "status and progress events"},
+                {"href": format!("{base}/results"), "rel": "results",
+                 "type": "application/json", "title": "results"},
+                {"href": format!("{base}/results"),
+                 "rel": "http://www.opengis.net/def/rel/ogc/1.0/results",
+                 "type": "application/json", "title": "results"},
+            ],
+        })
+    }
+
+    /// The payload of an SSE `progress` event.
+    pub fn progress_doc(&self) -> Value {
+        json!({
+            "placed": self.rec.placed,
+            "total": self.rec.total,
+            "progress": self.progress(),
+            "mean_height_um": self.mean_height_um,
+            "spheres_per_s": self.spheres_per_s,
+            "eta_s": self.eta_s(),
+        })
+    }
+}
+
+fn default_message(s: JobStatus) -> &'static str {
+    match s {
+        JobStatus::Accepted => "queued",
+        JobStatus::Running => "depositing",
+        JobStatus::Successful => "done",
+        JobStatus::Failed => "failed",
+        JobStatus::Dismissed => "dismissed",
+    }
+}
+
+/// Now, to the millisecond (what the documents show).
+pub fn now() -> OffsetDateTime {
+    let t = OffsetDateTime::now_utc();
+    t.replace_millisecond(t.millisecond()).unwrap_or(t)
+}
+
+/// RFC 3339, UTC.
+pub fn rfc3339(t: OffsetDateTime) -> String {
+    t.format(&Rfc3339).unwrap_or_default()
+}
+
+/// Parses what [`rfc3339`] wrote.
+pub fn parse_rfc3339(s: &str) -> Option<OffsetDateTime> {
+    OffsetDateTime::parse(s, &Rfc3339).ok()
+}

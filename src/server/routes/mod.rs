@@ -1,0 +1,128 @@
+//! The router: every route, its middleware, and the table of routes that the OpenAPI test
+//! checks against `openapi.yaml`.
+
+mod events;
+pub(crate) mod jobs;
+mod ogc;
+mod ops;
+mod results;
+
+use crate::server::error::ApiError;
+use crate::server::state::AppState;
+use axum::Router;
+use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::http::{HeaderName, HeaderValue, header};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use std::time::Instant;
+use tower_http::catch_panic::CatchPanicLayer;
+use tower_http::compression::CompressionLayer;
+use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
+use tower_http::trace::TraceLayer;
+
+/// Every (method, path) the router serves, in OpenAPI's path syntax.
+pub const ROUTES: &[(&str, &str)] = &[
+    ("get", "/"),
+    ("get", "/conformance"),
+    ("get", "/processes"),
+    ("get", "/processes/deposition"),
+    ("post", "/processes/deposition/execution"),
+    ("get", "/jobs"),
+    ("post", "/jobs"),
+    ("get", "/jobs/{jobId}"),
+    ("delete", "/jobs/{jobId}"),
+    ("get", "/jobs/{jobId}/events"),
+    ("get", "/jobs/{jobId}/results"),
+    ("get", "/jobs/{jobId}/results/packing"),
+    ("get", "/jobs/{jobId}/results/porosity"),
+    ("get", "/health"),
+    ("get", "/ready"),
+    ("get", "/metrics"),
+    ("get", "/openapi.yaml"),
+];
+
+/// The service's router with all middleware.
+pub fn router(st: AppState) -> Router {
+    let request_id = HeaderName::from_static("x-request-id");
+    Router::new()
+        .route("/", get(ogc::landing))
+        .route("/conformance", get(ogc::conformance))
+        .route("/processes", get(ogc::processes))
+        .route("/processes/deposition", get(ogc::process))
+        .route(
+            "/processes/deposition/execution",
+            axum::routing::post(jobs::execute),
+        )
+        .route("/jobs", get(jobs::list).post(jobs::create))
+        .route("/jobs/{id}", get(jobs::get).delete(jobs::dismiss))
+        .route("/jobs/{id}/events", get(events::events))
+        .route("/jobs/{id}/results", get(results::index))
+        .route("/jobs/{id}/results/packing", get(results::packing))
+        .route("/jobs/{id}/results/porosity", get(results::porosity))
+        .route("/health", get(ops::health))
+        .route("/ready", get(ops::ready))
+        .route("/metrics", get(ops::metrics))
+        .route("/openapi.yaml", get(ops::openapi))
+        .fallback(|| async { ApiError::NotFound })
+        .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
+        .layer(DefaultBodyLimit::max(st.settings.body_limit_bytes))
+        .layer(middleware::from_fn_with_state(st.clone(), auth))
+        .layer(middleware::from_fn(record_latency))
+        // Event streams are never compressed (the default predicate skips them).
+        .layer(CompressionLayer::new())
+        .layer(CatchPanicLayer::custom(|_| {
+            ApiError::Internal("a request handler panicked".into()).into_response()
+        }))
+        .layer(TraceLayer::new_for_http())
+        .layer(PropagateRequestIdLayer::new(request_id.clone()))
+        .layer(SetRequestIdLayer::new(request_id, MakeRequestUuid))
+        .with_state(st)
+}
+
+/// Bearer-token check on everything but `/health`, when tokens are configured.
+async fn auth(State(st): State<AppState>, req: Request, next: Next) -> Response {
+    let tokens = &st.settings.auth_tokens;
+    if tokens.is_empty() || req.uri().path() == "/health" {
+        return next.run(req).await;
+    }
+    let given = req
+        .headers()
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.strip_prefix("Bearer "))
+        .map(str::trim);
+    match given {
+        Some(t)
+            if tokens
+                .iter()
+                .any(|k| constant_time_eq(k.as_bytes(), t.as_bytes())) =>
+        {
+            next.run(req).await
+        }
+        _ => ApiError::Unauthorized.into_response(),
+    }
+}
+
+fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}
+
+/// Request latency histogram by route template, method and status.
+async fn record_latency(req: Request, next: Next) -> Response {
+    let t = Instant::now();
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or_else(|| "unmatched".to_string(), |p| p.as_str().to_string());
+    let method = req.method().to_string();
+    let mut resp = next.run(req).await;
+    let status = resp.status().as_u16().to_string();
+    metrics::histogram!("powderbed_http_request_duration_seconds",
+        "method" => method, "route" => route, "status" => status)
+    .record(t.elapsed().as_secs_f64());
+    resp.headers_mut()
+        .entry("server")
+        .or_insert(HeaderValue::from_static("powderbed"));
+    resp
+}

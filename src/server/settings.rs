@@ -1,0 +1,149 @@
+//! Layered configuration: the embedded `configs/powderbed.toml` (every setting with its
+//! default), then an optional file, then `POWDERBED_*` environment variables, then flags.
+
+use figment::Figment;
+use figment::providers::{Env, Format, Serialized, Toml};
+use serde::{Deserialize, Deserializer, Serialize};
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+
+/// The defaults, exactly the shipped file.
+pub const DEFAULTS_TOML: &str = include_str!("../../configs/powderbed.toml");
+
+/// Every setting's key (also the environment suffix, in capitals).
+const KEYS: [&str; 9] = [
+    "bind",
+    "data_dir",
+    "workers",
+    "max_queued",
+    "body_limit_bytes",
+    "max_particles",
+    "shutdown_deadline_s",
+    "auth_tokens",
+    "log_format",
+];
+
+/// Log output format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LogFormat {
+    Text,
+    Json,
+}
+
+/// The service's settings; see `configs/powderbed.toml` for each one's meaning.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settings {
+    pub bind: SocketAddr,
+    pub data_dir: PathBuf,
+    /// 0: one per core.
+    pub workers: usize,
+    pub max_queued: usize,
+    pub body_limit_bytes: usize,
+    pub max_particles: u64,
+    pub shutdown_deadline_s: u64,
+    #[serde(deserialize_with = "list_or_csv")]
+    pub auth_tokens: Vec<String>,
+    pub log_format: LogFormat,
+}
+
+/// Overrides given as flags.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Overrides {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bind: Option<SocketAddr>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub data_dir: Option<PathBuf>,
+}
+
+/// A list given as a TOML array or as one comma-separated string (the environment's form).
+fn list_or_csv<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<String>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Either {
+        List(Vec<String>),
+        One(String),
+    }
+    Ok(match Either::deserialize(d)? {
+        Either::List(v) => v,
+        Either::One(s) => s
+            .split(',')
+            .map(str::trim)
+            .filter(|t| !t.is_empty())
+            .map(String::from)
+            .collect(),
+    })
+}
+
+impl Settings {
+    /// The embedded defaults alone.
+    pub fn defaults() -> Self {
+        Figment::from(Toml::string(DEFAULTS_TOML))
+            .extract()
+            .expect("the embedded configs/powderbed.toml is valid")
+    }
+
+    /// Defaults, then `file`, then the environment, then `flags`.
+    pub fn load(file: Option<&Path>, flags: &Overrides) -> Result<Self, figment::Error> {
+        let mut fig = Figment::from(Toml::string(DEFAULTS_TOML));
+        if let Some(f) = file {
+            if !f.is_file() {
+                return Err(figment::Error::from(format!(
+                    "configuration file {} not found",
+                    f.display()
+                )));
+            }
+            fig = fig.merge(Toml::file(f));
+        }
+        fig.merge(Env::prefixed("POWDERBED_").filter(|k| KEYS.contains(&k.as_str())))
+            .merge(Serialized::defaults(flags))
+            .extract()
+    }
+
+    /// Worker threads to start.
+    pub fn worker_count(&self) -> usize {
+        if self.workers == 0 {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        } else {
+            self.workers
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_file_gives_the_documented_defaults() {
+        let s = Settings::defaults();
+        assert_eq!(s.bind, "127.0.0.1:8080".parse().unwrap());
+        assert_eq!(s.data_dir, PathBuf::from("./data"));
+        assert_eq!(s.max_queued, 64);
+        assert_eq!(s.body_limit_bytes, 65536);
+        assert!(s.auth_tokens.is_empty());
+        assert_eq!(s.log_format, LogFormat::Text);
+    }
+
+    #[test]
+    fn env_and_flags_override_in_order() {
+        figment::Jail::expect_with(|jail| {
+            jail.set_env("POWDERBED_WORKERS", "1");
+            jail.set_env("POWDERBED_AUTH_TOKENS", "a, b");
+            jail.set_env("POWDERBED_BIND", "127.0.0.1:9000");
+            jail.set_env("POWDERBED_UNRELATED", "ignored");
+            let flags = Overrides {
+                bind: Some("127.0.0.1:9001".parse().unwrap()),
+                data_dir: None,
+            };
+            let s = Settings::load(None, &flags).unwrap();
+            assert_eq!(s.workers, 1);
+            assert_eq!(s.auth_tokens, vec!["a".to_string(), "b".to_string()]);
+            assert_eq!(s.bind, "127.0.0.1:9001".parse().unwrap());
+            Ok(())
+        });
+    }
+}

@@ -1,0 +1,190 @@
+//! [`Application`]: builds the service (store, recovery, workers, listener) and runs it until
+//! a shutdown future completes. Shared by `powderbed serve` and the tests (port 0).
+
+use crate::server::files::DataDir;
+use crate::server::hub::{Hub, StopReason};
+use crate::server::queue::JobQueue;
+use crate::server::routes;
+use crate::server::settings::Settings;
+use crate::server::state::{AppState, Inner};
+use crate::server::store::{JobStore, SqliteStore};
+use crate::server::telemetry;
+use crate::server::worker::{Runner, VERSION_GAP, WorkerCtx, WorkerPool, engine_runner};
+use anyhow::Context;
+use std::future::Future;
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
+use tokio::net::TcpListener;
+use tokio::time::Instant;
+use tokio_util::sync::CancellationToken;
+
+/// A built service, listening, with its workers started.
+pub struct Application {
+    listener: TcpListener,
+    addr: SocketAddr,
+    state: AppState,
+    pool: WorkerPool,
+}
+
+impl Application {
+    /// Builds the service with the real engine.
+    pub async fn build(settings: Settings) -> anyhow::Result<Self> {
+        Self::build_with_runner(settings, engine_runner()).await
+    }
+
+    /// Builds the service with `runner` in place of the engine (tests).
+    pub async fn build_with_runner(settings: Settings, runner: Runner) -> anyhow::Result<Self> {
+        let data = DataDir::open(&settings.data_dir).with_context(|| {
+            format!(
+                "data directory {} is not writable",
+                settings.data_dir.display()
+            )
+        })?;
+        let swept = data
+            .sweep_partials()
+            .context("cleaning the data directory")?;
+        let store = SqliteStore::open(&data.database())
+            .await
+            .with_context(|| format!("opening {}", data.database().display()))?;
+        let store: Arc<dyn JobStore> = Arc::new(store);
+        // Crash recovery: whatever was running reruns from the start (deterministic engine).
+        let requeued = store.requeue(None, VERSION_GAP).await?;
+        let hub = Arc::new(Hub::default());
+        let queue = Arc::new(JobQueue::new(settings.max_queued));
+        let pending = store.pending().await?;
+        for rec in &pending {
+            hub.insert(rec.clone());
+            queue.push_recovered(rec.id);
+        }
+        if requeued > 0 || !pending.is_empty() || swept > 0 {
+            tracing::info!(requeued, pending = pending.len(), swept, "recovered jobs");
+        }
+        let worker_count = settings.worker_count();
+        let workers = Arc::new(WorkerCtx {
+            store: store.clone(),
+            hub: hub.clone(),
+            queue: queue.clone(),
+            data: data.clone(),
+            limits: crate::spec::Limits {
+                max_particles: settings.max_particles,
+            },
+            runner,
+            rt: tokio::runtime::Handle::current(),
+            alive: AtomicUsize::new(0),
+            busy: AtomicUsize::new(0),
+        });
+        let pool = WorkerPool::start(workers.clone(), worker_count)?;
+        let listener = TcpListener::bind(settings.bind)
+            .await
+            .with_context(|| format!("binding {}", settings.bind))?;
+        let addr = listener.local_addr()?;
+        let state = AppState(Arc::new(Inner {
+            settings,
+            store,
+            hub,
+            queue,
+            data,
+            workers,
+            worker_count,
+            metrics: telemetry::metrics_handle(),
+            shutdown: CancellationToken::new(),
+            shutting_down: AtomicBool::new(false),
+        }));
+        Ok(Self {
+            listener,
+            addr,
+            state,
+            pool,
+        })
+    }
+
+    /// The address it listens on (the real port when built with port 0).
+    pub fn local_addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    /// Serves until `shutdown` completes, then stops within `shutdown_deadline_s`: no new
+    /// jobs, event streams closed, running jobs given until the deadline to finish, then
+    /// stopped and requeued (they rerun after the restart).
+    pub async fn run_until(self, shutdown: impl Future<Output = ()> + Send) -> anyhow::Result<()> {
+        let Self {
+            listener,
+            addr,
+            state,
+            pool,
+        } = self;
+        tracing::info!(%addr, workers = state.worker_count, data_dir = %state.settings.data_dir.display(), "powderbed listening on http://{addr}");
+        let token = state.shutdown.clone();
+        let app = routes::router(state.clone());
+        let server = axum::serve(listener, app)
+            .with_graceful_shutdown(async move { token.cancelled().await })
+            .into_future();
+        let mut server = tokio::spawn(server);
+        tokio::select! {
+            () = shutdown => {}
+            r = &mut server => {
+                state.queue.close();
+                return Err(anyhow::anyhow!("server stopped: {:?}", r));
+            }
+        }
+        let deadline = Instant::now() + Duration::from_secs(state.settings.shutdown_deadline_s);
+        tracing::info!(
+            deadline_s = state.settings.shutdown_deadline_s,
+            "shutting down"
+        );
+        state.shutting_down.store(true, Ordering::SeqCst);
+        state.shutdown.cancel();
+        state.queue.close();
+        // Let running jobs finish, keeping a margin to stop the rest and exit in time.
+        let margin = Duration::from_secs(state.settings.shutdown_deadline_s.min(4)) / 2;
+        let stop_at = deadline - margin;
+        while state.workers.busy.load(Ordering::SeqCst) > 0 && Instant::now() < stop_at {
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+        if state.workers.busy.load(Ordering::SeqCst) > 0 {
+            tracing::warn!("stopping running jobs; they are requeued");
+            for live in state.hub.all() {
+                live.request_stop(StopReason::Shutdown);
+            }
+        }
+        let joined = tokio::task::spawn_blocking(move || pool.join());
+        if tokio::time::timeout_at(deadline, joined).await.is_err() {
+            tracing::error!("workers did not stop before the deadline");
+        }
+        if tokio::time::timeout_at(
+            deadline.max(Instant::now() + Duration::from_millis(200)),
+            server,
+        )
+        .await
+        .is_err()
+        {
+            tracing::warn!("connections still open at the deadline; closing them");
+        }
+        tracing::info!("stopped");
+        Ok(())
+    }
+}
+
+/// Completes on SIGINT or SIGTERM.
+pub async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        () = ctrl_c => {}
+        () = term => {}
+    }
+}
