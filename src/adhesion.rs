@@ -23,11 +23,7 @@ pub struct BondModel {
 
 impl BondModel {
     pub fn new(a: &Adhesion) -> Self {
-        Self {
-            hamaker_j: a.hamaker_j,
-            gap_m: a.gap_nm * 1e-9,
-            density: a.density_kg_m3,
-        }
+        Self { hamaker_j: a.hamaker_j, gap_m: a.gap_nm * 1e-9, density: a.density_kg_m3 }
     }
 
     /// Bond number `Bo = F / (m g)` of a falling sphere of radius `r_um` touching a settled

@@ -1,13 +1,13 @@
 //! powderbed: exact sequential deposition of polydisperse spheres (WIP skeleton).
-pub mod adhesion;
-pub mod analysis;
-pub mod cli;
-pub mod engine;
-pub mod export;
 pub mod math;
 pub mod packing;
 pub mod psd;
 pub mod rng;
+pub mod spec;
+pub mod adhesion;
+pub mod engine;
+pub mod analysis;
+pub mod export;
+pub mod cli;
 #[cfg(feature = "server")]
 pub mod server;
-pub mod spec;

@@ -84,10 +84,7 @@ pub struct Packing {
 impl Packing {
     /// Largest diameter in the bed (0 for an empty bed).
     pub fn d_max(&self) -> Real {
-        self.spheres
-            .iter()
-            .map(|s| 2.0 * s.radius)
-            .fold(0.0, Real::max)
+        self.spheres.iter().map(|s| 2.0 * s.radius).fold(0.0, Real::max)
     }
 
     /// Number of spheres of each rest kind, in [`RestKind::ALL`] order.

@@ -55,10 +55,5 @@ pub fn deposit(
     observer: &mut dyn Observer,
 ) -> Result<Packing, EngineError> {
     let _ = (seed, drops, observer);
-    Ok(Packing {
-        lx: spec.lx_um,
-        ly: spec.ly_um,
-        boundary: spec.boundary,
-        spheres: Vec::new(),
-    })
+    Ok(Packing { lx: spec.lx_um, ly: spec.ly_um, boundary: spec.boundary, spheres: Vec::new() })
 }

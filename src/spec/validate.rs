@@ -21,8 +21,6 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Self {
-            max_particles: 5_000_000,
-        }
+        Self { max_particles: 5_000_000 }
     }
 }
