@@ -1,9 +1,31 @@
 //! The deposition engine (MODEL.md 2-4): drops spheres one at a time and moves each, in
 //! closed form, event to event, until it rests or sticks.
-//! (WIP: the public interface below is fixed; the kernels are being written.)
+//!
+//! - `grid`: the hierarchical neighbour grid;
+//! - `contact`: contacts and the choice of motion (MODEL.md 3.1);
+//! - `path`: arcs, free fall and their event functions (MODEL.md 3.2);
+//! - `descent`: one sphere's descent, event to event;
+//! - `surface`: the running mean surface height (the layer-height stop);
+//! - `validate`: the invariant checker tests and debug builds run on a packing.
 
-use crate::packing::Packing;
-use crate::spec::JobSpec;
+mod contact;
+mod descent;
+mod grid;
+mod path;
+mod surface;
+mod validate;
+
+pub use validate::validate_packing;
+pub use descent::Settled;
+
+use crate::adhesion::BondModel;
+use crate::math::{COORDINATION_GAP_REL, Real, min_image};
+use crate::packing::{Packing, Sphere};
+use crate::rng::JobRng;
+use crate::spec::{Boundary, JobSpec};
+use descent::World;
+use grid::HGrid;
+use surface::SurfaceTracker;
 
 /// One explicit drop (MODEL.md 2): diameter and drop point, micrometres.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -45,6 +67,24 @@ pub enum EngineError {
     Cancelled { placed: u64 },
 }
 
+/// Statistics of a deposition that are not part of the packing.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunStats {
+    /// Path segments over all spheres.
+    pub events: u64,
+    /// Descents that ended without a valid motion (should be 0; see `descent`).
+    pub anomalies: u64,
+    /// Heap bytes of the engine's structures at the end (spheres and grid).
+    pub heap_bytes: usize,
+}
+
+/// How often (in spheres) progress is reported and cancellation checked.
+pub const PROGRESS_EVERY: u64 = 1000;
+
+/// Layer-height jobs stop after this many times their estimated count at the latest, so a
+/// bed that never reaches its height (say, every sphere sticking) still ends.
+const HEIGHT_JOB_CAP_FACTOR: u64 = 10;
+
 /// Runs the job: drops spheres (sampled with `seed`, or the explicit `drops` in order) until
 /// the job's count or layer height is reached. Deterministic: the same spec, seed and drops
 /// give a bit-identical packing on any machine.
@@ -54,6 +94,120 @@ pub fn deposit(
     drops: Option<&[Drop]>,
     observer: &mut dyn Observer,
 ) -> Result<Packing, EngineError> {
-    let _ = (seed, drops, observer);
-    Ok(Packing { lx: spec.lx_um, ly: spec.ly_um, boundary: spec.boundary, spheres: Vec::new() })
+    deposit_with_stats(spec, seed, drops, observer).map(|(p, _)| p)
+}
+
+/// [`deposit`], also returning the run's statistics.
+pub fn deposit_with_stats(
+    spec: &JobSpec,
+    seed: u64,
+    drops: Option<&[Drop]>,
+    observer: &mut dyn Observer,
+) -> Result<(Packing, RunStats), EngineError> {
+    let (lx, ly) = (spec.lx_um, spec.ly_um);
+    let (mut d_min, mut d_max) = (spec.psd.d_min(), spec.psd.d_max());
+    if let Some(ds) = drops {
+        for d in ds {
+            d_min = d_min.min(d.diameter_um);
+            d_max = d_max.max(d.diameter_um);
+        }
+    }
+    let periodic = spec.boundary == Boundary::Periodic;
+    let estimate = estimated_spheres(spec).max(1);
+    let (limit, total_is_estimate) = match (drops, spec.particles, spec.layer_height_um) {
+        (Some(ds), _, _) => (ds.len() as u64, false),
+        (None, Some(n), _) => (n, false),
+        (None, None, _) => (estimate.saturating_mul(HEIGHT_JOB_CAP_FACTOR), true),
+    };
+    let progress_total = if total_is_estimate { estimate } else { limit };
+    let adhesion = spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold));
+    let mut rng = JobRng::new(seed);
+    let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic);
+    let mut surface = SurfaceTracker::new(lx, ly, d_max);
+    let mut spheres: Vec<Sphere> = Vec::with_capacity(limit.min(estimate * 2).min(1 << 26) as usize);
+    let mut stats = RunStats::default();
+    let (px, py) = if periodic { (lx, ly) } else { (Real::INFINITY, Real::INFINITY) };
+    let mut placed: u64 = 0;
+    let report = |placed: u64, surface: &SurfaceTracker, observer: &mut dyn Observer| {
+        observer.on_progress(&Progress {
+            placed,
+            total: progress_total.max(placed),
+            total_is_estimate,
+            mean_height_um: surface.mean(),
+        });
+    };
+    while placed < limit {
+        if let Some(h) = spec.layer_height_um {
+            if drops.is_none() && surface.mean() >= h {
+                break;
+            }
+        }
+        if placed % PROGRESS_EVERY == 0 && placed > 0 {
+            report(placed, &surface, observer);
+            if observer.is_cancelled() {
+                return Err(EngineError::Cancelled { placed });
+            }
+        }
+        let (d, x0, y0) = match drops {
+            Some(ds) => {
+                let d = ds[placed as usize];
+                (d.diameter_um, d.x_um, d.y_um)
+            }
+            None => {
+                let d = spec.psd.sample(rng.uniform());
+                let (ux, uy) = (rng.uniform(), rng.uniform());
+                if periodic {
+                    (d, ux * lx, uy * ly)
+                } else {
+                    let r = d / 2.0;
+                    (d, r + ux * (lx - d), r + uy * (ly - d))
+                }
+            }
+        };
+        let r = d / 2.0;
+        let settled = World { spheres: &spheres, grid: &grid, lx, ly, boundary: spec.boundary, adhesion }
+            .descend(r, x0, y0, &mut rng);
+        stats.events += settled.events as u64;
+        stats.anomalies += settled.anomaly as u64;
+        let id = spheres.len() as u32;
+        let c = settled.center;
+        // Coordination: every pair is counted once, when its later sphere is placed.
+        let mut touching: Vec<u32> = Vec::new();
+        grid.for_each_near_box(c, c, r * (1.0 + 2.0 * COORDINATION_GAP_REL), |j| {
+            let s = &spheres[j as usize];
+            let dx = min_image(s.center.x - c.x, px);
+            let dy = min_image(s.center.y - c.y, py);
+            let dz = s.center.z - c.z;
+            let gap = (dx * dx + dy * dy + dz * dz).sqrt() - (s.radius + r);
+            if gap < COORDINATION_GAP_REL * 2.0 * s.radius.min(r) {
+                touching.push(j);
+            }
+        });
+        for &j in &touching {
+            let s = &mut spheres[j as usize];
+            s.contacts = s.contacts.saturating_add(1);
+        }
+        let contacts = touching.len().min(u16::MAX as usize) as u16;
+        spheres.push(Sphere { center: c, radius: r, rest: settled.rest, supports: settled.supports, contacts });
+        grid.insert(id, c, r);
+        surface.add(c.x, c.y, c.z, r);
+        placed += 1;
+    }
+    report(placed, &surface, observer);
+    stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>() + grid.heap_bytes();
+    Ok((Packing { lx, ly, boundary: spec.boundary, spheres }, stats))
+}
+
+/// Spheres a job is expected to need: its count, or the layer height at a packing fraction
+/// of 0.6 (whichever is smaller when both are given).
+fn estimated_spheres(spec: &JobSpec) -> u64 {
+    let by_height = spec
+        .layer_height_um
+        .map(|h| (0.6 * spec.lx_um * spec.ly_um * h / spec.psd.mean_volume_um3()).ceil() as u64);
+    match (spec.particles, by_height) {
+        (Some(n), Some(h)) => n.min(h),
+        (Some(n), None) => n,
+        (None, Some(h)) => h,
+        (None, None) => 0,
+    }
 }

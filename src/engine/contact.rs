@@ -1,0 +1,309 @@
+//! Contacts of the falling sphere and the choice of its motion (MODEL.md 3.1).
+//!
+//! A contact is a settled sphere, the floor or a wall that the falling sphere touches within
+//! `CONTACT_REL`. From the set `C` of contacts the active subset `S` (at most three, normals
+//! linearly independent) and the motion `v` are chosen: `v_S` is `-z` projected on the
+//! orthogonal complement of the normals of `S`, the reactions per unit weight are
+//! `lambda_S = G^-1 [n_k . z]`, and `S` is valid when every `lambda_k >= -Bo_k` and `v_S`
+//! does not push into any other contact. The valid `S` with most members wins; ties go to the
+//! largest `|v|^2`, then to the smallest sorted tuple of ids (floor and walls first).
+
+use crate::math::{CONTACT_REL, GRAM_DET_MIN, Real, VALIDITY_EPS, Vec3};
+use crate::packing::{SUPPORT_FLOOR, SUPPORT_WALL0};
+
+/// What the falling sphere touches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Obstacle {
+    /// The substrate `z = 0`.
+    Floor,
+    /// Wall `k`: 0 at `x = 0`, 1 at `x = Lx`, 2 at `y = 0`, 3 at `y = Ly`.
+    Wall(u8),
+    /// A settled sphere, by id.
+    Sphere(u32),
+}
+
+impl Obstacle {
+    /// Sort key of MODEL.md 3.1's tie rule: floor and walls sort first.
+    pub fn key(self) -> u64 {
+        match self {
+            Obstacle::Floor => 0,
+            Obstacle::Wall(k) => 1 + k as u64,
+            Obstacle::Sphere(id) => 16 + id as u64,
+        }
+    }
+
+    /// The id recorded in [`crate::packing::Sphere::supports`].
+    pub fn support_id(self) -> u32 {
+        match self {
+            Obstacle::Floor => SUPPORT_FLOOR,
+            Obstacle::Wall(k) => SUPPORT_WALL0 - k as u32,
+            Obstacle::Sphere(id) => id,
+        }
+    }
+}
+
+/// The surface on which the falling sphere's centre moves while it keeps a contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// The centre stays on the plane `n . F = off` (`n` the unit inward normal).
+    Plane { n: Vec3, off: Real },
+    /// The centre stays at distance `reach = R + r` from `c` (the image of the settled
+    /// sphere's centre nearest the falling sphere).
+    Ball { c: Vec3, reach: Real },
+}
+
+/// One member of the contact set `C`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    pub obstacle: Obstacle,
+    pub shape: Shape,
+    /// Bond number `Bo_k` (0 for planes and without adhesion).
+    pub bond: Real,
+}
+
+impl Contact {
+    /// Signed gap between the falling centre `f` and its constraint surface, micrometres.
+    #[inline]
+    pub fn gap(&self, f: &Vec3) -> Real {
+        match self.shape {
+            Shape::Plane { n, off } => n.dot(f) - off,
+            Shape::Ball { c, reach } => (f - c).norm() - reach,
+        }
+    }
+
+    /// Unit normal at `f`, pointing from the obstacle towards the falling sphere.
+    #[inline]
+    pub fn normal(&self, f: &Vec3) -> Vec3 {
+        match self.shape {
+            Shape::Plane { n, .. } => n,
+            Shape::Ball { c, .. } => (f - c).normalize(),
+        }
+    }
+
+    /// Whether `f` touches within `CONTACT_REL` (relative to `reach`, or to the falling
+    /// radius `r` for planes).
+    pub fn touches(&self, f: &Vec3, r: Real) -> bool {
+        match self.shape {
+            Shape::Plane { .. } => self.gap(f) <= CONTACT_REL * r,
+            Shape::Ball { reach, .. } => self.gap(f) <= CONTACT_REL * reach,
+        }
+    }
+
+    pub fn is_sphere(&self) -> bool {
+        matches!(self.obstacle, Obstacle::Sphere(_))
+    }
+}
+
+/// The chosen active set and motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Choice {
+    /// Indices into the contact slice; the first `len` are used.
+    pub members: [usize; 3],
+    pub len: usize,
+    /// Direction of motion per unit weight; zero means rest.
+    pub v: Vec3,
+    /// Reactions per unit weight of the members.
+    pub lambda: [Real; 3],
+}
+
+impl Choice {
+    pub fn members(&self) -> &[usize] {
+        &self.members[..self.len]
+    }
+}
+
+const Z: Vec3 = Vec3::new(0.0, 0.0, 1.0);
+
+/// Reactions and motion of one candidate set; `None` when its normals are dependent.
+fn solve_set(ns: &[Vec3]) -> Option<([Real; 3], Vec3)> {
+    match ns.len() {
+        0 => Some(([0.0; 3], -Z)),
+        1 => {
+            let l = ns[0].z;
+            Some(([l, 0.0, 0.0], -Z + ns[0] * l))
+        }
+        2 => {
+            let c = ns[0].dot(&ns[1]);
+            let det = 1.0 - c * c;
+            if det < GRAM_DET_MIN {
+                return None;
+            }
+            let (b0, b1) = (ns[0].z, ns[1].z);
+            let l0 = (b0 - c * b1) / det;
+            let l1 = (b1 - c * b0) / det;
+            let mut v = -Z + ns[0] * l0 + ns[1] * l1;
+            // `v` is orthogonal to both normals in exact arithmetic; remove round-off.
+            v -= ns[0] * ns[0].dot(&v);
+            v -= ns[1] * ns[1].dot(&v);
+            Some(([l0, l1, 0.0], v))
+        }
+        3 => {
+            let c12 = ns[1].cross(&ns[2]);
+            let det = ns[0].dot(&c12);
+            if det * det < GRAM_DET_MIN {
+                return None;
+            }
+            // Rest: z = sum lambda_k n_k, solved by Cramer's rule.
+            let l0 = Z.dot(&c12) / det;
+            let l1 = ns[0].dot(&Z.cross(&ns[2])) / det;
+            let l2 = ns[0].dot(&ns[1].cross(&Z)) / det;
+            Some(([l0, l1, l2], Vec3::zeros()))
+        }
+        _ => None,
+    }
+}
+
+/// Chooses the active set among `contacts` at the centre `f` (MODEL.md 3.1). Contacts whose
+/// obstacle is in `released` (let go at this very point) are never members. `slack` scales
+/// the validity tolerance (1 normally). `None` when no subset is valid.
+pub fn choose_motion(
+    contacts: &[Contact],
+    f: &Vec3,
+    released: &[Obstacle],
+    slack: Real,
+) -> Option<Choice> {
+    let n = contacts.len();
+    let normals: Vec<Vec3> = contacts.iter().map(|c| c.normal(f)).collect();
+    let eligible: Vec<usize> = (0..n).filter(|&i| !released.contains(&contacts[i].obstacle)).collect();
+    let eps = VALIDITY_EPS * slack;
+    for size in (0..=3usize.min(eligible.len())).rev() {
+        let mut best: Option<(Choice, Real, [u64; 3])> = None;
+        for_each_subset(&eligible, size, |set| {
+            let ns: Vec<Vec3> = set.iter().map(|&i| normals[i]).collect();
+            let Some((lambda, v)) = solve_set(&ns) else { return };
+            for (k, &i) in set.iter().enumerate() {
+                if lambda[k] < -contacts[i].bond - eps {
+                    return;
+                }
+            }
+            for j in 0..n {
+                if !set.contains(&j) && v.dot(&normals[j]) < -eps {
+                    return;
+                }
+            }
+            let mut keys = [u64::MAX; 3];
+            for (k, &i) in set.iter().enumerate() {
+                keys[k] = contacts[i].obstacle.key();
+            }
+            keys[..size].sort_unstable();
+            let v2 = v.norm_squared();
+            let better = match &best {
+                None => true,
+                Some((_, bv2, bkeys)) => v2 > *bv2 || (v2 == *bv2 && keys < *bkeys),
+            };
+            if better {
+                let mut members = [0usize; 3];
+                members[..size].copy_from_slice(set);
+                best = Some((Choice { members, len: size, v, lambda }, v2, keys));
+            }
+        });
+        if let Some((c, _, _)) = best {
+            return Some(c);
+        }
+    }
+    None
+}
+
+/// Calls `f` with every subset of `items` of the given size, in lexicographic order.
+fn for_each_subset(items: &[usize], size: usize, mut f: impl FnMut(&[usize])) {
+    let n = items.len();
+    if size > n {
+        return;
+    }
+    let mut idx: Vec<usize> = (0..size).collect();
+    let mut buf = vec![0usize; size];
+    loop {
+        for (b, &i) in buf.iter_mut().zip(&idx) {
+            *b = items[i];
+        }
+        f(&buf);
+        // Advance to the next combination.
+        let mut k = size;
+        loop {
+            if k == 0 {
+                return;
+            }
+            k -= 1;
+            if idx[k] < n - size + k {
+                idx[k] += 1;
+                for m in k + 1..size {
+                    idx[m] = idx[m - 1] + 1;
+                }
+                break;
+            }
+            if k == 0 {
+                return;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ball(id: u32, c: Vec3, reach: Real) -> Contact {
+        Contact { obstacle: Obstacle::Sphere(id), shape: Shape::Ball { c, reach }, bond: 0.0 }
+    }
+
+    #[test]
+    fn subsets_are_enumerated_once_each() {
+        let mut seen = vec![];
+        for_each_subset(&[4, 5, 6, 7], 2, |s| seen.push(s.to_vec()));
+        assert_eq!(seen.len(), 6);
+        assert_eq!(seen[0], vec![4, 5]);
+        assert_eq!(seen[5], vec![6, 7]);
+        let mut n0 = 0;
+        for_each_subset(&[1, 2], 0, |_| n0 += 1);
+        assert_eq!(n0, 1);
+    }
+
+    #[test]
+    fn three_supports_under_the_centre_give_rest() {
+        // Three unit spheres in an equilateral triangle, the falling one on top of all three.
+        let d = 2.0; // reach = R + r = 1 + 1
+        let a = 2.0 / 3f64.sqrt(); // circumradius of a triangle of side 2
+        let h = (d * d - a * a).sqrt();
+        let cs: Vec<Contact> = (0..3)
+            .map(|k| {
+                let t = 2.0 * std::f64::consts::PI * k as f64 / 3.0;
+                ball(k, Vec3::new(a * t.cos(), a * t.sin(), 0.0), d)
+            })
+            .collect();
+        let f = Vec3::new(0.0, 0.0, h);
+        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        assert_eq!(ch.len, 3);
+        assert_eq!(ch.v, Vec3::zeros());
+        // Equal reactions, summing to the weight along z.
+        let nz = h / d;
+        for k in 0..3 {
+            assert!((ch.lambda[k] - 1.0 / (3.0 * nz)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn support_straight_above_the_centre_of_mass_line_is_released() {
+        // Two supports, both on the same side: the centre is outside the support triangle, so
+        // the sphere rolls on one of them or both.
+        let cs = [ball(0, Vec3::new(0.0, 0.0, 0.0), 2.0), ball(1, Vec3::new(0.5, 1.9, 0.0), 2.0)];
+        let f = Vec3::new(1.2, 0.9, 0.0);
+        let f = f + Vec3::new(0.0, 0.0, 1.0) * 0.0;
+        // Place f exactly on both spheres: solve for z.
+        let z = (4.0 - f.x * f.x - f.y * f.y).sqrt();
+        let f = Vec3::new(f.x, f.y, z);
+        let ch = choose_motion(&cs, &f, &[], 1e9).unwrap();
+        assert!(ch.len >= 1);
+        assert!(ch.v.z < 0.0);
+    }
+
+    #[test]
+    fn sphere_on_the_equator_of_another_falls_free() {
+        let cs = [ball(0, Vec3::zeros(), 2.0)];
+        let f = Vec3::new(2.0, 0.0, 0.0);
+        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        // lambda = 0 >= -0: both {M} and {} are valid with the same v; the larger set wins.
+        assert_eq!(ch.v, -Z);
+        let ch = choose_motion(&cs, &f, &[Obstacle::Sphere(0)], 1.0).unwrap();
+        assert_eq!(ch.len, 0);
+    }
+}

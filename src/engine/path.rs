@@ -1,0 +1,239 @@
+//! The closed-form paths of a falling sphere's centre and the events along them
+//! (MODEL.md 3.2).
+//!
+//! Every constrained path is an arc of a circle, `F(t) = P + rho (cos t E1 + sin t E2)`,
+//! `t >= 0` in the direction of motion: the meridian of one sphere (`P` its centre), the
+//! circle where two spheres' contact surfaces meet, or where a sphere's meets a wall's
+//! centre plane. Every event along it (a gap closing, the floor, a wall, a support's
+//! reaction reaching `-Bo`) is a root of `g(t) = a cos t + b sin t + c`, solved exactly.
+
+use crate::math::{EVENT_ANGLE_EPS, Real, Vec3, det};
+use std::f64::consts::{PI, TAU};
+
+/// An event function `g(t) = a cos t + b sin t + c` along an arc.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trig {
+    pub a: Real,
+    pub b: Real,
+    pub c: Real,
+}
+
+impl Trig {
+    pub fn at(&self, t: Real) -> Real {
+        self.a * det::cos(t) + self.b * det::sin(t) + self.c
+    }
+
+    /// First `t` in `(EVENT_ANGLE_EPS, t_max]` where `g` crosses zero going down (from
+    /// positive to negative), or `None`. A crossing at the very start is ignored: the
+    /// contact-set rule has already checked that the motion does not enter there.
+    pub fn first_descent_root(&self, t_max: Real) -> Option<Real> {
+        let r = self.a.hypot(self.b);
+        if r == 0.0 {
+            return None;
+        }
+        let x = -self.c / r;
+        if x >= 1.0 || x <= -1.0 {
+            // No crossing (a tangency at |x| = 1 only touches).
+            return None;
+        }
+        // g = r cos(t - phi) + c; it decreases through zero at t - phi = acos(x) in (0, pi).
+        let phi = det::atan2(self.b, self.a);
+        let t = (phi + det::acos(x)).rem_euclid(TAU);
+        (t > EVENT_ANGLE_EPS && t <= t_max).then_some(t)
+    }
+
+    /// Like [`Self::first_descent_root`], but a function already at zero (within `tol`) and
+    /// decreasing at the start gives `Some(0)`: a reaction leaving its bound right away.
+    pub fn first_descent_or_now(&self, t_max: Real, tol: Real) -> Option<Real> {
+        let g0 = self.a + self.c;
+        if g0 <= tol && self.b < 0.0 {
+            return Some(0.0);
+        }
+        self.first_descent_root(t_max)
+    }
+}
+
+/// An arc of the centre's path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arc {
+    /// Circle centre, micrometres.
+    pub p: Vec3,
+    /// Circle radius, micrometres, `> 0`.
+    pub rho: Real,
+    /// Unit vector from `p` to the start point.
+    pub e1: Vec3,
+    /// Unit tangent at the start, in the direction of motion (`e2.z < 0`), `e2 . e1 = 0`.
+    pub e2: Vec3,
+    /// Parameter of the circle's lowest point, in `(0, pi)`: the path ends there.
+    pub t_low: Real,
+}
+
+impl Arc {
+    /// The arc of radius `rho` around `p` that starts at `p + rho e1` and moves along the
+    /// part of `dir` tangent to the circle. `None` when `dir` has no downward tangent part
+    /// (the arc would not descend).
+    pub fn new(p: Vec3, rho: Real, e1: Vec3, dir: Vec3) -> Option<Arc> {
+        if !(rho > 0.0) {
+            return None;
+        }
+        let t = dir - e1 * e1.dot(&dir);
+        let tn = t.norm();
+        if !(tn > 0.0) || !tn.is_finite() {
+            return None;
+        }
+        let e2 = t / tn;
+        // The path must descend; from the top of its circle (e1 up) a horizontal start is
+        // the unstable balance that a drawn direction breaks (MODEL.md 2).
+        if e2.z > 1e-9 || (e2.z >= 0.0 && e1.z <= 0.0) {
+            return None;
+        }
+        // z(t) = p.z + rho (e1.z cos t + e2.z sin t) is lowest at t = atan2(e2.z, e1.z) + pi.
+        let t_low = det::atan2(e2.z, e1.z) + PI;
+        Some(Arc { p, rho, e1, e2, t_low })
+    }
+
+    /// The meridian of a sphere of centre `c` and contact distance `reach` through `f`,
+    /// moving along `dir`.
+    pub fn meridian(c: Vec3, reach: Real, f: Vec3, dir: Vec3) -> Option<Arc> {
+        let e1 = (f - c).try_normalize(0.0)?;
+        Arc::new(c, reach, e1, dir)
+    }
+
+    /// The circle of centre `p`, axis `u` (unit) and radius `rho` through (the projection
+    /// of) `f`, moving along `dir`.
+    pub fn circle(p: Vec3, u: Vec3, rho: Real, f: Vec3, dir: Vec3) -> Option<Arc> {
+        let d = f - p;
+        let e1 = (d - u * u.dot(&d)).try_normalize(0.0)?;
+        Arc::new(p, rho, e1, dir)
+    }
+
+    /// The centre at parameter `t`.
+    #[inline]
+    pub fn point(&self, t: Real) -> Vec3 {
+        self.p + (self.e1 * det::cos(t) + self.e2 * det::sin(t)) * self.rho
+    }
+
+    /// `|F(t) - c|^2 - reach^2`: zero when the falling sphere touches a sphere of centre `c`.
+    #[inline]
+    pub fn ball_gap(&self, c: &Vec3, reach: Real) -> Trig {
+        let w = self.p - c;
+        Trig {
+            a: 2.0 * self.rho * w.dot(&self.e1),
+            b: 2.0 * self.rho * w.dot(&self.e2),
+            c: w.norm_squared() + self.rho * self.rho - reach * reach,
+        }
+    }
+
+    /// `n . F(t) - off`: the gap to a plane of centres (floor `z = r`, a wall).
+    pub fn plane_gap(&self, n: &Vec3, off: Real) -> Trig {
+        Trig { a: self.rho * n.dot(&self.e1), b: self.rho * n.dot(&self.e2), c: n.dot(&self.p) - off }
+    }
+
+    /// `(F(t) - c) . z / reach`: the vertical component of the normal from a support.
+    pub fn normal_z(&self, c: &Vec3, reach: Real) -> Trig {
+        Trig {
+            a: self.rho * self.e1.z / reach,
+            b: self.rho * self.e2.z / reach,
+            c: (self.p.z - c.z) / reach,
+        }
+    }
+
+    /// Axis-aligned bounds of the arc over `t in [0, t_end]`.
+    pub fn bounds(&self, t_end: Real) -> (Vec3, Vec3) {
+        let mut lo = Vec3::zeros();
+        let mut hi = Vec3::zeros();
+        let (c1, s1) = (det::cos(t_end), det::sin(t_end));
+        for i in 0..3 {
+            let (a, b) = (self.e1[i], self.e2[i]);
+            let x0 = a;
+            let x1 = a * c1 + b * s1;
+            let (mut l, mut h) = (x0.min(x1), x0.max(x1));
+            let amp = a.hypot(b);
+            if amp > 0.0 {
+                let phi = det::atan2(b, a).rem_euclid(TAU);
+                if phi <= t_end {
+                    h = amp;
+                }
+                let psi = (phi + PI).rem_euclid(TAU);
+                if psi <= t_end {
+                    l = -amp;
+                }
+            }
+            lo[i] = self.p[i] + self.rho * l;
+            hi[i] = self.p[i] + self.rho * h;
+        }
+        (lo, hi)
+    }
+}
+
+/// Height at which a sphere falling along the vertical line through `(x, y)` first touches
+/// a settled sphere whose centre is offset `(dx, dy)` horizontally and `cz` high, with
+/// contact distance `reach`; `None` when the line misses it.
+#[inline]
+pub fn fall_hit_height(dx: Real, dy: Real, cz: Real, reach: Real) -> Option<Real> {
+    let rho2 = dx * dx + dy * dy;
+    let q = reach * reach - rho2;
+    (q > 0.0).then(|| cz + q.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    #[test]
+    fn descent_root_of_cosine_is_where_it_goes_negative() {
+        // g = cos t: goes down through zero at pi/2.
+        let g = Trig { a: 1.0, b: 0.0, c: 0.0 };
+        assert_abs_diff_eq!(g.first_descent_root(PI).unwrap(), PI / 2.0, epsilon = 1e-15);
+        // g = -cos t + 0.5 rises first; its down-crossing is at 2pi - acos(0.5).
+        let g = Trig { a: -1.0, b: 0.0, c: 0.5 };
+        assert_abs_diff_eq!(g.first_descent_root(TAU).unwrap(), TAU - (0.5f64).acos(), epsilon = 1e-14);
+        assert!(g.first_descent_root(PI).is_none());
+        // No root.
+        assert!(Trig { a: 1.0, b: 0.0, c: 2.0 }.first_descent_root(TAU).is_none());
+        // Root at start is ignored.
+        assert!(Trig { a: 0.0, b: -1.0, c: 0.0 }.first_descent_root(1.0).is_none());
+        assert_eq!(Trig { a: 0.0, b: -1.0, c: 0.0 }.first_descent_or_now(1.0, 1e-12), Some(0.0));
+    }
+
+    #[test]
+    fn meridian_from_the_top_reaches_the_equator_at_quarter_turn() {
+        // Sphere of reach 2 at the origin; start dead on top, slide towards +x.
+        let arc = Arc::meridian(Vec3::zeros(), 2.0, Vec3::new(0.0, 0.0, 2.0), Vec3::new(1.0, 0.0, 0.0)).unwrap();
+        assert_abs_diff_eq!(arc.t_low, PI, epsilon = 1e-15);
+        // Release without adhesion: n_z = 0.
+        let t = arc.normal_z(&Vec3::zeros(), 2.0).first_descent_root(arc.t_low).unwrap();
+        assert_abs_diff_eq!(t, PI / 2.0, epsilon = 1e-15);
+        let p = arc.point(t);
+        assert_abs_diff_eq!(p.x, 2.0, epsilon = 1e-15);
+        assert_abs_diff_eq!(p.z, 0.0, epsilon = 1e-15);
+        let (lo, hi) = arc.bounds(t);
+        assert_abs_diff_eq!(lo.z, 0.0, epsilon = 1e-15);
+        assert_abs_diff_eq!(hi.z, 2.0, epsilon = 1e-15);
+        assert_abs_diff_eq!(hi.x, 2.0, epsilon = 1e-15);
+        assert_abs_diff_eq!(lo.x, 0.0, epsilon = 1e-15);
+        assert_abs_diff_eq!(lo.y, 0.0, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn ball_gap_root_is_the_touching_point() {
+        // Slide on a sphere at the origin (reach 2) from the top towards +x, and meet a
+        // second sphere centred at (3, 0, 0) with reach 2: touch where |F - (3,0,0)| = 2.
+        let arc = Arc::meridian(Vec3::zeros(), 2.0, Vec3::new(0.0, 0.0, 2.0), Vec3::new(1.0, 0.0, 0.0)).unwrap();
+        let c = Vec3::new(3.0, 0.0, 0.0);
+        let t = arc.ball_gap(&c, 2.0).first_descent_root(arc.t_low).unwrap();
+        let f = arc.point(t);
+        assert_abs_diff_eq!((f - c).norm(), 2.0, epsilon = 1e-14);
+        assert_abs_diff_eq!(f.norm(), 2.0, epsilon = 1e-14);
+        // Symmetric point: x = 1.5.
+        assert_abs_diff_eq!(f.x, 1.5, epsilon = 1e-14);
+    }
+
+    #[test]
+    fn fall_hit_dead_on_top_and_grazing() {
+        assert_eq!(fall_hit_height(0.0, 0.0, 1.0, 2.0), Some(3.0));
+        assert_eq!(fall_hit_height(2.0, 0.0, 1.0, 2.0), None);
+        assert_abs_diff_eq!(fall_hit_height(1.2, 1.6, 0.0, 2.0 + 1e-9).unwrap(), 0.0, epsilon = 1e-3);
+    }
+}
