@@ -220,7 +220,7 @@ impl World<'_> {
                 let new_sphere = hits.iter().any(|c| c.is_sphere());
                 if let [hit] = hits.as_slice() {
                     if let Shape::Ball { c, reach } = hit.shape {
-                        let off = (f.x - c.x).hypot(f.y - c.y);
+                        let off = ((f.x - c.x).powi(2) + (f.y - c.y).powi(2)).sqrt();
                         if off < DEAD_ON_TOP_REL * reach {
                             let phi = std::f64::consts::TAU * rng.uniform();
                             slide_dir = Some(Vec3::new(det::cos(phi), det::sin(phi), 0.0));
@@ -284,14 +284,14 @@ impl World<'_> {
             // Spheres near the arc.
             let (lo, hi) = arc.bounds(t_end + EVENT_ANGLE_EPS);
             self.grid.for_each_near_box(lo, hi, r, |id| {
-                if members.contains(&Obstacle::Sphere(id)) {
-                    return;
-                }
                 let c = self.image(id, &arc.p);
                 let reach = self.spheres[id as usize].radius + r;
                 let w2 = (c - arc.p).norm_squared();
                 let lim = arc.rho + reach;
-                if w2 > lim * lim {
+                if w2 > lim * lim || box_distance_squared(&c, &lo, &hi) > reach * reach {
+                    return;
+                }
+                if members.contains(&Obstacle::Sphere(id)) {
                     return;
                 }
                 if let Some(t) = arc.ball_gap(&c, reach).first_descent_root(t_end + EVENT_ANGLE_EPS) {
@@ -384,4 +384,15 @@ impl World<'_> {
             _ => Vec::new(),
         }
     }
+}
+
+/// Squared distance from `c` to the box `[lo, hi]` (0 inside).
+#[inline]
+fn box_distance_squared(c: &Vec3, lo: &Vec3, hi: &Vec3) -> Real {
+    let mut d2 = 0.0;
+    for i in 0..3 {
+        let e = (lo[i] - c[i]).max(c[i] - hi[i]).max(0.0);
+        d2 += e * e;
+    }
+    d2
 }

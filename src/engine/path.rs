@@ -27,7 +27,8 @@ impl Trig {
     /// positive to negative), or `None`. A crossing at the very start is ignored: the
     /// contact-set rule has already checked that the motion does not enter there.
     pub fn first_descent_root(&self, t_max: Real) -> Option<Real> {
-        let r = self.a.hypot(self.b);
+        // sqrt of a sum of squares is exactly rounded everywhere; `hypot` is the C library's.
+        let r = (self.a * self.a + self.b * self.b).sqrt();
         if r == 0.0 {
             return None;
         }
@@ -148,7 +149,7 @@ impl Arc {
             let x0 = a;
             let x1 = a * c1 + b * s1;
             let (mut l, mut h) = (x0.min(x1), x0.max(x1));
-            let amp = a.hypot(b);
+            let amp = (a * a + b * b).sqrt();
             if amp > 0.0 {
                 let phi = det::atan2(b, a).rem_euclid(TAU);
                 if phi <= t_end {
