@@ -1,1 +1,157 @@
-//! Bed analysis (STUB; the analysis helper replaces this).
+//! Bed analysis (MODEL.md 5): the surface, bulk and apparent porosity, porosity profiles along
+//! z and x, the paper's segment grid, coordination numbers and rest kinds of a [`Packing`].
+//!
+//! [`analyse`] is the one entry point; it returns an [`Analysis`], a plain serialisable value
+//! whose field names are part of the public JSON. Every pass is linear: each sphere touches
+//! only the columns, bins and cubes it overlaps, so the cost is `O(N + bins + cells)`.
+//!
+//! Files, one idea each: `slab_volume` (the exact ball-between-planes kernel), `ball_cut` (a ball
+//! cut by an x slab and a z plane), `surface`,
+//! `bulk`, `bins` (bin edges), `profile_z`, `profile_x`, `segments`, `contacts`, `sizes`.
+
+mod ball_cut;
+mod bins;
+mod bulk;
+mod contacts;
+mod profile_x;
+mod profile_z;
+mod segments;
+mod sizes;
+mod slab_volume;
+mod surface;
+#[cfg(test)]
+mod tests;
+
+pub use ball_cut::sphere_slab_below_volume;
+pub use bins::{XBin, ZBin};
+pub use contacts::Coordination;
+pub use segments::Segments;
+pub use sizes::Sizes;
+pub use slab_volume::{ball_volume, cap_volume, sphere_slab_volume};
+pub use surface::Surface;
+
+use crate::math::Real;
+use crate::packing::{Packing, RestKind};
+use crate::spec::{AnalysisParams, Boundary};
+use serde::{Deserialize, Serialize};
+
+/// A profile's last bin is dropped when it is narrower than this fraction of the bin width:
+/// such a bin is an artefact of round-off in `extent / bin` (e.g. `10 / 0.1`), holds no
+/// material worth a figure and would divide by a near-zero volume.
+pub const BIN_SLIVER_REL: Real = 1e-9;
+
+/// Default profile bin width, as a fraction of `d_max` (MODEL.md 5: `d_max / 4`).
+pub const DEFAULT_BIN_PER_DMAX: Real = 0.25;
+/// Default segment cube edge, as a multiple of `d_max` (MODEL.md 5: `4 d_max`).
+pub const DEFAULT_SEGMENT_PER_DMAX: Real = 4.0;
+
+/// Lateral size of the domain, micrometres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BoxUm {
+    pub x: f64,
+    pub y: f64,
+}
+
+/// Number of spheres of each rest kind (MODEL.md 3, 5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RestCounts {
+    pub floor: u64,
+    pub three: u64,
+    pub stuck: u64,
+    pub two: u64,
+    pub hang: u64,
+}
+
+impl RestCounts {
+    /// Counts in [`RestKind::ALL`] order, as [`Packing::rest_counts`] returns them.
+    pub fn from_array(c: [u64; 5]) -> Self {
+        let at = |k: RestKind| c[k as usize];
+        RestCounts {
+            floor: at(RestKind::Floor),
+            three: at(RestKind::Three),
+            stuck: at(RestKind::Stuck),
+            two: at(RestKind::Two),
+            hang: at(RestKind::Hang),
+        }
+    }
+}
+
+/// Everything MODEL.md 5 reports about a bed. Lengths in micrometres; porosity and packing
+/// fraction are dimensionless in `[0, 1]` (a bin can exceed this range only through round-off).
+#[derive(Clone, Debug, Serialize)]
+pub struct Analysis {
+    /// Number of spheres.
+    pub particles: u64,
+    pub boundary: Boundary,
+    pub box_um: BoxUm,
+    /// Largest and smallest diameter (0 for an empty bed).
+    pub d_max_um: f64,
+    pub d_min_um: f64,
+    /// Number- and volume-weighted mean diameters.
+    #[serde(flatten)]
+    pub sizes: Sizes,
+    /// Column surface: its mean height `H` and roughness `s_H`.
+    pub surface: Surface,
+    /// The bulk slab `[2 d_max, H - 2 d_max - 2 s_H]`; `None` when it is empty.
+    pub bulk_slab_um: Option<[f64; 2]>,
+    /// `1 - phi` in the bulk slab from exact sphere-slab volumes; `None` when the slab is empty.
+    pub porosity_bulk: Option<f64>,
+    pub packing_fraction_bulk: Option<f64>,
+    /// `1 - phi` over `0 <= z <= H`, exact volumes; `None` when `H = 0` (empty bed).
+    pub porosity_apparent: Option<f64>,
+    /// The profile bin width actually used.
+    pub bin_um: f64,
+    /// Porosity in z bins from 0 up to the top of the highest sphere; the last bin may be
+    /// narrower (its true edges are reported).
+    pub profile_z: Vec<ZBin>,
+    /// Porosity in x bins over `[0, Lx)`, each bin the box `x_lo..x_hi` by `0..Ly` by `0..H`.
+    pub profile_x: Vec<XBin>,
+    /// The paper's cube grid.
+    pub segments: Segments,
+    /// Coordination numbers from the engine's `contacts` counts.
+    #[serde(flatten)]
+    pub coordination: Coordination,
+    pub rest_counts: RestCounts,
+}
+
+/// Analyses a bed (MODEL.md 5). Parameters left `None` take the defaults above; a bin width or
+/// segment edge that is not positive and finite yields empty profiles or an empty grid.
+pub fn analyse(packing: &Packing, params: &AnalysisParams) -> Analysis {
+    let sizes = Sizes::of(packing);
+    let d_max = sizes.d_max;
+    let surface = surface::surface(packing, d_max);
+    let h = surface.height_mean_um;
+
+    let slab = bulk::bulk_slab(d_max, h, surface.roughness_um);
+    let phi_bulk = slab.map(|[lo, hi]| bulk::packing_fraction(packing, lo, hi));
+    let phi_apparent = (h > 0.0).then(|| bulk::packing_fraction(packing, 0.0, h));
+
+    let bin = params.bin_um.unwrap_or(DEFAULT_BIN_PER_DMAX * d_max);
+    let edge = params
+        .segment_um
+        .unwrap_or(DEFAULT_SEGMENT_PER_DMAX * d_max);
+    let profile_y = params.profile_y_um.unwrap_or(packing.ly / 2.0);
+
+    Analysis {
+        particles: packing.spheres.len() as u64,
+        boundary: packing.boundary,
+        box_um: BoxUm {
+            x: packing.lx,
+            y: packing.ly,
+        },
+        d_max_um: d_max,
+        d_min_um: sizes.d_min,
+        sizes,
+        surface,
+        bulk_slab_um: slab,
+        porosity_bulk: phi_bulk.map(|p| 1.0 - p),
+        packing_fraction_bulk: phi_bulk,
+        porosity_apparent: phi_apparent.map(|p| 1.0 - p),
+        bin_um: bin,
+        profile_z: profile_z::profile_z(packing, bin),
+        profile_x: profile_x::profile_x(packing, bin, h),
+        segments: segments::segments(packing, edge, h, profile_y),
+        coordination: contacts::coordination(packing, slab),
+        rest_counts: RestCounts::from_array(packing.rest_counts()),
+    }
+}
