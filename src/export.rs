@@ -1,1 +1,0 @@
-//! Exports (STUB; the analysis helper replaces this).

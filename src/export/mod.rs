@@ -1,0 +1,36 @@
+//! Writers for a finished job: the packing (CSV, JSON), the porosity profiles (JSON, CSV), the
+//! run summary and a run directory holding them all. The CLI and the HTTP service share them.
+//!
+//! Every writer takes an `impl std::io::Write` and streams: nothing builds a whole file in one
+//! `String`. The packing writers also come as chunk functions (a header, rows for a range of
+//! sphere ids, a tail) so the service can stream a million-row body chunk by chunk; the whole
+//! writers are exactly header + chunks + tail.
+//!
+//! Numbers: floats are printed with Rust's `Display` for `f64`, the shortest decimal that parses
+//! back to the same bits, and never in exponent form (`1e-7` prints as `0.0000001`, `1.0` as
+//! `1`), so every coordinate round-trips exactly through any correct parser.
+//!
+//! Files, one idea each: `packing_csv`, `packing_json`, `porosity` (profiles), `summary`,
+//! `atomic` (write-to-temp, fsync, rename), `run_dir`.
+
+mod atomic;
+mod packing_csv;
+mod packing_json;
+mod porosity;
+mod run_dir;
+mod summary;
+#[cfg(test)]
+mod tests;
+
+pub use atomic::write_atomic;
+pub use packing_csv::{packing_csv_header, packing_csv_rows, write_packing_csv};
+pub use packing_json::{
+    packing_json_head, packing_json_rows, packing_json_tail, write_packing_json,
+};
+pub use porosity::{Axis, write_porosity_csv, write_porosity_json};
+pub use run_dir::{RUN_DIR_FILES, write_run_dir};
+pub use summary::Summary;
+
+/// Rows the whole-file packing writers render per buffer before handing it to the writer:
+/// large enough to amortise the `write_all`, small enough to stay in cache (~0.5 MB).
+pub const PACKING_CHUNK_ROWS: usize = 8192;

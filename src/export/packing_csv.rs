@@ -1,0 +1,48 @@
+//! The packing as CSV: `id,x_um,y_um,z_um,radius_um,rest,contacts`, one row per sphere in drop
+//! order, `id` from 0, `rest` the lowercase kind name.
+
+use super::PACKING_CHUNK_ROWS;
+use crate::packing::Packing;
+use std::io::{self, Write};
+use std::ops::Range;
+
+/// The header line, newline included.
+pub fn packing_csv_header() -> &'static str {
+    "id,x_um,y_um,z_um,radius_um,rest,contacts\n"
+}
+
+/// Appends the rows of spheres `range` (ids) to `out`, each ending in a newline. Floats are
+/// shortest round-trip decimals without exponent (see the module docs).
+///
+/// Panics when `range` is out of bounds, like slicing `p.spheres`.
+pub fn packing_csv_rows(p: &Packing, range: Range<usize>, out: &mut Vec<u8>) {
+    let first = range.start;
+    for (k, s) in p.spheres[range].iter().enumerate() {
+        let c = s.center;
+        // Writing into a Vec cannot fail.
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{}",
+            first + k,
+            c.x,
+            c.y,
+            c.z,
+            s.radius,
+            s.rest.as_str(),
+            s.contacts
+        );
+    }
+}
+
+/// Writes the whole CSV: the header, then the rows in chunks of [`PACKING_CHUNK_ROWS`].
+pub fn write_packing_csv(p: &Packing, mut w: impl Write) -> io::Result<()> {
+    w.write_all(packing_csv_header().as_bytes())?;
+    let mut buf = Vec::with_capacity(PACKING_CHUNK_ROWS * 64);
+    let n = p.spheres.len();
+    for start in (0..n).step_by(PACKING_CHUNK_ROWS) {
+        buf.clear();
+        packing_csv_rows(p, start..(start + PACKING_CHUNK_ROWS).min(n), &mut buf);
+        w.write_all(&buf)?;
+    }
+    w.flush()
+}

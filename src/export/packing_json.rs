@@ -1,0 +1,70 @@
+//! The packing as JSON:
+//! `{"spheres":[{"id":0,"x_um":..,"y_um":..,"z_um":..,"radius_um":..,"rest":"floor","contacts":3},...]}`
+//! streamed row by row.
+
+use super::PACKING_CHUNK_ROWS;
+use crate::packing::Packing;
+use std::io::{self, Write};
+use std::ops::Range;
+
+/// The opening of the document, before any row.
+pub fn packing_json_head() -> &'static str {
+    "{\"spheres\":["
+}
+
+/// The close of the document, after the last row (newline included).
+pub fn packing_json_tail() -> &'static str {
+    "]}\n"
+}
+
+/// A JSON number: shortest round-trip decimal; `null` for a non-finite value (never produced by
+/// the engine, but JSON has no NaN).
+fn number(out: &mut Vec<u8>, v: f64) {
+    if v.is_finite() {
+        let _ = write!(out, "{v}");
+    } else {
+        out.extend_from_slice(b"null");
+    }
+}
+
+/// Appends the rows of spheres `range` (ids) to `out`. Every row but id 0 starts with a comma,
+/// so chunks cut anywhere concatenate into one valid array.
+///
+/// Panics when `range` is out of bounds, like slicing `p.spheres`.
+pub fn packing_json_rows(p: &Packing, range: Range<usize>, out: &mut Vec<u8>) {
+    let first = range.start;
+    for (k, s) in p.spheres[range].iter().enumerate() {
+        let id = first + k;
+        if id > 0 {
+            out.push(b',');
+        }
+        let _ = write!(out, "{{\"id\":{id},\"x_um\":");
+        number(out, s.center.x);
+        out.extend_from_slice(b",\"y_um\":");
+        number(out, s.center.y);
+        out.extend_from_slice(b",\"z_um\":");
+        number(out, s.center.z);
+        out.extend_from_slice(b",\"radius_um\":");
+        number(out, s.radius);
+        let _ = write!(
+            out,
+            ",\"rest\":\"{}\",\"contacts\":{}}}",
+            s.rest.as_str(),
+            s.contacts
+        );
+    }
+}
+
+/// Writes the whole document: head, rows in chunks of [`PACKING_CHUNK_ROWS`], tail.
+pub fn write_packing_json(p: &Packing, mut w: impl Write) -> io::Result<()> {
+    w.write_all(packing_json_head().as_bytes())?;
+    let mut buf = Vec::with_capacity(PACKING_CHUNK_ROWS * 110);
+    let n = p.spheres.len();
+    for start in (0..n).step_by(PACKING_CHUNK_ROWS) {
+        buf.clear();
+        packing_json_rows(p, start..(start + PACKING_CHUNK_ROWS).min(n), &mut buf);
+        w.write_all(&buf)?;
+    }
+    w.write_all(packing_json_tail().as_bytes())?;
+    w.flush()
+}

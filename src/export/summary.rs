@@ -1,0 +1,68 @@
+//! The run summary: the headline figures of a job, small enough to list and compare.
+
+use crate::analysis::{Analysis, BoxUm, RestCounts};
+use crate::spec::Boundary;
+use serde::{Deserialize, Serialize};
+
+/// Headline figures of one run. Lengths in micrometres; field names are public JSON.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// The crate version that built the packing (`CARGO_PKG_VERSION`).
+    pub engine_version: String,
+    /// The generator seed the job ran with (as named or as drawn).
+    pub seed: u64,
+    pub particles: u64,
+    pub boundary: Boundary,
+    pub box_um: BoxUm,
+    pub d_max_um: f64,
+    pub d_min_um: f64,
+    pub d_mean_number_um: f64,
+    pub d_mean_volume_um: f64,
+    /// Bulk figures; `null` when the bulk slab is empty (a layer thinner than `4 d_max + 2 s_H`).
+    pub packing_fraction_bulk: Option<f64>,
+    pub porosity_bulk: Option<f64>,
+    pub bulk_slab_um: Option<[f64; 2]>,
+    /// Porosity of `0 <= z <= H`; `null` for an empty bed.
+    pub porosity_apparent: Option<f64>,
+    pub surface_height_mean_um: f64,
+    pub surface_roughness_um: f64,
+    /// Mean porosity of the paper's segment cubes; `null` when no whole cube fits.
+    pub segments_mean_porosity: Option<f64>,
+    pub coordination_mean: f64,
+    pub coordination_bulk: Option<f64>,
+    pub rest_counts: RestCounts,
+    /// Wall-clock seconds of the deposition.
+    pub elapsed_s: f64,
+    /// `particles / elapsed_s`; `null` when `elapsed_s` is not positive.
+    pub spheres_per_s: Option<f64>,
+}
+
+impl Summary {
+    /// The summary of an analysed run.
+    pub fn new(analysis: &Analysis, seed: u64, elapsed_s: f64) -> Summary {
+        let a = analysis;
+        Summary {
+            engine_version: env!("CARGO_PKG_VERSION").to_string(),
+            seed,
+            particles: a.particles,
+            boundary: a.boundary,
+            box_um: a.box_um,
+            d_max_um: a.d_max_um,
+            d_min_um: a.d_min_um,
+            d_mean_number_um: a.sizes.d_mean_number_um,
+            d_mean_volume_um: a.sizes.d_mean_volume_um,
+            packing_fraction_bulk: a.packing_fraction_bulk,
+            porosity_bulk: a.porosity_bulk,
+            bulk_slab_um: a.bulk_slab_um,
+            porosity_apparent: a.porosity_apparent,
+            surface_height_mean_um: a.surface.height_mean_um,
+            surface_roughness_um: a.surface.roughness_um,
+            segments_mean_porosity: a.segments.mean_porosity,
+            coordination_mean: a.coordination.coordination_mean,
+            coordination_bulk: a.coordination.coordination_bulk,
+            rest_counts: a.rest_counts,
+            elapsed_s,
+            spheres_per_s: (elapsed_s > 0.0).then(|| a.particles as f64 / elapsed_s),
+        }
+    }
+}
