@@ -5,9 +5,11 @@
 //! whose field names are part of the public JSON. Every pass is linear: each sphere touches
 //! only the columns, bins and cubes it overlaps, so the cost is `O(N + bins + cells)`.
 //!
-//! Files, one idea each: `slab_volume` (the exact ball-between-planes kernel), `ball_cut` (a ball
-//! cut by an x slab and a z plane), `surface`,
-//! `bulk`, `bins` (bin edges), `profile_z`, `profile_x`, `segments`, `contacts`, `sizes`.
+//! Files, one idea each: `slab_volume` (a ball between two parallel planes, the exact kernel),
+//! `ball_cut` (a ball cut by an x slab and a z plane, for the x profile), `surface`, `bulk`,
+//! `bins` (profile bin edges), `profile_z`, `profile_x`, `segments`, `contacts`, `sizes`.
+//!
+//! Degenerate beds never panic: an empty bed has `H = 0`, no bulk, empty profiles and grid.
 
 mod ball_cut;
 mod bins;

@@ -339,3 +339,53 @@ fn the_json_names_are_the_public_ones() {
     assert!(v["profile_z"][0]["z_lo_um"].is_number());
     assert!(v["segments"]["profile_x"][0]["x_hi_um"].is_number());
 }
+
+#[test]
+fn with_walls_the_x_profile_needs_no_images() {
+    let mut p = cubic_lattice();
+    p.boundary = Boundary::Walls;
+    let a = analyse(&p, &AnalysisParams::default());
+    let periodic = analyse(&cubic_lattice(), &AnalysisParams::default());
+    for (w, q) in a.profile_x.iter().zip(&periodic.profile_x) {
+        assert_relative_eq!(w.porosity, q.porosity, max_relative = 1e-12);
+    }
+    assert_eq!(a.boundary, Boundary::Walls);
+}
+
+/// Cost check on a million spheres (run with `--ignored`; prints the time).
+#[test]
+#[ignore]
+fn a_million_spheres_analyse_in_linear_time() {
+    let mut state = 1u64;
+    let mut u = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let spheres = (0..1_000_000)
+        .map(|_| {
+            sphere(
+                1000.0 * u(),
+                1000.0 * u(),
+                5.0 + 400.0 * u(),
+                2.0 + 3.0 * u(),
+                6,
+            )
+        })
+        .collect();
+    let p = Packing {
+        lx: 1000.0,
+        ly: 1000.0,
+        boundary: Boundary::Periodic,
+        spheres,
+    };
+    let t = std::time::Instant::now();
+    let a = analyse(&p, &AnalysisParams::default());
+    let dt = t.elapsed().as_secs_f64();
+    eprintln!(
+        "analyse 1e6 spheres: {dt:.3} s, {} z bins",
+        a.profile_z.len()
+    );
+    assert!(dt < 10.0);
+}
