@@ -4,7 +4,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "powderbed", version, about = "Packing of a poured powder layer by exact sequential deposition")]
+#[command(
+    name = "powderbed",
+    version,
+    about = "Packing of a poured powder layer by exact sequential deposition"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -32,7 +36,9 @@ fn main() -> ExitCode {
         None => serve(powderbed::server::ServeArgs::default()),
         #[cfg(not(feature = "server"))]
         None => {
-            eprintln!("powderbed was built without the `server` feature: use `powderbed run JOB.json --out DIR`");
+            eprintln!(
+                "powderbed was built without the `server` feature: use `powderbed run JOB.json --out DIR`"
+            );
             ExitCode::from(2)
         }
     }

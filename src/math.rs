@@ -83,11 +83,7 @@ pub mod det {
 /// (`l = INFINITY` for a bounded axis: no wrap).
 #[inline]
 pub fn min_image(d: Real, l: Real) -> Real {
-    if l.is_finite() {
-        d - l * (d / l).round()
-    } else {
-        d
-    }
+    if l.is_finite() { d - l * (d / l).round() } else { d }
 }
 
 /// Wraps a coordinate into `[0, l)` on a periodic axis; identity when `l` is infinite.

@@ -24,13 +24,8 @@ pub enum RestKind {
 
 impl RestKind {
     /// Every kind, in the order summaries list them.
-    pub const ALL: [RestKind; 5] = [
-        RestKind::Floor,
-        RestKind::Three,
-        RestKind::Stuck,
-        RestKind::Two,
-        RestKind::Hang,
-    ];
+    pub const ALL: [RestKind; 5] =
+        [RestKind::Floor, RestKind::Three, RestKind::Stuck, RestKind::Two, RestKind::Hang];
 
     /// The lowercase name used in CSV and JSON.
     pub fn as_str(self) -> &'static str {

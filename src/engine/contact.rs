@@ -164,7 +164,8 @@ pub fn choose_motion(
 ) -> Option<Choice> {
     let n = contacts.len();
     let normals: Vec<Vec3> = contacts.iter().map(|c| c.normal(f)).collect();
-    let eligible: Vec<usize> = (0..n).filter(|&i| !released.contains(&contacts[i].obstacle)).collect();
+    let eligible: Vec<usize> =
+        (0..n).filter(|&i| !released.contains(&contacts[i].obstacle)).collect();
     let eps = VALIDITY_EPS * slack;
     for size in (0..=3usize.min(eligible.len())).rev() {
         let mut best: Option<(Choice, Real, [u64; 3])> = None;

@@ -6,7 +6,9 @@ use super::contact::{Choice, Contact, Obstacle, Shape, choose_motion};
 use super::grid::HGrid;
 use super::path::{Arc, Trig, fall_hit_height};
 use crate::adhesion::BondModel;
-use crate::math::{CONTACT_REL, DEAD_ON_TOP_REL, EVENT_ANGLE_EPS, Real, VALIDITY_EPS, Vec3, det, min_image, wrap};
+use crate::math::{
+    CONTACT_REL, DEAD_ON_TOP_REL, EVENT_ANGLE_EPS, Real, VALIDITY_EPS, Vec3, det, min_image, wrap,
+};
 use crate::packing::{NO_SUPPORT, RestKind, Sphere};
 use crate::rng::JobRng;
 use crate::spec::Boundary;
@@ -87,7 +89,11 @@ impl World<'_> {
     }
 
     fn floor(r: Real) -> Contact {
-        Contact { obstacle: Obstacle::Floor, shape: Shape::Plane { n: Vec3::z(), off: r }, bond: 0.0 }
+        Contact {
+            obstacle: Obstacle::Floor,
+            shape: Shape::Plane { n: Vec3::z(), off: r },
+            bond: 0.0,
+        }
     }
 
     /// Free fall from `f` down the vertical line: the new height and what is touched there.
@@ -168,14 +174,21 @@ impl World<'_> {
         let mut released: Vec<Obstacle> = Vec::new();
         let mut slide_dir: Option<Vec3> = None;
         let mut events = 0u32;
-        let finish = |f: Vec3, rest: RestKind, supports: &[Obstacle], events: u32, anomaly: bool| {
-            let mut s = [NO_SUPPORT; 3];
-            for (slot, o) in s.iter_mut().zip(supports) {
-                *slot = o.support_id();
-            }
-            let (px, py) = self.periods();
-            Settled { center: Vec3::new(wrap(f.x, px), wrap(f.y, py), f.z), rest, supports: s, events, anomaly }
-        };
+        let finish =
+            |f: Vec3, rest: RestKind, supports: &[Obstacle], events: u32, anomaly: bool| {
+                let mut s = [NO_SUPPORT; 3];
+                for (slot, o) in s.iter_mut().zip(supports) {
+                    *slot = o.support_id();
+                }
+                let (px, py) = self.periods();
+                Settled {
+                    center: Vec3::new(wrap(f.x, px), wrap(f.y, py), f.z),
+                    rest,
+                    supports: s,
+                    events,
+                    anomaly,
+                }
+            };
         let sphere_supports = |contacts: &[Contact]| -> Vec<Obstacle> {
             contacts.iter().filter(|c| c.is_sphere()).map(|c| c.obstacle).collect()
         };
@@ -186,12 +199,14 @@ impl World<'_> {
                 return finish(f, RestKind::Three, &s, events, true);
             }
             // Pick the motion; relax the tolerance before declaring a dead end.
-            let ch = [1.0, 1e3, 1e6].iter().find_map(|&k| choose_motion(&contacts, &f, &released, k));
+            let ch =
+                [1.0, 1e3, 1e6].iter().find_map(|&k| choose_motion(&contacts, &f, &released, k));
             let Some(ch) = ch else {
                 let s = sphere_supports(&contacts);
                 return finish(f, RestKind::Three, &s, events, true);
             };
-            let members: Vec<Obstacle> = ch.members().iter().map(|&i| contacts[i].obstacle).collect();
+            let members: Vec<Obstacle> =
+                ch.members().iter().map(|&i| contacts[i].obstacle).collect();
             let ball_members = ch.members().iter().filter(|&&i| contacts[i].is_sphere()).count();
             if ch.len == 3 {
                 return finish(f, RestKind::Three, &members, events, false);
@@ -275,7 +290,9 @@ impl World<'_> {
                     continue;
                 }
                 if let Shape::Plane { n, off } = p.shape {
-                    if let Some(t) = arc.plane_gap(&n, off).first_descent_root(t_end + EVENT_ANGLE_EPS) {
+                    if let Some(t) =
+                        arc.plane_gap(&n, off).first_descent_root(t_end + EVENT_ANGLE_EPS)
+                    {
                         t_end = t_end.min(t);
                         found.push((t, Event::Hit(p)));
                     }
@@ -294,7 +311,8 @@ impl World<'_> {
                 if members.contains(&Obstacle::Sphere(id)) {
                     return;
                 }
-                if let Some(t) = arc.ball_gap(&c, reach).first_descent_root(t_end + EVENT_ANGLE_EPS) {
+                if let Some(t) = arc.ball_gap(&c, reach).first_descent_root(t_end + EVENT_ANGLE_EPS)
+                {
                     t_end = t_end.min(t);
                     found.push((t, Event::Hit(self.sphere_contact(id, c, r))));
                 }
@@ -341,7 +359,8 @@ impl World<'_> {
         let [i, j] = ch.members() else { return None };
         let axis = match (contacts[*i].shape, contacts[*j].shape) {
             (Shape::Ball { c: a, .. }, Shape::Ball { c: b, .. }) => b - a,
-            (Shape::Ball { .. }, Shape::Plane { n, .. }) | (Shape::Plane { n, .. }, Shape::Ball { .. }) => n,
+            (Shape::Ball { .. }, Shape::Plane { n, .. })
+            | (Shape::Plane { n, .. }, Shape::Ball { .. }) => n,
             _ => return None,
         };
         let n = contacts[*i].normal(f);

@@ -292,7 +292,9 @@ mod tests {
         }
         let mut seen = vec![];
         // A box around x = 0 (the seam) reaches both the big sphere and the small one at 39.5.
-        g.for_each_near_box(Vec3::new(-0.1, 0.0, 0.0), Vec3::new(0.1, 21.0, 5.0), 0.5, |id| seen.push(id));
+        g.for_each_near_box(Vec3::new(-0.1, 0.0, 0.0), Vec3::new(0.1, 21.0, 5.0), 0.5, |id| {
+            seen.push(id)
+        });
         seen.sort();
         assert_eq!(seen, vec![0, 1]);
         let mut hits = vec![];

@@ -15,8 +15,8 @@ mod path;
 mod surface;
 mod validate;
 
-pub use validate::validate_packing;
 pub use descent::Settled;
+pub use validate::validate_packing;
 
 use crate::adhesion::BondModel;
 use crate::math::{COORDINATION_GAP_REL, Real, min_image};
@@ -124,7 +124,8 @@ pub fn deposit_with_stats(
     let mut rng = JobRng::new(seed);
     let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic);
     let mut surface = SurfaceTracker::new(lx, ly, d_max);
-    let mut spheres: Vec<Sphere> = Vec::with_capacity(limit.min(estimate * 2).min(1 << 26) as usize);
+    let mut spheres: Vec<Sphere> =
+        Vec::with_capacity(limit.min(estimate * 2).min(1 << 26) as usize);
     let mut stats = RunStats::default();
     let (px, py) = if periodic { (lx, ly) } else { (Real::INFINITY, Real::INFINITY) };
     let mut placed: u64 = 0;
@@ -165,8 +166,9 @@ pub fn deposit_with_stats(
             }
         };
         let r = d / 2.0;
-        let settled = World { spheres: &spheres, grid: &grid, lx, ly, boundary: spec.boundary, adhesion }
-            .descend(r, x0, y0, &mut rng);
+        let settled =
+            World { spheres: &spheres, grid: &grid, lx, ly, boundary: spec.boundary, adhesion }
+                .descend(r, x0, y0, &mut rng);
         stats.events += settled.events as u64;
         stats.anomalies += settled.anomaly as u64;
         let id = spheres.len() as u32;
@@ -188,7 +190,13 @@ pub fn deposit_with_stats(
             s.contacts = s.contacts.saturating_add(1);
         }
         let contacts = touching.len().min(u16::MAX as usize) as u16;
-        spheres.push(Sphere { center: c, radius: r, rest: settled.rest, supports: settled.supports, contacts });
+        spheres.push(Sphere {
+            center: c,
+            radius: r,
+            rest: settled.rest,
+            supports: settled.supports,
+            contacts,
+        });
         grid.insert(id, c, r);
         surface.add(c.x, c.y, c.z, r);
         placed += 1;

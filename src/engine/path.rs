@@ -127,7 +127,11 @@ impl Arc {
 
     /// `n . F(t) - off`: the gap to a plane of centres (floor `z = r`, a wall).
     pub fn plane_gap(&self, n: &Vec3, off: Real) -> Trig {
-        Trig { a: self.rho * n.dot(&self.e1), b: self.rho * n.dot(&self.e2), c: n.dot(&self.p) - off }
+        Trig {
+            a: self.rho * n.dot(&self.e1),
+            b: self.rho * n.dot(&self.e2),
+            c: n.dot(&self.p) - off,
+        }
     }
 
     /// `(F(t) - c) . z / reach`: the vertical component of the normal from a support.
@@ -189,7 +193,11 @@ mod tests {
         assert_abs_diff_eq!(g.first_descent_root(PI).unwrap(), PI / 2.0, epsilon = 1e-15);
         // g = -cos t + 0.5 rises first; its down-crossing is at 2pi - acos(0.5).
         let g = Trig { a: -1.0, b: 0.0, c: 0.5 };
-        assert_abs_diff_eq!(g.first_descent_root(TAU).unwrap(), TAU - (0.5f64).acos(), epsilon = 1e-14);
+        assert_abs_diff_eq!(
+            g.first_descent_root(TAU).unwrap(),
+            TAU - (0.5f64).acos(),
+            epsilon = 1e-14
+        );
         assert!(g.first_descent_root(PI).is_none());
         // No root.
         assert!(Trig { a: 1.0, b: 0.0, c: 2.0 }.first_descent_root(TAU).is_none());
@@ -201,7 +209,9 @@ mod tests {
     #[test]
     fn meridian_from_the_top_reaches_the_equator_at_quarter_turn() {
         // Sphere of reach 2 at the origin; start dead on top, slide towards +x.
-        let arc = Arc::meridian(Vec3::zeros(), 2.0, Vec3::new(0.0, 0.0, 2.0), Vec3::new(1.0, 0.0, 0.0)).unwrap();
+        let arc =
+            Arc::meridian(Vec3::zeros(), 2.0, Vec3::new(0.0, 0.0, 2.0), Vec3::new(1.0, 0.0, 0.0))
+                .unwrap();
         assert_abs_diff_eq!(arc.t_low, PI, epsilon = 1e-15);
         // Release without adhesion: n_z = 0.
         let t = arc.normal_z(&Vec3::zeros(), 2.0).first_descent_root(arc.t_low).unwrap();
@@ -221,7 +231,9 @@ mod tests {
     fn ball_gap_root_is_the_touching_point() {
         // Slide on a sphere at the origin (reach 2) from the top towards +x, and meet a
         // second sphere centred at (3, 0, 0) with reach 2: touch where |F - (3,0,0)| = 2.
-        let arc = Arc::meridian(Vec3::zeros(), 2.0, Vec3::new(0.0, 0.0, 2.0), Vec3::new(1.0, 0.0, 0.0)).unwrap();
+        let arc =
+            Arc::meridian(Vec3::zeros(), 2.0, Vec3::new(0.0, 0.0, 2.0), Vec3::new(1.0, 0.0, 0.0))
+                .unwrap();
         let c = Vec3::new(3.0, 0.0, 0.0);
         let t = arc.ball_gap(&c, 2.0).first_descent_root(arc.t_low).unwrap();
         let f = arc.point(t);
@@ -235,6 +247,10 @@ mod tests {
     fn fall_hit_dead_on_top_and_grazing() {
         assert_eq!(fall_hit_height(0.0, 0.0, 1.0, 2.0), Some(3.0));
         assert_eq!(fall_hit_height(2.0, 0.0, 1.0, 2.0), None);
-        assert_abs_diff_eq!(fall_hit_height(1.2, 1.6, 0.0, 2.0 + 1e-9).unwrap(), 0.0, epsilon = 1e-3);
+        assert_abs_diff_eq!(
+            fall_hit_height(1.2, 1.6, 0.0, 2.0 + 1e-9).unwrap(),
+            0.0,
+            epsilon = 1e-3
+        );
     }
 }

@@ -19,7 +19,14 @@ impl SurfaceTracker {
     pub fn new(lx: Real, ly: Real, d_max: Real) -> Self {
         let nx = ((lx / d_max).floor() as usize).max(1);
         let ny = ((ly / d_max).floor() as usize).max(1);
-        Self { nx, ny, inv_wx: nx as Real / lx, inv_wy: ny as Real / ly, heights: vec![0.0; nx * ny], sum: 0.0 }
+        Self {
+            nx,
+            ny,
+            inv_wx: nx as Real / lx,
+            inv_wy: ny as Real / ly,
+            heights: vec![0.0; nx * ny],
+            sum: 0.0,
+        }
     }
 
     /// Records a sphere of centre `(x, y, z)` (inside the domain) and radius `r`.

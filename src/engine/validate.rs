@@ -49,7 +49,11 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
             err(format!("below the floor: z = {}, r = {r}", s.center.z));
         }
         let inside = |x: Real, l: Real| {
-            if periodic { (0.0..l).contains(&x) } else { x >= r * (1.0 - OVERLAP_REL) && x <= l - r * (1.0 - OVERLAP_REL) }
+            if periodic {
+                (0.0..l).contains(&x)
+            } else {
+                x >= r * (1.0 - OVERLAP_REL) && x <= l - r * (1.0 - OVERLAP_REL)
+            }
         };
         if !inside(s.center.x, p.lx) || !inside(s.center.y, p.ly) {
             err(format!("outside the domain: {:?}", s.center));
@@ -115,7 +119,11 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
                     let (a, b, c) = (normals[0].0, normals[1].0, normals[2].0);
                     let det = a.dot(&b.cross(&c));
                     let z = Vec3::z();
-                    let l = [z.dot(&b.cross(&c)) / det, a.dot(&z.cross(&c)) / det, a.dot(&b.cross(&z)) / det];
+                    let l = [
+                        z.dot(&b.cross(&c)) / det,
+                        a.dot(&z.cross(&c)) / det,
+                        a.dot(&b.cross(&z)) / det,
+                    ];
                     for (k, lk) in l.iter().enumerate() {
                         if !(lk.is_finite() && *lk >= -normals[k].1 - REACTION_SLACK) {
                             err(format!("support {} pulls: lambda = {lk}", used[k]));
