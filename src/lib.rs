@@ -8,6 +8,7 @@ pub mod adhesion;
 pub mod engine;
 pub mod analysis;
 pub mod export;
+pub mod job;
 pub mod cli;
 #[cfg(feature = "server")]
 pub mod server;

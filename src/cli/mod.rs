@@ -1,26 +1,8 @@
-//! The `run` and `bench` commands (WIP).
-use std::process::ExitCode;
+//! The `run` and `bench` commands. Exit status 0 on success, 2 for a bad job or drops file
+//! (with every problem on stderr), 1 for anything else (an unwritable output directory).
 
-/// `powderbed run JOB.json --out DIR`.
-#[derive(Clone, Debug, clap::Args)]
-pub struct RunArgs {
-    /// The job specification (JSON).
-    pub job: std::path::PathBuf,
-    /// Output directory (created if missing).
-    #[arg(long, default_value = "out")]
-    pub out: std::path::PathBuf,
-    /// Explicit drops (CSV `diameter_um,x_um,y_um`) instead of sampling.
-    #[arg(long)]
-    pub drops: Option<std::path::PathBuf>,
-}
+mod bench;
+mod run;
 
-/// `powderbed bench`.
-#[derive(Clone, Debug, clap::Args)]
-pub struct BenchArgs {}
-
-pub fn run(_a: RunArgs) -> ExitCode {
-    ExitCode::from(2)
-}
-pub fn bench(_a: BenchArgs) -> ExitCode {
-    ExitCode::from(2)
-}
+pub use bench::{BenchArgs, bench};
+pub use run::{RunArgs, run};

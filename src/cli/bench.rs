@@ -1,0 +1,163 @@
+//! `powderbed bench`: deposition speed and peak memory.
+//!
+//! Each case runs in a child process of its own (`powderbed bench --case NAME`), so its peak
+//! resident memory (`VmHWM` of `/proc/self/status`) is its own. Cases: monodisperse beds of
+//! 10^4, 10^5 and 10^6 spheres (no adhesion, periodic, same bed height ~36 d for all, so
+//! the ratio of times measures the scaling alone), and 10^5 spheres of the 904L preset with
+//! adhesion (its box widened to hold them at the preset's layer height).
+
+use crate::engine::{NoObserver, deposit_with_stats};
+use crate::psd::SizeDistribution;
+use crate::spec::{AnalysisParams, Boundary, JobSpec, Limits};
+use std::process::{Command, ExitCode};
+use std::time::Instant;
+
+/// The 904L preset the adhesion case starts from.
+const PRESET_904L: &str = include_str!("../../configs/jobs/paper-904L-16um.json");
+
+/// `powderbed bench`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Run one case in this process and print its result as a JSON line.
+    #[arg(long)]
+    pub case: Option<String>,
+    /// Cases to run (default: all).
+    #[arg(long, value_delimiter = ',', default_value = "mono-1e4,mono-1e5,mono-1e6,904L-1e5")]
+    pub cases: Vec<String>,
+    /// Repetitions of each case; the fastest is reported.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: u32,
+}
+
+fn case_spec(name: &str) -> Option<JobSpec> {
+    let mono = |n: u64| {
+        let d = 10.0;
+        let l = d * (n as f64 / 40.0).sqrt();
+        JobSpec {
+            psd: SizeDistribution::monodisperse(d),
+            lx_um: l,
+            ly_um: l,
+            layer_height_um: None,
+            particles: Some(n),
+            boundary: Boundary::Periodic,
+            adhesion: None,
+            seed: Some(1),
+            analysis: AnalysisParams::default(),
+        }
+    };
+    match name {
+        "mono-1e4" => Some(mono(10_000)),
+        "mono-1e5" => Some(mono(100_000)),
+        "mono-1e6" => Some(mono(1_000_000)),
+        "904L-1e5" => {
+            let mut s = JobSpec::from_json(PRESET_904L.as_bytes(), &Limits::default()).ok()?;
+            let n = 100_000u64;
+            let h = s.layer_height_um.unwrap_or(80.0);
+            // Area that holds n spheres at the preset's height with room to spare.
+            let area = n as f64 * s.psd.mean_volume_um3() / (0.45 * h);
+            s.lx_um = area.sqrt();
+            s.ly_um = area.sqrt();
+            s.particles = Some(n);
+            s.layer_height_um = None;
+            s.seed = Some(1);
+            Some(s)
+        }
+        _ => None,
+    }
+}
+
+fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+fn run_case(name: &str) -> ExitCode {
+    let Some(spec) = case_spec(name) else {
+        eprintln!("powderbed bench: unknown case {name}");
+        return ExitCode::from(2);
+    };
+    let start = Instant::now();
+    let (p, stats) = match deposit_with_stats(&spec, 1, None, &mut NoObserver) {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("powderbed bench: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let secs = start.elapsed().as_secs_f64();
+    let n = p.spheres.len() as f64;
+    let rss = peak_rss_bytes().unwrap_or(0);
+    println!(
+        "{}",
+        serde_json::json!({
+            "case": name, "spheres": p.spheres.len(), "seconds": secs, "spheres_per_s": n / secs,
+            "peak_rss_bytes": rss, "rss_bytes_per_sphere": rss as f64 / n,
+            "engine_heap_bytes_per_sphere": stats.heap_bytes as f64 / n,
+            "events_per_sphere": stats.events as f64 / n, "anomalies": stats.anomalies,
+        })
+    );
+    ExitCode::SUCCESS
+}
+
+/// Runs the benchmark; prints a Markdown table on stdout.
+pub fn bench(a: BenchArgs) -> ExitCode {
+    if let Some(c) = &a.case {
+        return run_case(c);
+    }
+    let exe = match std::env::current_exe() {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("powderbed bench: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    println!("| case | spheres | seconds | spheres/s | peak RSS (MB) | RSS bytes/sphere | engine heap bytes/sphere | events/sphere |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|");
+    let mut secs_by_case = std::collections::HashMap::new();
+    for case in &a.cases {
+        let mut best: Option<serde_json::Value> = None;
+        for _ in 0..a.repeat.max(1) {
+            let out = match Command::new(&exe).args(["bench", "--case", case]).output() {
+                Ok(o) if o.status.success() => o,
+                Ok(o) => {
+                    eprintln!("{case}: {}", String::from_utf8_lossy(&o.stderr));
+                    return ExitCode::FAILURE;
+                }
+                Err(e) => {
+                    eprintln!("{case}: {e}");
+                    return ExitCode::FAILURE;
+                }
+            };
+            let v: serde_json::Value = match serde_json::from_slice(&out.stdout) {
+                Ok(v) => v,
+                Err(e) => {
+                    eprintln!("{case}: bad output: {e}");
+                    return ExitCode::FAILURE;
+                }
+            };
+            let faster = best.as_ref().is_none_or(|b| v["seconds"].as_f64() < b["seconds"].as_f64());
+            if faster {
+                best = Some(v);
+            }
+        }
+        let Some(v) = best else { continue };
+        let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+        secs_by_case.insert(case.clone(), f("seconds"));
+        println!(
+            "| {case} | {} | {:.3} | {:.0} | {:.1} | {:.0} | {:.0} | {:.2} |",
+            v["spheres"],
+            f("seconds"),
+            f("spheres_per_s"),
+            f("peak_rss_bytes") / 1e6,
+            f("rss_bytes_per_sphere"),
+            f("engine_heap_bytes_per_sphere"),
+            f("events_per_sphere"),
+        );
+    }
+    if let (Some(a6), Some(a5)) = (secs_by_case.get("mono-1e6"), secs_by_case.get("mono-1e5")) {
+        println!("\ntime(10^6) / time(10^5) = {:.2}", a6 / a5);
+    }
+    ExitCode::SUCCESS
+}

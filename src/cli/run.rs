@@ -1,0 +1,118 @@
+//! `powderbed run JOB.json --out DIR [--drops FILE]`.
+
+use crate::engine::{Observer, Progress};
+use crate::export::write_run_dir;
+use crate::job::run_job;
+use crate::rng::fresh_seed;
+use crate::spec::{JobSpec, Limits, read_drops_csv};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// `powderbed run JOB.json --out DIR`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct RunArgs {
+    /// The job specification (JSON).
+    pub job: PathBuf,
+    /// Output directory (created if missing): packing.csv, summary.json, porosity.json,
+    /// porosity_z.csv, porosity_x.csv.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Explicit drops (CSV header `diameter_um,x_um,y_um`) instead of sampling.
+    #[arg(long)]
+    pub drops: Option<PathBuf>,
+    /// Largest number of spheres a job may need.
+    #[arg(long, default_value_t = Limits::default().max_particles)]
+    pub max_particles: u64,
+}
+
+struct Bar(Option<ProgressBar>);
+
+impl Observer for Bar {
+    fn on_progress(&mut self, p: &Progress) {
+        if let Some(b) = &self.0 {
+            b.set_length(p.total);
+            b.set_position(p.placed);
+            b.set_message(format!("mean height {:.1} um", p.mean_height_um));
+        }
+    }
+}
+
+fn usage_error(msg: impl std::fmt::Display) -> ExitCode {
+    eprintln!("powderbed run: {msg}");
+    ExitCode::from(2)
+}
+
+/// Runs the command; see the module doc for exit statuses.
+pub fn run(a: RunArgs) -> ExitCode {
+    let limits = Limits { max_particles: a.max_particles };
+    let bytes = match std::fs::read(&a.job) {
+        Ok(b) => b,
+        Err(e) => return usage_error(format_args!("cannot read {}: {e}", a.job.display())),
+    };
+    let spec = match JobSpec::from_json(&bytes, &limits) {
+        Ok(s) => s,
+        Err(e) => return usage_error(format_args!("{}:\n{e}", a.job.display())),
+    };
+    let drops = match &a.drops {
+        None => None,
+        Some(path) => {
+            let file = match std::fs::File::open(path) {
+                Ok(f) => f,
+                Err(e) => return usage_error(format_args!("cannot read {}: {e}", path.display())),
+            };
+            match read_drops_csv(file, &spec) {
+                Ok(d) => Some(d),
+                Err(e) => {
+                    let lines: Vec<String> =
+                        e.0.iter().map(|f| format!("{}: {}", f.pointer, f.detail)).collect();
+                    return usage_error(format_args!("{}:\n{}", path.display(), lines.join("\n")));
+                }
+            }
+        }
+    };
+    let seed = spec.seed.unwrap_or_else(fresh_seed);
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = ProgressBar::new(0);
+        b.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} spheres {per_sec} {msg} (eta {eta})")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let mut obs = Bar(bar);
+    let out = match run_job(&spec, seed, drops.as_deref(), &mut obs) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("powderbed run: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    if let Some(b) = &obs.0 {
+        b.finish_and_clear();
+    }
+    if let Err(e) = std::fs::create_dir_all(&a.out)
+        .and_then(|()| write_run_dir(&a.out, &out.packing, &out.analysis, &out.summary))
+    {
+        eprintln!("powderbed run: cannot write {}: {e}", a.out.display());
+        return ExitCode::FAILURE;
+    }
+    let s = &out.summary;
+    let fmt = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.4}"));
+    eprintln!(
+        "{} spheres, seed {}, bulk porosity {}, apparent porosity {}, surface {:.2} +- {:.2} um, {:.0} spheres/s -> {}",
+        s.particles,
+        seed,
+        fmt(s.porosity_bulk),
+        fmt(s.porosity_apparent),
+        s.surface_height_mean_um,
+        s.surface_roughness_um,
+        s.spheres_per_s.unwrap_or(0.0),
+        a.out.display()
+    );
+    if out.stats.anomalies > 0 {
+        eprintln!("powderbed run: warning: {} descents ended without a valid motion", out.stats.anomalies);
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,93 @@
+//! `powderbed run` as a user runs it.
+
+use std::process::Command;
+
+fn powderbed() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_powderbed"))
+}
+
+#[test]
+fn run_writes_every_result_file_and_matches_the_library() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = dir.path().join("job.json");
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":100,"y_um":100},
+            "particles":1500,"seed":4}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let st = powderbed().args(["run"]).arg(&job).arg("--out").arg(&out).status().unwrap();
+    assert!(st.success());
+    for f in ["packing.csv", "summary.json", "porosity.json", "porosity_z.csv", "porosity_x.csv"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(out.join("packing.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("id,x_um,y_um,z_um,radius_um,rest,contacts"));
+    assert_eq!(lines.count(), 1500);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["seed"], 4);
+    assert_eq!(summary["particles"], 1500);
+    // The same job through the library gives the same packing bytes.
+    let spec = crate::support::spec(&std::fs::read_to_string(&job).unwrap());
+    let lib = crate::support::run(&spec, 4);
+    let mut buf = Vec::new();
+    powderbed::export::write_packing_csv(&lib.packing, &mut buf).unwrap();
+    assert_eq!(buf, csv.as_bytes());
+}
+
+#[test]
+fn drops_file_replaces_sampling() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = dir.path().join("job.json");
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"monodisperse","diameter_um":2},"box":{"x_um":40,"y_um":40},"particles":2}"#,
+    )
+    .unwrap();
+    let drops = dir.path().join("drops.csv");
+    std::fs::write(&drops, "diameter_um,x_um,y_um\n2,20,20\n2,20.5,20\n").unwrap();
+    let out = dir.path().join("out");
+    let st = powderbed().arg("run").arg(&job).arg("--drops").arg(&drops).arg("--out").arg(&out).status().unwrap();
+    assert!(st.success());
+    let csv = std::fs::read_to_string(out.join("packing.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 3);
+    assert!(rows[1].starts_with("0,20,20,1,1,floor,"), "{}", rows[1]);
+}
+
+#[test]
+fn bad_job_exits_2_naming_every_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = dir.path().join("job.json");
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"uniform","min_um":20,"max_um":10},"box":{"x_um":-5,"y_um":100},"particles":10}"#,
+    )
+    .unwrap();
+    let o = powderbed().arg("run").arg(&job).arg("--out").arg(dir.path().join("o")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("/psd/min_um"), "{err}");
+    assert!(err.contains("/box/x_um"), "{err}");
+    // Malformed JSON too.
+    std::fs::write(&job, "{ not json").unwrap();
+    let o = powderbed().arg("run").arg(&job).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn bad_drops_file_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = dir.path().join("job.json");
+    std::fs::write(&job, r#"{"psd":{"kind":"monodisperse","diameter_um":2},"box":{"x_um":40,"y_um":40},"particles":2}"#).unwrap();
+    let drops = dir.path().join("drops.csv");
+    std::fs::write(&drops, "diameter_um,x_um,y_um\n-2,20,20\n2,99,20\n").unwrap();
+    let o = powderbed().arg("run").arg(&job).arg("--drops").arg(&drops).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("/drops/0/diameter_um"), "{err}");
+    assert!(err.contains("/drops/1/x_um"), "{err}");
+}

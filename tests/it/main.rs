@@ -1,0 +1,14 @@
+//! Black-box tests of the engine, the analysis and the command line, through the public
+//! API. One binary; its modules:
+//! - `support`: building jobs from JSON and running them;
+//! - `validation`: the reference figures of MODEL.md 6 (packing fraction, coordination,
+//!   rest kinds, ballistic deposition) with the invariant checker on every bed;
+//! - `degenerate`: hand-built drops for the event solvers' degenerate cases;
+//! - `determinism`: same seed, same bytes; other seed, other packing;
+//! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input.
+
+mod cli;
+mod degenerate;
+mod determinism;
+mod support;
+mod validation;
