@@ -1,30 +1,163 @@
-//! Particle size distributions (STUB: monodisperse only; the PSD helper replaces this).
+//! Particle size distributions, sampled by number with one uniform draw (MODEL.md 2).
+//!
+//! A `SizeDistribution` is built by one constructor per kind of the job's `psd`
+//! (`monodisperse`, `uniform`, `normal`, `lognormal`, `percentiles`, `table`, `cumulative`,
+//! in `kinds.rs`), each with the `Basis` its fractions or percentiles are stated on. Sampling
+//! is always by number: a volume-basis density `q3(d)` becomes `q0(d) ~ q3(d) / d^3`.
+//!
+//! Representation (`table.rs`): a monodisperse distribution is its diameter, returned
+//! exactly. Every other kind is a number CDF tabulated on about 8,000 nodes (a grid uniform in
+//! `d` merged with one uniform in `ln d`, plus every bin edge), with the mass of each
+//! interval integrated by Gauss-Legendre, and `sample` inverts it exactly for a density
+//! linear inside each interval: sampled quantiles agree with the analytic ones to about
+//! `1e-10` relative (tested to `1e-9`), and `sample` is nondecreasing in `u` bit for bit.
+//! Normal and lognormal tails are cut at `TAIL_SIGMAS` (mass beyond `1e-30`), so `d_min`
+//! and `d_max` are the bounds a draw can actually reach.
+//!
+//! Everything transcendental goes through `crate::math::det` (libm): a distribution built
+//! from the same parameters samples the same bits on every machine.
+//!
+//! Exports: `SizeDistribution`, `Basis`, `Bin`, `CurvePoint`, `ParamError`,
+//! `PercentileFit`, and the constants `TAIL_SIGMAS`, `DEFAULT_BOUND_SIGMAS`,
+//! `MAX_SIZE_RATIO`, `FRACTION_SUM_TOL`, `MAX_TABLE_ROWS`.
+
+mod fit;
+mod kinds;
+pub mod normal;
+mod shape;
+mod table;
+#[cfg(test)]
+mod tests;
+
+pub use fit::{DEFAULT_BOUND_SIGMAS, PercentileFit};
+pub use kinds::{Bin, CurvePoint, FRACTION_SUM_TOL, MAX_SIZE_RATIO, MAX_TABLE_ROWS, ParamError};
+pub use shape::{Basis, TAIL_SIGMAS};
+
+use shape::Shape;
+use std::sync::Arc;
+use table::Table;
 
 /// A size distribution sampled by number with one uniform draw (MODEL.md 2).
+/// Cheap to clone: the table is shared.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SizeDistribution {
-    d: f64,
+    repr: Repr,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Repr {
+    /// Every sphere has this diameter, micrometres.
+    Mono(f64),
+    Tabulated(Arc<Tabulated>),
+}
+
+#[derive(Debug, PartialEq)]
+struct Tabulated {
+    shape: Shape,
+    basis: Basis,
+    table: Table,
+    fit: Option<PercentileFit>,
 }
 
 impl SizeDistribution {
-    /// All spheres of diameter `d_um`.
+    /// All spheres of diameter `d_um` (micrometres; the caller guarantees `> 0` and finite:
+    /// `try_monodisperse` checks).
     pub fn monodisperse(d_um: f64) -> Self {
-        Self { d: d_um }
+        Self {
+            repr: Repr::Mono(d_um),
+        }
     }
-    /// The diameter (micrometres) at number-CDF value `u` in `[0, 1)`.
-    pub fn sample(&self, _u: f64) -> f64 {
-        self.d
+
+    /// Tabulates a continuous shape; `None` when it holds no mass.
+    fn tabulated(shape: Shape, basis: Basis, fit: Option<PercentileFit>) -> Option<Self> {
+        let table = Table::build(&shape, basis)?;
+        Some(Self {
+            repr: Repr::Tabulated(Arc::new(Tabulated {
+                shape,
+                basis,
+                table,
+                fit,
+            })),
+        })
     }
+
+    /// The diameter (micrometres) at number-CDF value `u` in `[0, 1)`: a pure, deterministic
+    /// function, nondecreasing in `u`, with values in `[d_min, d_max]`. `u` outside `[0, 1]`
+    /// is clamped; NaN gives `d_min`.
+    pub fn sample(&self, u: f64) -> f64 {
+        match &self.repr {
+            Repr::Mono(d) => *d,
+            Repr::Tabulated(t) => t.table.sample(u),
+        }
+    }
+
+    /// The number-basis quantile at `p` (the same function as `sample`).
+    pub fn quantile(&self, p: f64) -> f64 {
+        self.sample(p)
+    }
+
     /// Smallest diameter that can be drawn, micrometres.
     pub fn d_min(&self) -> f64 {
-        self.d
+        match &self.repr {
+            Repr::Mono(d) => *d,
+            Repr::Tabulated(t) => t.table.d_min(),
+        }
     }
+
     /// Largest diameter that can be drawn, micrometres.
     pub fn d_max(&self) -> f64 {
-        self.d
+        match &self.repr {
+            Repr::Mono(d) => *d,
+            Repr::Tabulated(t) => t.table.d_max(),
+        }
     }
-    /// Number-weighted mean sphere volume, um^3.
+
+    /// Number-weighted mean diameter `E[d]`, micrometres.
+    pub fn mean_diameter_um(&self) -> f64 {
+        match &self.repr {
+            Repr::Mono(d) => *d,
+            Repr::Tabulated(t) => t.table.mean_d(),
+        }
+    }
+
+    /// Number-weighted mean sphere volume `pi/6 E[d^3]`, um^3.
     pub fn mean_volume_um3(&self) -> f64 {
-        std::f64::consts::PI / 6.0 * self.d.powi(3)
+        let d3 = match &self.repr {
+            Repr::Mono(d) => d * d * d,
+            Repr::Tabulated(t) => t.table.mean_d3(),
+        };
+        std::f64::consts::PI / 6.0 * d3
+    }
+
+    /// Fraction of the spheres, by number, with diameter at most `d_um`.
+    pub fn number_cdf(&self, d_um: f64) -> f64 {
+        self.cdf(d_um, false)
+    }
+
+    /// Fraction of the total sphere volume in spheres of diameter at most `d_um`.
+    pub fn volume_cdf(&self, d_um: f64) -> f64 {
+        self.cdf(d_um, true)
+    }
+
+    fn cdf(&self, d_um: f64, volume: bool) -> f64 {
+        match &self.repr {
+            Repr::Mono(d) => {
+                if d_um >= *d {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Repr::Tabulated(t) => t.table.cdf_at(&t.shape, t.basis, d_um, volume),
+        }
+    }
+
+    /// The fit behind a `percentiles` distribution (its median, sigma, bounds and RMS
+    /// residual in `ln d`); `None` for every other kind.
+    pub fn percentile_fit(&self) -> Option<PercentileFit> {
+        match &self.repr {
+            Repr::Tabulated(t) => t.fit,
+            Repr::Mono(_) => None,
+        }
     }
 }
