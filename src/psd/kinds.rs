@@ -14,6 +14,9 @@ pub const FRACTION_SUM_TOL: f64 = 1e-6;
 /// Largest `d_max / d_min` accepted: past it the bed is not one powder layer (and the
 /// tables lose resolution at the small end).
 pub const MAX_SIZE_RATIO: f64 = 1e5;
+/// Narrowest normal (`std_um / mean_um`) or lognormal (`sigma`) accepted: a narrower one
+/// is a monodisperse powder and should say so.
+pub const MIN_REL_WIDTH: f64 = 1e-9;
 /// Most bins of a table or points of a cumulative curve.
 pub const MAX_TABLE_ROWS: usize = 10_000;
 
@@ -146,8 +149,15 @@ impl SizeDistribution {
         basis: Basis,
     ) -> Result<Self, Vec<ParamError>> {
         let mut errs = vec![];
-        positive(&mut errs, "mean_um", mean_um);
-        positive(&mut errs, "std_um", std_um);
+        if positive(&mut errs, "mean_um", mean_um) & positive(&mut errs, "std_um", std_um)
+            && std_um < MIN_REL_WIDTH * mean_um
+        {
+            push(
+                &mut errs,
+                "std_um",
+                format!("is below {MIN_REL_WIDTH:e} mean_um: use monodisperse"),
+            );
+        }
         let ok = positive(&mut errs, "min_um", min_um) & positive(&mut errs, "max_um", max_um);
         if ok {
             bounds(&mut errs, min_um, max_um, "min_um", "max_um");
@@ -175,7 +185,14 @@ impl SizeDistribution {
         let ok = positive(&mut errs, "median_um", median_um) & positive(&mut errs, "sigma", sigma);
         let lo_ok = min_um.is_none_or(|v| positive(&mut errs, "min_um", v));
         let hi_ok = max_um.is_none_or(|v| positive(&mut errs, "max_um", v));
-        if !(ok && lo_ok && hi_ok) {
+        if ok && sigma < MIN_REL_WIDTH {
+            push(
+                &mut errs,
+                "sigma",
+                format!("is below {MIN_REL_WIDTH:e}: use monodisperse"),
+            );
+        }
+        if !(errs.is_empty() && lo_ok && hi_ok) {
             return Err(errs);
         }
         let mu = det::ln(median_um);

@@ -19,7 +19,7 @@
 //!
 //! Exports: `SizeDistribution`, `Basis`, `Bin`, `CurvePoint`, `ParamError`,
 //! `PercentileFit`, and the constants `TAIL_SIGMAS`, `DEFAULT_BOUND_SIGMAS`,
-//! `MAX_SIZE_RATIO`, `FRACTION_SUM_TOL`, `MAX_TABLE_ROWS`.
+//! `MAX_SIZE_RATIO`, `MIN_REL_WIDTH`, `FRACTION_SUM_TOL`, `MAX_TABLE_ROWS`.
 
 mod fit;
 mod kinds;
@@ -30,7 +30,9 @@ mod table;
 mod tests;
 
 pub use fit::{DEFAULT_BOUND_SIGMAS, PercentileFit};
-pub use kinds::{Bin, CurvePoint, FRACTION_SUM_TOL, MAX_SIZE_RATIO, MAX_TABLE_ROWS, ParamError};
+pub use kinds::{
+    Bin, CurvePoint, FRACTION_SUM_TOL, MAX_SIZE_RATIO, MAX_TABLE_ROWS, MIN_REL_WIDTH, ParamError,
+};
 pub use shape::{Basis, TAIL_SIGMAS};
 
 use shape::Shape;

@@ -88,13 +88,17 @@ impl Shape {
     pub fn basis_density(&self, piece: usize, d: f64) -> f64 {
         match *self {
             Shape::Uniform { .. } => 1.0,
-            Shape::Normal { mean, std, .. } => {
+            // Scaled by the density's largest value inside the bounds (at `z0`), so bounds
+            // far out in a tail do not underflow; a constant factor changes nothing else.
+            Shape::Normal { mean, std, lo, hi } => {
                 let z = (d - mean) / std;
-                det::exp(-0.5 * z * z)
+                let z0 = (mean.clamp(lo, hi) - mean) / std;
+                det::exp(-0.5 * (z - z0) * (z + z0))
             }
-            Shape::LogNormal { mu, sigma, .. } => {
+            Shape::LogNormal { mu, sigma, lo, hi } => {
                 let z = (det::ln(d) - mu) / sigma;
-                det::exp(-0.5 * z * z) / d
+                let z0 = (mu.clamp(det::ln(lo), det::ln(hi)) - mu) / sigma;
+                det::exp(-0.5 * (z - z0) * (z + z0)) / d
             }
             Shape::Bins { ref bins } => bins[piece].2,
         }
