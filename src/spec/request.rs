@@ -1,1 +1,192 @@
-//! The wire format of a job (STUB; the spec helper replaces this).
+//! The wire format of a job: what a client sends (JSON), parsed with serde and checked by
+//! `validate.rs` into a `JobSpec`. Every object denies unknown fields; every optional field
+//! is omitted when serialising, so a request echoes back as it came (with its defaults
+//! still implicit). `schema.rs` describes the same format as JSON Schema.
+
+use super::Boundary;
+use crate::psd::{Basis, Bin, CurvePoint};
+use serde::{Deserialize, Deserializer, Serialize};
+
+/// A job as sent by a client.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JobRequest {
+    /// The particle size distribution.
+    pub psd: PsdRequest,
+    /// The domain (`"box"` on the wire).
+    #[serde(rename = "box")]
+    pub bed: BoxRequest,
+    /// Number of spheres to drop; at least one of this and `box.z_um` is required.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub particles: Option<u64>,
+    /// Lateral boundary; default periodic.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boundary: Option<Boundary>,
+    /// Adhesion: absent, `null` or `false` for none, `true` for the defaults, or an object.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adhesion: Option<AdhesionRequest>,
+    /// Seed of the job's generator; absent: the service draws one and records it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Analysis parameters, each optional.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analysis: Option<AnalysisRequest>,
+}
+
+/// A size distribution, tagged by `kind`. Sizes in micrometres; `basis` (default volume)
+/// says what the fractions, percentiles or density count (ignored by `monodisperse`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum PsdRequest {
+    Monodisperse {
+        diameter_um: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        basis: Option<Basis>,
+    },
+    Uniform {
+        min_um: f64,
+        max_um: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        basis: Option<Basis>,
+    },
+    Normal {
+        mean_um: f64,
+        std_um: f64,
+        min_um: f64,
+        max_um: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        basis: Option<Basis>,
+    },
+    Lognormal {
+        median_um: f64,
+        /// Standard deviation of `ln d`.
+        sigma: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        min_um: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_um: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        basis: Option<Basis>,
+    },
+    Percentiles {
+        d10_um: f64,
+        d50_um: f64,
+        d90_um: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        min_um: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_um: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        basis: Option<Basis>,
+    },
+    Table {
+        bins: Vec<Bin>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        basis: Option<Basis>,
+    },
+    Cumulative {
+        points: Vec<CurvePoint>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        basis: Option<Basis>,
+    },
+}
+
+impl PsdRequest {
+    /// Every `kind`, in the order of the enum.
+    pub const KINDS: [&'static str; 7] = [
+        "monodisperse",
+        "uniform",
+        "normal",
+        "lognormal",
+        "percentiles",
+        "table",
+        "cumulative",
+    ];
+
+    /// The basis the request states, or the default (volume).
+    pub fn basis(&self) -> Basis {
+        match self {
+            PsdRequest::Monodisperse { basis, .. }
+            | PsdRequest::Uniform { basis, .. }
+            | PsdRequest::Normal { basis, .. }
+            | PsdRequest::Lognormal { basis, .. }
+            | PsdRequest::Percentiles { basis, .. }
+            | PsdRequest::Table { basis, .. }
+            | PsdRequest::Cumulative { basis, .. } => basis.unwrap_or_default(),
+        }
+    }
+}
+
+/// The domain, micrometres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxRequest {
+    pub x_um: f64,
+    pub y_um: f64,
+    /// Layer height to fill (stop when the mean surface height reaches it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z_um: Option<f64>,
+}
+
+/// `adhesion`: a flag or an object of optional parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum AdhesionRequest {
+    /// `true`: adhesion with every default; `false`: none.
+    Enabled(bool),
+    Params(AdhesionParams),
+}
+
+/// Adhesion parameters; each absent one takes its default (`spec::DEFAULT_*`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdhesionParams {
+    /// Default true: an object switches adhesion on unless it says otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub enabled: Option<bool>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hamaker_j: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gap_nm: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_kg_m3: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond_threshold: Option<f64>,
+}
+
+/// Written by hand rather than `untagged` so that a mistake inside the object is reported
+/// as itself (an unknown field, a wrong type) instead of "matched no variant".
+impl<'de> Deserialize<'de> for AdhesionRequest {
+    fn deserialize<D: Deserializer<'de>>(de: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = AdhesionRequest;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("true, false or an object of adhesion parameters")
+            }
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Self::Value, E> {
+                Ok(AdhesionRequest::Enabled(v))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<Self::Value, A::Error> {
+                let de = serde::de::value::MapAccessDeserializer::new(map);
+                AdhesionParams::deserialize(de).map(AdhesionRequest::Params)
+            }
+        }
+        de.deserialize_any(Visitor)
+    }
+}
+
+/// Analysis parameters, micrometres; each absent one takes the bed's default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisRequest {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bin_um: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub segment_um: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile_y_um: Option<f64>,
+}

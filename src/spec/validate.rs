@@ -1,4 +1,12 @@
-//! Validation of a `JobRequest` into a `JobSpec` (STUB; the spec helper replaces this).
+//! Validation of a `JobRequest` into a `JobSpec`: every problem found at once, each located
+//! by a JSON pointer to its field (RFC 6901), so a client can fix them all in one go.
+
+use super::request::{AdhesionRequest, JobRequest, PsdRequest};
+use super::{
+    Adhesion, AnalysisParams, Boundary, DEFAULT_BOND_THRESHOLD, DEFAULT_DENSITY_KG_M3,
+    DEFAULT_GAP_NM, DEFAULT_HAMAKER_J, JobSpec, estimate_spheres,
+};
+use crate::psd::{ParamError, SizeDistribution};
 
 /// One problem with the job, located by a JSON pointer (RFC 6901).
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -7,9 +15,10 @@ pub struct FieldError {
     pub detail: String,
 }
 
-/// Every problem found in a job.
+/// Every problem found in a job. Displays one problem per line as `/pointer: sentence`
+/// (a problem with the whole job shows the sentence alone).
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("invalid job specification")]
+#[error("{}", render(.0))]
 pub struct ValidationErrors(pub Vec<FieldError>);
 
 /// Limits that depend on the deployment, not the job.
@@ -21,6 +30,246 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Self { max_particles: 5_000_000 }
+        Self {
+            max_particles: 5_000_000,
+        }
+    }
+}
+
+impl std::fmt::Display for FieldError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.pointer.is_empty() {
+            f.write_str(&self.detail)
+        } else {
+            write!(f, "{}: {}", self.pointer, self.detail)
+        }
+    }
+}
+
+fn render(errors: &[FieldError]) -> String {
+    let lines: Vec<String> = errors.iter().map(ToString::to_string).collect();
+    lines.join("\n")
+}
+
+impl ValidationErrors {
+    /// Whether some problem is at exactly `pointer`.
+    pub fn has(&self, pointer: &str) -> bool {
+        self.0.iter().any(|e| e.pointer == pointer)
+    }
+    /// The pointers, in the order found.
+    pub fn pointers(&self) -> Vec<&str> {
+        self.0.iter().map(|e| e.pointer.as_str()).collect()
+    }
+}
+
+/// Collects problems.
+#[derive(Default)]
+pub(crate) struct Problems(pub Vec<FieldError>);
+
+impl Problems {
+    pub fn push(&mut self, pointer: impl Into<String>, detail: impl Into<String>) {
+        self.0.push(FieldError {
+            pointer: pointer.into(),
+            detail: detail.into(),
+        });
+    }
+    /// Checks `v > 0` and finite.
+    pub fn positive(&mut self, pointer: &str, v: f64) -> bool {
+        self.check(pointer, v, v > 0.0, "must be positive")
+    }
+    fn check(&mut self, pointer: &str, v: f64, ok: bool, what: &str) -> bool {
+        if !v.is_finite() {
+            self.push(pointer, "must be a finite number");
+            false
+        } else if !ok {
+            self.push(pointer, format!("{what} (got {v})"));
+            false
+        } else {
+            true
+        }
+    }
+    pub fn into_result<T>(self, value: impl FnOnce() -> T) -> Result<T, ValidationErrors> {
+        if self.0.is_empty() {
+            Ok(value())
+        } else {
+            Err(ValidationErrors(self.0))
+        }
+    }
+}
+
+fn psd(req: &PsdRequest, p: &mut Problems) -> Option<SizeDistribution> {
+    let basis = req.basis();
+    let r = match *req {
+        PsdRequest::Monodisperse { diameter_um, .. } => {
+            SizeDistribution::try_monodisperse(diameter_um)
+        }
+        PsdRequest::Uniform { min_um, max_um, .. } => {
+            SizeDistribution::uniform(min_um, max_um, basis)
+        }
+        PsdRequest::Normal {
+            mean_um,
+            std_um,
+            min_um,
+            max_um,
+            ..
+        } => SizeDistribution::normal(mean_um, std_um, min_um, max_um, basis),
+        PsdRequest::Lognormal {
+            median_um,
+            sigma,
+            min_um,
+            max_um,
+            ..
+        } => SizeDistribution::lognormal(median_um, sigma, min_um, max_um, basis),
+        PsdRequest::Percentiles {
+            d10_um,
+            d50_um,
+            d90_um,
+            min_um,
+            max_um,
+            ..
+        } => SizeDistribution::percentiles(d10_um, d50_um, d90_um, min_um, max_um, basis),
+        PsdRequest::Table { ref bins, .. } => SizeDistribution::table(bins, basis),
+        PsdRequest::Cumulative { ref points, .. } => SizeDistribution::cumulative(points, basis),
+    };
+    r.map_err(|errs: Vec<ParamError>| {
+        for e in errs {
+            let pointer = if e.field.is_empty() {
+                "/psd".to_string()
+            } else {
+                format!("/psd/{}", e.field)
+            };
+            p.push(pointer, e.detail);
+        }
+    })
+    .ok()
+}
+
+fn adhesion(req: Option<&AdhesionRequest>, p: &mut Problems) -> Option<Adhesion> {
+    let defaults = Adhesion {
+        hamaker_j: DEFAULT_HAMAKER_J,
+        gap_nm: DEFAULT_GAP_NM,
+        density_kg_m3: DEFAULT_DENSITY_KG_M3,
+        bond_threshold: DEFAULT_BOND_THRESHOLD,
+    };
+    let params = match req? {
+        AdhesionRequest::Enabled(false) => return None,
+        AdhesionRequest::Enabled(true) => return Some(defaults),
+        AdhesionRequest::Params(params) => params,
+    };
+    let a = Adhesion {
+        hamaker_j: params.hamaker_j.unwrap_or(defaults.hamaker_j),
+        gap_nm: params.gap_nm.unwrap_or(defaults.gap_nm),
+        density_kg_m3: params.density_kg_m3.unwrap_or(defaults.density_kg_m3),
+        bond_threshold: params.bond_threshold.unwrap_or(defaults.bond_threshold),
+    };
+    // Checked even when disabled: a wrong value is wrong either way.
+    p.positive("/adhesion/hamaker_j", a.hamaker_j);
+    p.positive("/adhesion/gap_nm", a.gap_nm);
+    p.positive("/adhesion/density_kg_m3", a.density_kg_m3);
+    p.check(
+        "/adhesion/bond_threshold",
+        a.bond_threshold,
+        a.bond_threshold >= 0.0,
+        "must not be negative",
+    );
+    params.enabled.unwrap_or(true).then_some(a)
+}
+
+impl JobSpec {
+    /// Checks every field of `req` and builds the spec, or returns every problem found.
+    pub fn from_request(req: &JobRequest, limits: &Limits) -> Result<JobSpec, ValidationErrors> {
+        let mut p = Problems::default();
+        let dist = psd(&req.psd, &mut p);
+        let boundary = req.boundary.unwrap_or_default();
+        let b = &req.bed;
+        let sides = [("/box/x_um", b.x_um), ("/box/y_um", b.y_um)];
+        let mut side_ok = [true; 2];
+        for (k, (ptr, l)) in sides.into_iter().enumerate() {
+            side_ok[k] = p.positive(ptr, l);
+            if let Some(d) = &dist
+                && l.is_finite()
+                && l > 0.0
+            {
+                let d_max = d.d_max();
+                match boundary {
+                    Boundary::Periodic if l <= 4.0 * d_max => p.push(
+                        ptr,
+                        format!(
+                            "must exceed 4 d_max = {} um for a periodic bed",
+                            4.0 * d_max
+                        ),
+                    ),
+                    Boundary::Walls if l <= d_max => p.push(
+                        ptr,
+                        format!("must exceed d_max = {d_max} um for a walled bed"),
+                    ),
+                    _ => {}
+                }
+            }
+        }
+        let z_ok = b.z_um.is_none_or(|z| p.positive("/box/z_um", z));
+        match req.particles {
+            Some(0) => p.push("/particles", "must be at least 1"),
+            None if b.z_um.is_none() => p.push(
+                "/particles",
+                "give particles, box.z_um or both: the job needs a rule to stop",
+            ),
+            _ => {}
+        }
+        let adhesion = adhesion(req.adhesion.as_ref(), &mut p);
+        let a = req.analysis.unwrap_or_default();
+        let analysis = AnalysisParams {
+            bin_um: a.bin_um,
+            segment_um: a.segment_um,
+            profile_y_um: a.profile_y_um,
+        };
+        if let Some(v) = a.bin_um {
+            p.positive("/analysis/bin_um", v);
+        }
+        if let Some(v) = a.segment_um {
+            p.positive("/analysis/segment_um", v);
+        }
+        if let Some(y) = a.profile_y_um {
+            let inside = y >= 0.0 && (!side_ok[1] || y <= b.y_um);
+            p.check(
+                "/analysis/profile_y_um",
+                y,
+                inside,
+                &format!("must lie in [0, box.y_um = {}]", b.y_um),
+            );
+        }
+        if let Some(d) = &dist
+            && side_ok == [true; 2]
+            && z_ok
+            && req.particles != Some(0)
+            && (req.particles.is_some() || b.z_um.is_some())
+        {
+            let (n, from_count) = estimate_spheres(d, b.x_um, b.y_um, b.z_um, req.particles);
+            if n > limits.max_particles {
+                let (ptr, what) = if from_count {
+                    ("/particles", "the job drops")
+                } else {
+                    ("/box/z_um", "filling this height needs about")
+                };
+                p.push(
+                    ptr,
+                    format!(
+                        "{what} {n} spheres, more than the limit of {}",
+                        limits.max_particles
+                    ),
+                );
+            }
+        }
+        p.into_result(|| JobSpec {
+            psd: dist.expect("no problems, so the distribution was built"),
+            lx_um: b.x_um,
+            ly_um: b.y_um,
+            layer_height_um: b.z_um,
+            particles: req.particles,
+            boundary,
+            adhesion,
+            seed: req.seed,
+            analysis,
+        })
     }
 }

@@ -1,0 +1,69 @@
+//! Why a job could not be read: malformed JSON or the wrong shape (the HTTP service answers
+//! 400), or a well-formed job with invalid values (422).
+
+use super::validate::ValidationErrors;
+
+/// A job that could not be turned into a `JobSpec`. Displays every problem one per line as
+/// `/pointer: sentence` (a problem with the document as a whole shows the sentence alone).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SpecError {
+    /// Not JSON, or JSON of the wrong shape (unknown kind or field, missing field, wrong
+    /// type). `pointer` locates the value serde stopped at when it can be told (`""`
+    /// otherwise); `message` is serde's, with line and column.
+    #[error("{}", line(pointer, message))]
+    Malformed { pointer: String, message: String },
+    /// Well-formed but with values out of range: every problem at once.
+    #[error("{0}")]
+    Invalid(ValidationErrors),
+}
+
+fn line(pointer: &str, message: &str) -> String {
+    if pointer.is_empty() {
+        message.to_string()
+    } else {
+        format!("{pointer}: {message}")
+    }
+}
+
+impl SpecError {
+    /// Builds the malformed case from serde's error and the path it stopped at.
+    pub(crate) fn malformed(err: serde_path_to_error::Error<serde_json::Error>) -> SpecError {
+        let mut pointer = to_pointer(err.path());
+        let message = err.inner().to_string();
+        // serde reports an unknown field at its parent object; point at the field itself.
+        if let Some(rest) = message.strip_prefix("unknown field `")
+            && let Some(end) = rest.find('`')
+        {
+            let field = &rest[..end];
+            if !pointer.ends_with(&format!("/{}", escape(field))) {
+                pointer.push('/');
+                pointer.push_str(&escape(field));
+            }
+        }
+        SpecError::Malformed { pointer, message }
+    }
+}
+
+fn escape(key: &str) -> String {
+    key.replace('~', "~0").replace('/', "~1")
+}
+
+/// RFC 6901 pointer of a serde path (`psd.bins[2].fraction` -> `/psd/bins/2/fraction`).
+fn to_pointer(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for seg in path.iter() {
+        match seg {
+            Segment::Seq { index } => {
+                out.push('/');
+                out.push_str(&index.to_string());
+            }
+            Segment::Map { key } => {
+                out.push('/');
+                out.push_str(&escape(key));
+            }
+            Segment::Enum { .. } | Segment::Unknown => {}
+        }
+    }
+    out
+}

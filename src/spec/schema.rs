@@ -1,0 +1,251 @@
+//! A hand-written JSON Schema (draft 2020-12) of the wire job, which the HTTP service
+//! publishes as the description of its process inputs. It states shapes and the simple
+//! ranges; the cross-field rules (bounds ordered, fractions summing to 1, the box against
+//! `d_max`, the sphere limit) are validation's and the schema only mentions them. The tests
+//! keep it in step with `request.rs`: every kind, and every field of every object.
+
+use serde_json::{Value, json};
+
+fn positive(description: &str) -> Value {
+    json!({"type": "number", "exclusiveMinimum": 0, "description": description})
+}
+
+fn basis() -> Value {
+    json!({
+        "enum": ["volume", "number"],
+        "default": "volume",
+        "description": "What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3)."
+    })
+}
+
+/// One `psd` kind: `kind` fixed to `name`, the given properties, and the required ones.
+fn kind(
+    name: &str,
+    description: &str,
+    mut props: serde_json::Map<String, Value>,
+    required: &[&str],
+) -> Value {
+    props.insert("kind".into(), json!({"const": name}));
+    props.insert("basis".into(), basis());
+    let mut req: Vec<&str> = vec!["kind"];
+    req.extend_from_slice(required);
+    json!({
+        "title": name,
+        "description": description,
+        "type": "object",
+        "properties": props,
+        "required": req,
+        "additionalProperties": false
+    })
+}
+
+fn props(pairs: &[(&str, Value)]) -> serde_json::Map<String, Value> {
+    pairs
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect()
+}
+
+fn psd_schema() -> Value {
+    let bin = json!({
+        "type": "object",
+        "properties": {
+            "min_um": positive("Lower edge, micrometres."),
+            "max_um": positive("Upper edge, micrometres (> min_um)."),
+            "fraction": {"type": "number", "minimum": 0, "maximum": 1}
+        },
+        "required": ["min_um", "max_um", "fraction"],
+        "additionalProperties": false
+    });
+    let point = json!({
+        "type": "object",
+        "properties": {
+            "d_um": positive("Diameter, micrometres, strictly increasing."),
+            "passing_pct": {"type": "number", "minimum": 0, "maximum": 100}
+        },
+        "required": ["d_um", "passing_pct"],
+        "additionalProperties": false
+    });
+    let lo = positive("Lower truncation bound, micrometres.");
+    let hi = positive("Upper truncation bound, micrometres.");
+    json!({
+        "description": "Particle size distribution, tagged by kind.",
+        "oneOf": [
+            kind("monodisperse", "Every sphere of one diameter.",
+                props(&[("diameter_um", positive("Diameter, micrometres."))]), &["diameter_um"]),
+            kind("uniform", "Density uniform in d between the bounds.",
+                props(&[("min_um", lo.clone()), ("max_um", hi.clone())]), &["min_um", "max_um"]),
+            kind("normal", "Normal in d, truncated to [min_um, max_um].",
+                props(&[("mean_um", positive("Mean, micrometres.")), ("std_um", positive("Standard deviation, micrometres.")),
+                        ("min_um", lo.clone()), ("max_um", hi.clone())]),
+                &["mean_um", "std_um", "min_um", "max_um"]),
+            kind("lognormal", "Normal in ln d, truncated; bounds default to median exp(-+4 sigma).",
+                props(&[("median_um", positive("Median, micrometres.")), ("sigma", positive("Standard deviation of ln d.")),
+                        ("min_um", lo.clone()), ("max_um", hi.clone())]),
+                &["median_um", "sigma"]),
+            kind("percentiles", "A truncated lognormal fitted to d10, d50, d90 (least squares in ln d).",
+                props(&[("d10_um", positive("10th percentile, micrometres.")), ("d50_um", positive("Median, micrometres.")),
+                        ("d90_um", positive("90th percentile, micrometres.")), ("min_um", lo), ("max_um", hi)]),
+                &["d10_um", "d50_um", "d90_um"]),
+            kind("table", "Bins with density uniform in d inside each; fractions sum to 1 within 1e-6.",
+                props(&[("bins", json!({"type": "array", "items": bin, "minItems": 1, "maxItems": crate::psd::MAX_TABLE_ROWS}))]),
+                &["bins"]),
+            kind("cumulative", "Cumulative passing curve, linear in d between points, from 0 % to 100 %.",
+                props(&[("points", json!({"type": "array", "items": point, "minItems": 2, "maxItems": crate::psd::MAX_TABLE_ROWS}))]),
+                &["points"])
+        ]
+    })
+}
+
+/// The JSON Schema of a job (`JobRequest`).
+pub fn job_json_schema() -> Value {
+    let adhesion_params = json!({
+        "type": "object",
+        "properties": {
+            "enabled": {"type": "boolean", "default": true},
+            "hamaker_j": {"type": "number", "exclusiveMinimum": 0, "default": super::DEFAULT_HAMAKER_J,
+                          "description": "Hamaker constant, J."},
+            "gap_nm": {"type": "number", "exclusiveMinimum": 0, "default": super::DEFAULT_GAP_NM,
+                       "description": "Surface gap of the force law, nanometres."},
+            "density_kg_m3": {"type": "number", "exclusiveMinimum": 0, "default": super::DEFAULT_DENSITY_KG_M3,
+                              "description": "Particle density, kg/m^3."},
+            "bond_threshold": {"type": "number", "minimum": 0, "default": super::DEFAULT_BOND_THRESHOLD,
+                               "description": "A sphere sticks when the sum of its contacts' Bond numbers reaches this."}
+        },
+        "additionalProperties": false
+    });
+    json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "powderbed job",
+        "description": "A poured powder layer: spheres drawn from psd dropped into box until particles or box.z_um is reached.",
+        "type": "object",
+        "properties": {
+            "psd": psd_schema(),
+            "box": {
+                "type": "object",
+                "description": "Domain, micrometres. Periodic: each side > 4 d_max; walls: > d_max.",
+                "properties": {
+                    "x_um": positive("Side along x, micrometres."),
+                    "y_um": positive("Side along y, micrometres."),
+                    "z_um": positive("Layer height to fill, micrometres.")
+                },
+                "required": ["x_um", "y_um"],
+                "additionalProperties": false
+            },
+            "particles": {"type": "integer", "minimum": 1, "description": "Spheres to drop."},
+            "boundary": {"enum": ["periodic", "walls"], "default": "periodic"},
+            "adhesion": {
+                "description": "false or absent: none; true: the defaults; an object: the given parameters.",
+                "oneOf": [{"type": "boolean"}, {"type": "null"}, adhesion_params]
+            },
+            "seed": {"type": "integer", "minimum": 0, "maximum": u64::MAX},
+            "analysis": {
+                "type": "object",
+                "properties": {
+                    "bin_um": positive("Profile bin width, micrometres (default d_max / 4)."),
+                    "segment_um": positive("Segment cube edge, micrometres (default 4 d_max)."),
+                    "profile_y_um": {"type": "number", "minimum": 0,
+                                     "description": "y of the reported row of segments, in [0, box.y_um] (default box.y_um / 2)."}
+                },
+                "additionalProperties": false
+            }
+        },
+        "required": ["psd", "box"],
+        "anyOf": [{"required": ["particles"]}, {"properties": {"box": {"required": ["z_um"]}}}],
+        "additionalProperties": false
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::{JobRequest, JobSpec, Limits, PsdRequest};
+    use std::collections::BTreeSet;
+
+    /// One example of each kind, every optional field set.
+    fn kind_examples() -> Vec<Value> {
+        vec![
+            json!({"kind": "monodisperse", "diameter_um": 10.0, "basis": "number"}),
+            json!({"kind": "uniform", "min_um": 5.0, "max_um": 15.0, "basis": "volume"}),
+            json!({"kind": "normal", "mean_um": 10.0, "std_um": 2.0, "min_um": 4.0, "max_um": 16.0, "basis": "number"}),
+            json!({"kind": "lognormal", "median_um": 8.0, "sigma": 0.5, "min_um": 1.0, "max_um": 16.0, "basis": "volume"}),
+            json!({"kind": "percentiles", "d10_um": 5.0, "d50_um": 9.0, "d90_um": 15.0, "min_um": 2.0, "max_um": 20.0, "basis": "volume"}),
+            json!({"kind": "table", "bins": [{"min_um": 5.0, "max_um": 10.0, "fraction": 0.25},
+                                             {"min_um": 10.0, "max_um": 20.0, "fraction": 0.75}], "basis": "volume"}),
+            json!({"kind": "cumulative", "points": [{"d_um": 5.0, "passing_pct": 0.0}, {"d_um": 12.0, "passing_pct": 55.0},
+                                                    {"d_um": 20.0, "passing_pct": 100.0}], "basis": "volume"}),
+        ]
+    }
+
+    fn keys(v: &Value) -> BTreeSet<String> {
+        v.as_object().unwrap().keys().cloned().collect()
+    }
+
+    fn schema_keys(s: &Value) -> BTreeSet<String> {
+        keys(&s["properties"])
+    }
+
+    #[test]
+    fn example_job_and_every_kind_deserialize_and_validate() {
+        let spec = JobSpec::from_json(crate::spec::tests::EXAMPLE.as_bytes(), &Limits::default());
+        assert!(spec.is_ok(), "{spec:?}");
+        for psd in kind_examples() {
+            let job = json!({"psd": psd, "box": {"x_um": 200.0, "y_um": 200.0}, "particles": 100});
+            let req: JobRequest = serde_json::from_value(job.clone()).unwrap();
+            assert_eq!(serde_json::to_value(&req).unwrap(), job, "echo of {psd}");
+            JobSpec::from_request(&req, &Limits::default()).unwrap();
+        }
+    }
+
+    #[test]
+    fn schema_lists_every_kind_with_the_fields_of_its_type() {
+        let schema = job_json_schema();
+        let kinds = schema["properties"]["psd"]["oneOf"].as_array().unwrap();
+        let consts: Vec<&str> = kinds
+            .iter()
+            .map(|k| k["properties"]["kind"]["const"].as_str().unwrap())
+            .collect();
+        assert_eq!(consts, PsdRequest::KINDS);
+        let examples = kind_examples();
+        assert_eq!(examples.len(), kinds.len());
+        for (ex, k) in examples.iter().zip(kinds) {
+            assert_eq!(keys(ex), schema_keys(k), "{}", ex["kind"]);
+            assert_eq!(k["additionalProperties"], json!(false));
+        }
+        let bins = &kinds[5]["properties"]["bins"]["items"];
+        assert_eq!(keys(&examples[5]["bins"][0]), schema_keys(bins));
+        let points = &kinds[6]["properties"]["points"]["items"];
+        assert_eq!(keys(&examples[6]["points"][0]), schema_keys(points));
+    }
+
+    #[test]
+    fn schema_objects_have_the_fields_of_their_types() {
+        let schema = job_json_schema();
+        let full: Value = serde_json::from_str(crate::spec::tests::EXAMPLE).unwrap();
+        // The example sets every optional field of every object.
+        let req: JobRequest = serde_json::from_value(full.clone()).unwrap();
+        let echoed = serde_json::to_value(&req).unwrap();
+        assert_eq!(keys(&echoed), schema_keys(&schema));
+        assert_eq!(
+            keys(&echoed["box"]),
+            schema_keys(&schema["properties"]["box"])
+        );
+        assert_eq!(
+            keys(&echoed["analysis"]),
+            schema_keys(&schema["properties"]["analysis"])
+        );
+        let adhesion = &schema["properties"]["adhesion"]["oneOf"][2];
+        assert_eq!(keys(&echoed["adhesion"]), schema_keys(adhesion));
+        let required: Vec<&str> = schema["required"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_str().unwrap())
+            .collect();
+        assert_eq!(required, ["psd", "box"]);
+        assert_eq!(
+            schema["properties"]["adhesion"]["oneOf"][2]["properties"]["gap_nm"]["default"],
+            json!(crate::spec::DEFAULT_GAP_NM)
+        );
+    }
+}
