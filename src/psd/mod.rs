@@ -2,7 +2,7 @@
 //!
 //! A `SizeDistribution` is built by one constructor per kind of the job's `psd`
 //! (`monodisperse`, `uniform`, `normal`, `lognormal`, `percentiles`, `table`, `cumulative`,
-//! in `kinds.rs`), each with the `Basis` its fractions or percentiles are stated on. Sampling
+//! in `kinds.rs` and `tabular.rs`), each with the `Basis` its fractions or percentiles are stated on. Sampling
 //! is always by number: a volume-basis density `q3(d)` becomes `q0(d) ~ q3(d) / d^3`.
 //!
 //! Representation (`table.rs`): a monodisperse distribution is its diameter, returned
@@ -26,14 +26,14 @@ mod kinds;
 pub mod normal;
 mod shape;
 mod table;
+mod tabular;
 #[cfg(test)]
 mod tests;
 
 pub use fit::{DEFAULT_BOUND_SIGMAS, PercentileFit};
-pub use kinds::{
-    Bin, CurvePoint, FRACTION_SUM_TOL, MAX_SIZE_RATIO, MAX_TABLE_ROWS, MIN_REL_WIDTH, ParamError,
-};
+pub use kinds::{FRACTION_SUM_TOL, MAX_SIZE_RATIO, MIN_REL_WIDTH, ParamError};
 pub use shape::{Basis, TAIL_SIGMAS};
+pub use tabular::{Bin, CurvePoint, MAX_TABLE_ROWS};
 
 use shape::Shape;
 use std::sync::Arc;

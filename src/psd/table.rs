@@ -43,7 +43,7 @@ const GAP: u32 = u32::MAX;
 
 /// A tabulated number distribution. Invariants: `d` strictly increasing; `cdf` and
 /// `volume_cdf` nondecreasing from exactly 0 to exactly 1; `number_total > 0`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub(crate) struct Table {
     /// Nodes, micrometres.
     d: Vec<f64>,
@@ -60,6 +60,18 @@ pub(crate) struct Table {
     number_total: f64,
     first_moment: f64,
     third_moment: f64,
+}
+
+/// A summary: the nodes would print thousands of numbers into every log line of a spec.
+impl std::fmt::Debug for Table {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Table")
+            .field("nodes", &self.d.len())
+            .field("d_min", &self.d_min())
+            .field("d_max", &self.d_max())
+            .field("mean_d", &self.mean_d())
+            .finish_non_exhaustive()
+    }
 }
 
 /// `integral of f over [a, b]` by 5-point Gauss-Legendre.

@@ -425,3 +425,13 @@ fn bad_parameters_are_all_reported() {
         ["diameter_um"]
     );
 }
+
+#[test]
+fn debug_output_stays_short() {
+    let d = SizeDistribution::lognormal(8.0, 0.5, None, None, Basis::Volume).unwrap();
+    let s = format!("{d:?}");
+    assert!(
+        s.len() < 400 && s.contains("LogNormal") && s.contains("nodes"),
+        "{s}"
+    );
+}
