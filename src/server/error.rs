@@ -233,10 +233,7 @@ impl IntoResponse for ApiError {
         }
         let mut resp = (status, body.to_string()).into_response();
         let h = resp.headers_mut();
-        h.insert(
-            header::CONTENT_TYPE,
-            HeaderValue::from_static("application/problem+json"),
-        );
+        h.insert(header::CONTENT_TYPE, HeaderValue::from_static("application/problem+json"));
         if let Some(s) = retry {
             h.insert(header::RETRY_AFTER, HeaderValue::from(s));
         }

@@ -54,9 +54,7 @@ impl DataDir {
         let probe = root.join(".write-probe");
         std::fs::write(&probe, b"ok")?;
         std::fs::remove_file(&probe)?;
-        Ok(Self {
-            root: root.to_path_buf(),
-        })
+        Ok(Self { root: root.to_path_buf() })
     }
 
     pub fn database(&self) -> PathBuf {

@@ -38,9 +38,7 @@ impl LiveJob {
 
     /// Asks the job to stop; a dismissal is never downgraded to a shutdown.
     pub fn request_stop(&self, why: StopReason) {
-        let _ = self
-            .stop
-            .compare_exchange(0, why as u8, Ordering::AcqRel, Ordering::Acquire);
+        let _ = self.stop.compare_exchange(0, why as u8, Ordering::AcqRel, Ordering::Acquire);
     }
 
     pub fn snapshot(&self) -> Snapshot {
@@ -61,10 +59,7 @@ impl Hub {
 
     pub fn insert(&self, rec: JobRecord) -> Arc<LiveJob> {
         let (tx, _) = watch::channel(Snapshot::of(rec.clone()));
-        let job = Arc::new(LiveJob {
-            tx,
-            stop: AtomicU8::new(0),
-        });
+        let job = Arc::new(LiveJob { tx, stop: AtomicU8::new(0) });
         self.lock().insert(rec.id, job.clone());
         job
     }

@@ -50,10 +50,7 @@ pub struct ServeArgs {
 
 /// Runs the service until SIGINT/SIGTERM.
 pub fn run_serve(args: ServeArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let flags = Overrides {
-        bind: args.bind,
-        data_dir: args.data_dir,
-    };
+    let flags = Overrides { bind: args.bind, data_dir: args.data_dir };
     let settings = Settings::load(args.config.as_deref(), &flags)?;
     telemetry::init_logging(settings.log_format);
     let rt = tokio::runtime::Builder::new_multi_thread()

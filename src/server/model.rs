@@ -55,10 +55,7 @@ impl JobStatus {
 
     /// No further change will happen.
     pub fn is_terminal(self) -> bool {
-        matches!(
-            self,
-            JobStatus::Successful | JobStatus::Failed | JobStatus::Dismissed
-        )
+        matches!(self, JobStatus::Successful | JobStatus::Failed | JobStatus::Dismissed)
     }
 }
 
@@ -94,11 +91,7 @@ pub struct Snapshot {
 
 impl Snapshot {
     pub fn of(rec: JobRecord) -> Self {
-        Self {
-            rec,
-            mean_height_um: None,
-            spheres_per_s: None,
-        }
+        Self { rec, mean_height_um: None, spheres_per_s: None }
     }
 
     /// Percent done, 0-100 (100 only once successful).

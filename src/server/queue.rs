@@ -51,11 +51,7 @@ impl Drop for Slot<'_> {
 
 impl JobQueue {
     pub fn new(capacity: usize) -> Self {
-        Self {
-            state: Mutex::default(),
-            ready: Condvar::new(),
-            capacity,
-        }
+        Self { state: Mutex::default(), ready: Condvar::new(), capacity }
     }
 
     fn lock(&self) -> MutexGuard<'_, State> {
@@ -70,10 +66,7 @@ impl JobQueue {
             return None;
         }
         s.reserved += 1;
-        Some(Slot {
-            queue: self,
-            live: true,
-        })
+        Some(Slot { queue: self, live: true })
     }
 
     /// Enqueues regardless of capacity (jobs recovered at start-up).

@@ -67,12 +67,9 @@ fn list_or_csv<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<String>, D::Error>
     }
     Ok(match Either::deserialize(d)? {
         Either::List(v) => v,
-        Either::One(s) => s
-            .split(',')
-            .map(str::trim)
-            .filter(|t| !t.is_empty())
-            .map(String::from)
-            .collect(),
+        Either::One(s) => {
+            s.split(',').map(str::trim).filter(|t| !t.is_empty()).map(String::from).collect()
+        }
     })
 }
 
@@ -104,9 +101,7 @@ impl Settings {
     /// Worker threads to start.
     pub fn worker_count(&self) -> usize {
         if self.workers == 0 {
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1)
+            std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
         } else {
             self.workers
         }
@@ -135,10 +130,7 @@ mod tests {
             jail.set_env("POWDERBED_AUTH_TOKENS", "a, b");
             jail.set_env("POWDERBED_BIND", "127.0.0.1:9000");
             jail.set_env("POWDERBED_UNRELATED", "ignored");
-            let flags = Overrides {
-                bind: Some("127.0.0.1:9001".parse().unwrap()),
-                data_dir: None,
-            };
+            let flags = Overrides { bind: Some("127.0.0.1:9001".parse().unwrap()), data_dir: None };
             let s = Settings::load(None, &flags).unwrap();
             assert_eq!(s.workers, 1);
             assert_eq!(s.auth_tokens, vec!["a".to_string(), "b".to_string()]);

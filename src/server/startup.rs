@@ -37,14 +37,9 @@ impl Application {
     /// Builds the service with `runner` in place of the engine (tests).
     pub async fn build_with_runner(settings: Settings, runner: Runner) -> anyhow::Result<Self> {
         let data = DataDir::open(&settings.data_dir).with_context(|| {
-            format!(
-                "data directory {} is not writable",
-                settings.data_dir.display()
-            )
+            format!("data directory {} is not writable", settings.data_dir.display())
         })?;
-        let swept = data
-            .sweep_partials()
-            .context("cleaning the data directory")?;
+        let swept = data.sweep_partials().context("cleaning the data directory")?;
         let store = SqliteStore::open(&data.database())
             .await
             .with_context(|| format!("opening {}", data.database().display()))?;
@@ -67,9 +62,7 @@ impl Application {
             hub: hub.clone(),
             queue: queue.clone(),
             data: data.clone(),
-            limits: crate::spec::Limits {
-                max_particles: settings.max_particles,
-            },
+            limits: crate::spec::Limits { max_particles: settings.max_particles },
             runner,
             rt: tokio::runtime::Handle::current(),
             alive: AtomicUsize::new(0),
@@ -92,12 +85,7 @@ impl Application {
             shutdown: CancellationToken::new(),
             shutting_down: AtomicBool::new(false),
         }));
-        Ok(Self {
-            listener,
-            addr,
-            state,
-            pool,
-        })
+        Ok(Self { listener, addr, state, pool })
     }
 
     /// The address it listens on (the real port when built with port 0).
@@ -109,12 +97,7 @@ impl Application {
     /// jobs, event streams closed, running jobs given until the deadline to finish, then
     /// stopped and requeued (they rerun after the restart).
     pub async fn run_until(self, shutdown: impl Future<Output = ()> + Send) -> anyhow::Result<()> {
-        let Self {
-            listener,
-            addr,
-            state,
-            pool,
-        } = self;
+        let Self { listener, addr, state, pool } = self;
         tracing::info!(%addr, workers = state.worker_count, data_dir = %state.settings.data_dir.display(), "powderbed listening on http://{addr}");
         let token = state.shutdown.clone();
         let app = routes::router(state.clone());
@@ -130,10 +113,7 @@ impl Application {
             }
         }
         let deadline = Instant::now() + Duration::from_secs(state.settings.shutdown_deadline_s);
-        tracing::info!(
-            deadline_s = state.settings.shutdown_deadline_s,
-            "shutting down"
-        );
+        tracing::info!(deadline_s = state.settings.shutdown_deadline_s, "shutting down");
         state.shutting_down.store(true, Ordering::SeqCst);
         state.shutdown.cancel();
         state.queue.close();

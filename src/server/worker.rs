@@ -6,7 +6,7 @@
 //! becomes `failed` and the thread takes the next one.
 
 use crate::engine::{EngineError, Observer, Progress};
-use crate::packing::Packing;
+use crate::job::JobOutput;
 use crate::server::files::DataDir;
 use crate::server::hub::{Hub, LiveJob, StopReason};
 use crate::server::library;
@@ -21,14 +21,14 @@ use std::time::{Duration, Instant};
 use tokio::runtime::Handle;
 use uuid::Uuid;
 
-/// Runs one deposition. The library's `engine::deposit` in production; tests may inject a
-/// slow or panicking stand-in to exercise cancellation and failure paths deterministically.
+/// Runs one job to its results. The library's `job::run_job` in production; tests may
+/// wrap it (slower, or panicking) to exercise cancellation and failure paths.
 pub type Runner =
-    Arc<dyn Fn(&JobSpec, u64, &mut dyn Observer) -> Result<Packing, EngineError> + Send + Sync>;
+    Arc<dyn Fn(&JobSpec, u64, &mut dyn Observer) -> Result<JobOutput, EngineError> + Send + Sync>;
 
 /// The production runner.
 pub fn engine_runner() -> Runner {
-    Arc::new(library::deposit)
+    Arc::new(library::run)
 }
 
 /// Least interval between two published progress snapshots (bounds version churn).
@@ -66,24 +66,22 @@ impl WorkerPool {
         for i in 0..n {
             let ctx = ctx.clone();
             ctx.alive.fetch_add(1, Ordering::SeqCst);
-            handles.push(
-                std::thread::Builder::new()
-                    .name(format!("powderbed-worker-{i}"))
-                    .spawn(move || {
-                        struct Alive<'a>(&'a AtomicUsize);
-                        impl Drop for Alive<'_> {
-                            fn drop(&mut self) {
-                                self.0.fetch_sub(1, Ordering::SeqCst);
-                            }
+            handles.push(std::thread::Builder::new().name(format!("powderbed-worker-{i}")).spawn(
+                move || {
+                    struct Alive<'a>(&'a AtomicUsize);
+                    impl Drop for Alive<'_> {
+                        fn drop(&mut self) {
+                            self.0.fetch_sub(1, Ordering::SeqCst);
                         }
-                        let _alive = Alive(&ctx.alive);
-                        while let Some(id) = ctx.queue.pop() {
-                            ctx.busy.fetch_add(1, Ordering::SeqCst);
-                            run_job(&ctx, id);
-                            ctx.busy.fetch_sub(1, Ordering::SeqCst);
-                        }
-                    })?,
-            );
+                    }
+                    let _alive = Alive(&ctx.alive);
+                    while let Some(id) = ctx.queue.pop() {
+                        ctx.busy.fetch_add(1, Ordering::SeqCst);
+                        run_job(&ctx, id);
+                        ctx.busy.fetch_sub(1, Ordering::SeqCst);
+                    }
+                },
+            )?);
         }
         Ok(Self { handles })
     }
@@ -180,10 +178,8 @@ fn run_job(ctx: &WorkerCtx, id: Uuid) {
             tracing::info!(job = %id, status = fin.status.as_str(), elapsed_s = started.elapsed().as_secs_f64(), "job finished");
             metrics::counter!("powderbed_jobs_finished_total", "status" => fin.status.as_str())
                 .increment(1);
-            live.tx.send_replace(Snapshot {
-                mean_height_um: obs.mean_height_um,
-                ..Snapshot::of(fin)
-            });
+            live.tx
+                .send_replace(Snapshot { mean_height_um: obs.mean_height_um, ..Snapshot::of(fin) });
         }
         Ok(false) => {
             // Dismissed while it ran: its results must not appear.
@@ -204,16 +200,14 @@ fn execute(ctx: &WorkerCtx, rec: &JobRecord, obs: &mut JobObserver<'_>) -> Outco
         Ok(s) => s,
         Err(e) => return Outcome::Failed(format!("the stored job is no longer valid: {e}")),
     };
-    let t0 = Instant::now();
-    let packing = match (ctx.runner)(&spec, rec.seed, obs) {
-        Ok(p) => p,
+    let out = match (ctx.runner)(&spec, rec.seed, obs) {
+        Ok(o) => o,
         Err(EngineError::Cancelled { .. }) => return Outcome::Stopped,
     };
-    obs.rec.placed = packing.spheres.len() as u64;
-    let elapsed = t0.elapsed().as_secs_f64();
+    obs.rec.placed = out.packing.spheres.len() as u64;
     let write = || -> std::io::Result<()> {
         let dir = ctx.data.fresh_partial(rec.id)?;
-        library::write_results(&dir, &spec, &packing, rec.seed, elapsed)?;
+        library::write_results(&dir, &out)?;
         ctx.data.publish(rec.id)
     };
     match write() {
@@ -256,11 +250,7 @@ impl Observer for JobObserver<'_> {
         });
         if t - self.last_save >= SAVE_EVERY {
             self.last_save = t;
-            if let Err(e) = self
-                .ctx
-                .rt
-                .block_on(self.ctx.store.save_progress(self.rec.clone()))
-            {
+            if let Err(e) = self.ctx.rt.block_on(self.ctx.store.save_progress(self.rec.clone())) {
                 tracing::warn!(job = %self.rec.id, error = %e, "could not save progress");
             }
         }

@@ -43,18 +43,12 @@ pub async fn events(
     let mut resp = sse.into_response();
     let h = resp.headers_mut();
     h.insert("x-accel-buffering", HeaderValue::from_static("no"));
-    h.insert(
-        header::CACHE_CONTROL,
-        HeaderValue::from_static("no-cache, no-transform"),
-    );
+    h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-cache, no-transform"));
     Ok(resp)
 }
 
 fn event(kind: &str, snap: &Snapshot, data: &serde_json::Value) -> Event {
-    Event::default()
-        .event(kind)
-        .id(snap.rec.version.to_string())
-        .data(data.to_string())
+    Event::default().event(kind).id(snap.rec.version.to_string()).data(data.to_string())
 }
 
 /// Sends the status event, and the terminal one if the job has ended. True: stream over.
@@ -68,9 +62,7 @@ async fn send_status(tx: &Tx, snap: &Snapshot, first: bool) -> bool {
         return true;
     }
     if snap.rec.status.is_terminal() {
-        let _ = tx
-            .send(Ok(event(snap.rec.status.as_str(), snap, &doc)))
-            .await;
+        let _ = tx.send(Ok(event(snap.rec.status.as_str(), snap, &doc))).await;
         return true;
     }
     false

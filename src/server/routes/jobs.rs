@@ -54,16 +54,8 @@ fn checked_body(
     if st.is_shutting_down() {
         return Err(ApiError::ShuttingDown);
     }
-    let ct = headers
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .unwrap_or("");
-    let essence = ct
-        .split(';')
-        .next()
-        .unwrap_or("")
-        .trim()
-        .to_ascii_lowercase();
+    let ct = headers.get(header::CONTENT_TYPE).and_then(|v| v.to_str().ok()).unwrap_or("");
+    let essence = ct.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
     if essence != "application/json" && !essence.ends_with("+json") {
         return Err(ApiError::UnsupportedMediaType);
     }
@@ -94,9 +86,7 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
     {
         return replay(st, rec, &spec, &body).await;
     }
-    let limits = crate::spec::Limits {
-        max_particles: st.settings.max_particles,
-    };
+    let limits = crate::spec::Limits { max_particles: st.settings.max_particles };
     let spec = library::parse_job(&body, &limits).map_err(|e| match e {
         SpecProblem::Malformed(m) => ApiError::MalformedJson(m),
         SpecProblem::Invalid(errs) => ApiError::Invalid(errs),
@@ -122,11 +112,7 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
         updated: t,
         version: 1,
     };
-    let job = NewJob {
-        rec: rec.clone(),
-        spec: body.clone(),
-        idempotency_key: key,
-    };
+    let job = NewJob { rec: rec.clone(), spec: body.clone(), idempotency_key: key };
     match st.store.insert(job).await? {
         Inserted::Created(rec) => {
             st.hub.insert(rec.clone());
@@ -152,13 +138,9 @@ async fn replay(
     if stored != body {
         return Err(ApiError::IdempotencyKeyReused);
     }
-    let snap = st
-        .snapshot(rec.id)
-        .await
-        .unwrap_or_else(|_| Snapshot::of(rec));
+    let snap = st.snapshot(rec.id).await.unwrap_or_else(|_| Snapshot::of(rec));
     let mut resp = created(snap);
-    resp.headers_mut()
-        .insert("idempotent-replayed", HeaderValue::from_static("true"));
+    resp.headers_mut().insert("idempotent-replayed", HeaderValue::from_static("true"));
     Ok(resp)
 }
 
@@ -188,11 +170,7 @@ fn status_headers(h: &mut HeaderMap, snap: &Snapshot) {
     }
     h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-cache"));
     if !snap.rec.status.is_terminal() {
-        let secs = if snap.rec.status == JobStatus::Running {
-            1
-        } else {
-            2
-        };
+        let secs = if snap.rec.status == JobStatus::Running { 1 } else { 2 };
         h.insert(header::RETRY_AFTER, HeaderValue::from(secs));
     }
 }
@@ -229,11 +207,7 @@ pub async fn list(
     State(st): State<AppState>,
     Query(params): Query<Vec<(String, String)>>,
 ) -> Result<Response, ApiError> {
-    let mut q = ListQuery {
-        statuses: Vec::new(),
-        limit: 20,
-        after: None,
-    };
+    let mut q = ListQuery { statuses: Vec::new(), limit: 20, after: None };
     for (k, v) in &params {
         match k.as_str() {
             "status" => {
@@ -261,13 +235,7 @@ pub async fn list(
         }
     }
     let limit = q.limit as usize;
-    let mut recs = st
-        .store
-        .list(ListQuery {
-            limit: q.limit + 1,
-            ..q.clone()
-        })
-        .await?;
+    let mut recs = st.store.list(ListQuery { limit: q.limit + 1, ..q.clone() }).await?;
     let more = recs.len() > limit;
     recs.truncate(limit);
     let jobs: Vec<Value> = recs
@@ -289,10 +257,8 @@ pub async fn list(
     let mut links = vec![json!({"href": format!("/jobs?{self_q}"), "rel": "self",
                                 "type": "application/json"})];
     if more && let Some(last) = jobs.last().and_then(|j| j["jobID"].as_str()) {
-        links.push(
-            json!({"href": format!("/jobs?{query}&after={last}"), "rel": "next",
-                          "type": "application/json"}),
-        );
+        links.push(json!({"href": format!("/jobs?{query}&after={last}"), "rel": "next",
+                          "type": "application/json"}));
     }
     Ok(axum::Json(json!({"jobs": jobs, "links": links})).into_response())
 }
@@ -332,7 +298,5 @@ pub async fn dismiss(
         gone.updated = now();
         return Ok(status_response(&Snapshot::of(gone), StatusCode::OK));
     }
-    Err(ApiError::Internal(
-        "job state changed twice during DELETE".into(),
-    ))
+    Err(ApiError::Internal("job state changed twice during DELETE".into()))
 }

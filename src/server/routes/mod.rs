@@ -50,10 +50,7 @@ pub fn router(st: AppState) -> Router {
         .route("/conformance", get(ogc::conformance))
         .route("/processes", get(ogc::processes))
         .route("/processes/deposition", get(ogc::process))
-        .route(
-            "/processes/deposition/execution",
-            axum::routing::post(jobs::execute),
-        )
+        .route("/processes/deposition/execution", axum::routing::post(jobs::execute))
         .route("/jobs", get(jobs::list).post(jobs::create))
         .route("/jobs/{id}", get(jobs::get).delete(jobs::dismiss))
         .route("/jobs/{id}/events", get(events::events))
@@ -93,11 +90,7 @@ async fn auth(State(st): State<AppState>, req: Request, next: Next) -> Response 
         .and_then(|v| v.strip_prefix("Bearer "))
         .map(str::trim);
     match given {
-        Some(t)
-            if tokens
-                .iter()
-                .any(|k| constant_time_eq(k.as_bytes(), t.as_bytes())) =>
-        {
+        Some(t) if tokens.iter().any(|k| constant_time_eq(k.as_bytes(), t.as_bytes())) => {
             next.run(req).await
         }
         _ => ApiError::Unauthorized.into_response(),
@@ -121,8 +114,6 @@ async fn record_latency(req: Request, next: Next) -> Response {
     metrics::histogram!("powderbed_http_request_duration_seconds",
         "method" => method, "route" => route, "status" => status)
     .record(t.elapsed().as_secs_f64());
-    resp.headers_mut()
-        .entry("server")
-        .or_insert(HeaderValue::from_static("powderbed"));
+    resp.headers_mut().entry("server").or_insert(HeaderValue::from_static("powderbed"));
     resp
 }

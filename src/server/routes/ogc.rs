@@ -68,28 +68,17 @@ pub async fn processes() -> Json<Value> {
 pub async fn process() -> Json<Value> {
     let mut d = summary();
     let schema = library::job_schema();
-    let props = schema
-        .get("properties")
-        .and_then(Value::as_object)
-        .cloned()
-        .unwrap_or_default();
+    let props = schema.get("properties").and_then(Value::as_object).cloned().unwrap_or_default();
     let required: Vec<String> = schema
         .get("required")
         .and_then(Value::as_array)
-        .map(|r| {
-            r.iter()
-                .filter_map(|v| v.as_str().map(String::from))
-                .collect()
-        })
+        .map(|r| r.iter().filter_map(|v| v.as_str().map(String::from)).collect())
         .unwrap_or_default();
     let inputs: serde_json::Map<String, Value> = props
         .into_iter()
         .map(|(k, s)| {
             let min = if required.contains(&k) { 1 } else { 0 };
-            (
-                k.clone(),
-                json!({"title": k, "schema": s, "minOccurs": min, "maxOccurs": 1}),
-            )
+            (k.clone(), json!({"title": k, "schema": s, "minOccurs": min, "maxOccurs": 1}))
         })
         .collect();
     d["inputs"] = Value::Object(inputs);

@@ -26,10 +26,7 @@ pub async fn ready(State(st): State<AppState>) -> Result<Json<Value>, ApiError> 
     st.store.ping().await?;
     let alive = st.workers.alive.load(Ordering::SeqCst);
     if alive < st.worker_count {
-        return Err(ApiError::NotReady(format!(
-            "{alive} of {} workers alive",
-            st.worker_count
-        )));
+        return Err(ApiError::NotReady(format!("{alive} of {} workers alive", st.worker_count)));
     }
     Ok(Json(json!({
         "status": "ready",
@@ -59,9 +56,6 @@ pub async fn metrics(State(st): State<AppState>) -> Result<Response, ApiError> {
 /// `GET /openapi.yaml`.
 pub async fn openapi() -> Response {
     let mut resp = OPENAPI_YAML.into_response();
-    resp.headers_mut().insert(
-        header::CONTENT_TYPE,
-        HeaderValue::from_static("application/yaml"),
-    );
+    resp.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("application/yaml"));
     resp
 }

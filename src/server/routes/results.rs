@@ -55,9 +55,7 @@ fn negotiate(q: &ResultQuery, headers: &HeaderMap, default: Format) -> Result<Fo
         return match f.as_str() {
             "csv" => Ok(Format::Csv),
             "json" => Ok(Format::Json),
-            _ => Err(ApiError::BadRequest(format!(
-                "f must be csv or json, not `{f}`"
-            ))),
+            _ => Err(ApiError::BadRequest(format!("f must be csv or json, not `{f}`"))),
         };
     }
     let Some(accept) = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()) else {
@@ -65,12 +63,7 @@ fn negotiate(q: &ResultQuery, headers: &HeaderMap, default: Format) -> Result<Fo
     };
     // First listed type we serve, ignoring q-values (clients here list one type).
     for t in accept.split(',') {
-        let t = t
-            .split(';')
-            .next()
-            .unwrap_or("")
-            .trim()
-            .to_ascii_lowercase();
+        let t = t.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
         match t.as_str() {
             "text/csv" => return Ok(Format::Csv),
             "application/json" => return Ok(Format::Json),
@@ -98,31 +91,13 @@ pub async fn index(
         json!({"href": base, "rel": "self", "type": "application/json"}),
         json!({"href": format!("/jobs/{id}"), "rel": "up", "type": "application/json"}),
         link(format!("{base}/packing?f=csv"), "text/csv", "packing (CSV)"),
-        link(
-            format!("{base}/packing?f=json"),
-            "application/json",
-            "packing (JSON)",
-        ),
-        link(
-            format!("{base}/porosity"),
-            "application/json",
-            "porosity profiles (JSON)",
-        ),
-        link(
-            format!("{base}/porosity?f=csv&axis=z"),
-            "text/csv",
-            "porosity along z (CSV)",
-        ),
-        link(
-            format!("{base}/porosity?f=csv&axis=x"),
-            "text/csv",
-            "porosity along x (CSV)",
-        ),
+        link(format!("{base}/packing?f=json"), "application/json", "packing (JSON)"),
+        link(format!("{base}/porosity"), "application/json", "porosity profiles (JSON)"),
+        link(format!("{base}/porosity?f=csv&axis=z"), "text/csv", "porosity along z (CSV)"),
+        link(format!("{base}/porosity?f=csv&axis=x"), "text/csv", "porosity along x (CSV)"),
     ];
-    Ok(
-        axum::Json(json!({"jobID": id.to_string(), "summary": summary, "links": links}))
-            .into_response(),
-    )
+    Ok(axum::Json(json!({"jobID": id.to_string(), "summary": summary, "links": links}))
+        .into_response())
 }
 
 /// `GET /jobs/{id}/results/packing` (CSV or JSON).
@@ -155,9 +130,7 @@ pub async fn porosity(
             "z" => ResultFile::PorosityZ,
             "x" => ResultFile::PorosityX,
             a => {
-                return Err(ApiError::BadRequest(format!(
-                    "axis must be z or x, not `{a}`"
-                )));
+                return Err(ApiError::BadRequest(format!("axis must be z or x, not `{a}`")));
             }
         },
     };
@@ -178,9 +151,7 @@ async fn serve_file(
     headers: &HeaderMap,
 ) -> Result<Response, ApiError> {
     let path = st.data.file(id, file);
-    let f = tokio::fs::File::open(&path)
-        .await
-        .map_err(|e| missing(id, e))?;
+    let f = tokio::fs::File::open(&path).await.map_err(|e| missing(id, e))?;
     let meta = f.metadata().await.map_err(|e| missing(id, e))?;
     let mtime = meta
         .modified()
@@ -200,12 +171,8 @@ async fn serve_file(
     } else {
         let body = Body::from_stream(ReaderStream::with_capacity(f, CHUNK));
         let mut r = Response::new(body);
-        r.headers_mut()
-            .insert(header::CONTENT_LENGTH, HeaderValue::from(meta.len()));
-        r.headers_mut().insert(
-            header::CONTENT_TYPE,
-            HeaderValue::from_static(file.media_type()),
-        );
+        r.headers_mut().insert(header::CONTENT_LENGTH, HeaderValue::from(meta.len()));
+        r.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static(file.media_type()));
         r
     };
     let h = resp.headers_mut();
@@ -215,13 +182,7 @@ async fn serve_file(
     if let Ok(v) = HeaderValue::from_str(&format!("inline; filename=\"{}\"", file.name())) {
         h.insert(header::CONTENT_DISPOSITION, v);
     }
-    h.insert(
-        header::VARY,
-        HeaderValue::from_static("accept, accept-encoding"),
-    );
-    h.insert(
-        header::CACHE_CONTROL,
-        HeaderValue::from_static("private, max-age=0"),
-    );
+    h.insert(header::VARY, HeaderValue::from_static("accept, accept-encoding"));
+    h.insert(header::CACHE_CONTROL, HeaderValue::from_static("private, max-age=0"));
     Ok(resp)
 }

@@ -58,10 +58,7 @@ impl SqliteStore {
             .journal_mode(SqliteJournalMode::Wal)
             .synchronous(SqliteSynchronous::Full)
             .busy_timeout(Duration::from_secs(5));
-        let pool = SqlitePoolOptions::new()
-            .max_connections(4)
-            .connect_with(opts)
-            .await?;
+        let pool = SqlitePoolOptions::new().max_connections(4).connect_with(opts).await?;
         sqlx::raw_sql(SCHEMA).execute(&pool).await?;
         Ok(Self { pool })
     }
@@ -145,14 +142,10 @@ impl SqliteStore {
     }
 
     async fn by_key(&self, key: String) -> StoreResult<Option<(JobRecord, Vec<u8>)>> {
-        let row = sql!(
-            "SELECT ",
-            cols!(),
-            ", spec FROM jobs WHERE idempotency_key = ?"
-        )
-        .bind(key)
-        .fetch_optional(&self.pool)
-        .await?;
+        let row = sql!("SELECT ", cols!(), ", spec FROM jobs WHERE idempotency_key = ?")
+            .bind(key)
+            .fetch_optional(&self.pool)
+            .await?;
         match row {
             None => Ok(None),
             Some(row) => Ok(Some((from_row(&row)?, row.try_get("spec")?))),
@@ -303,13 +296,10 @@ impl JobStore for SqliteStore {
 
     fn pending(&self) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>> {
         Box::pin(async move {
-            let rows = sql!(
-                "SELECT ",
-                cols!(),
-                " FROM jobs WHERE status = 'accepted' ORDER BY seq"
-            )
-            .fetch_all(&self.pool)
-            .await?;
+            let rows =
+                sql!("SELECT ", cols!(), " FROM jobs WHERE status = 'accepted' ORDER BY seq")
+                    .fetch_all(&self.pool)
+                    .await?;
             rows.iter().map(from_row).collect()
         })
     }
@@ -333,9 +323,7 @@ impl JobStore for SqliteStore {
 
     fn ping(&self) -> BoxFuture<'_, StoreResult<()>> {
         Box::pin(async move {
-            sqlx::query_scalar::<_, i64>("SELECT 1")
-                .fetch_one(&self.pool)
-                .await?;
+            sqlx::query_scalar::<_, i64>("SELECT 1").fetch_one(&self.pool).await?;
             Ok(())
         })
     }
