@@ -1,1 +1,676 @@
 openapi: 3.1.0
+info:
+  title: powderbed
+  version: 0.1.0
+  summary: Packing of a poured powder layer by exact sequential deposition of spheres.
+  description: |
+    A job API after OGC API - Processes - Part 1: Core 1.0. POST a job specification to
+    `/jobs` (or `{"inputs": <job>}` to `/processes/deposition/execution`), follow it with
+    `GET /jobs/{jobId}` or the event stream `GET /jobs/{jobId}/events`, then fetch its
+    results. Every error is an RFC 9457 problem document (`application/problem+json`).
+    When bearer tokens are configured every endpoint but `/health` needs
+    `Authorization: Bearer <token>`.
+  license:
+    name: MIT
+servers:
+  - url: http://127.0.0.1:8080
+security:
+  - {}
+  - bearer: []
+tags:
+  - name: discovery
+  - name: jobs
+  - name: results
+  - name: operations
+
+paths:
+  /:
+    get:
+      tags: [discovery]
+      operationId: landingPage
+      summary: Landing page
+      responses:
+        "200":
+          description: Links to the API definition, conformance, processes and jobs.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/LandingPage"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+  /conformance:
+    get:
+      tags: [discovery]
+      operationId: conformance
+      summary: Conformance classes implemented
+      responses:
+        "200":
+          description: The conformance classes.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Conformance"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+  /processes:
+    get:
+      tags: [discovery]
+      operationId: processes
+      summary: The processes offered (one, `deposition`)
+      responses:
+        "200":
+          description: The process list.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ProcessList"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+  /processes/deposition:
+    get:
+      tags: [discovery]
+      operationId: processDescription
+      summary: The deposition process, its inputs described by JSON Schema
+      responses:
+        "200":
+          description: The process description; `jobSchema` is the JSON Schema of a job.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Process"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+  /processes/deposition/execution:
+    post:
+      tags: [jobs]
+      operationId: execute
+      summary: Create a job (OGC execute request, always asynchronous)
+      parameters:
+        - $ref: "#/components/parameters/IdempotencyKey"
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/Execute"}
+      responses:
+        "201": {$ref: "#/components/responses/Created"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "422": {$ref: "#/components/responses/Invalid"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+  /jobs:
+    get:
+      tags: [jobs]
+      operationId: listJobs
+      summary: List jobs, newest first
+      parameters:
+        - name: status
+          in: query
+          description: Comma-separated statuses to keep (`succeeded` is read as `successful`).
+          schema: {type: string, examples: ["running,accepted"]}
+        - name: limit
+          in: query
+          schema: {type: integer, minimum: 1, maximum: 1000, default: 20}
+        - name: after
+          in: query
+          description: Continue after this job (from the `next` link).
+          schema: {type: string, format: uuid}
+      responses:
+        "200":
+          description: One page of jobs; a `next` link when there are more.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/JobList"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+    post:
+      tags: [jobs]
+      operationId: createJob
+      summary: Create a job from a job specification
+      description: The job is stored before the 201 is sent.
+      parameters:
+        - $ref: "#/components/parameters/IdempotencyKey"
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/Job"}
+            example:
+              psd: {kind: monodisperse, diameter_um: 10}
+              box: {x_um: 200, y_um: 200}
+              particles: 20000
+              seed: 1
+      responses:
+        "201": {$ref: "#/components/responses/Created"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "422": {$ref: "#/components/responses/Invalid"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+  /jobs/{jobId}:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [jobs]
+      operationId: getStatus
+      summary: The job's status document
+      parameters:
+        - name: If-None-Match
+          in: header
+          schema: {type: string}
+      responses:
+        "200":
+          description: The status document.
+          headers:
+            ETag: {$ref: "#/components/headers/WeakETag"}
+            Retry-After: {$ref: "#/components/headers/RetryAfter"}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/StatusInfo"}
+        "304":
+          description: Unchanged since the ETag given in `If-None-Match`.
+          headers:
+            ETag: {$ref: "#/components/headers/WeakETag"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoSuchJob"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+    delete:
+      tags: [jobs]
+      operationId: dismiss
+      summary: Dismiss a queued or running job; remove a finished one with its files
+      description: |
+        A queued job is dismissed at once; a running one is recorded as dismissed at once and
+        its worker stops at the engine's next cancellation check (at most 1,000 spheres
+        later); a finished job is removed with its results (later requests answer 404).
+      responses:
+        "200":
+          description: The status document, status `dismissed`.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/StatusInfo"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoSuchJob"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+  /jobs/{jobId}/events:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [jobs]
+      operationId: jobEvents
+      summary: Server-Sent Events of the job's status and progress
+      description: |
+        Events: `status` (data: StatusInfo) first and on every change of state; `progress`
+        (data: ProgressEvent) at most 4 per second while running; then the terminal event
+        `successful`, `failed` or `dismissed` (data: StatusInfo), and the stream closes.
+        `id:` is the job's version. A client reconnecting with `Last-Event-ID` gets a fresh
+        snapshot. Keep-alive comments every 15 s. Works with `curl -N`.
+      parameters:
+        - name: Last-Event-ID
+          in: header
+          schema: {type: string}
+      responses:
+        "200":
+          description: The event stream.
+          headers:
+            X-Accel-Buffering:
+              schema: {type: string, const: "no"}
+          content:
+            text/event-stream:
+              schema: {type: string}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoSuchJob"}
+  /jobs/{jobId}/results:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [results]
+      operationId: getResults
+      summary: The run summary inline, with links to every result
+      responses:
+        "200":
+          description: The summary (the CLI's summary.json) and links.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Results"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotReady"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
+  /jobs/{jobId}/results/packing:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [results]
+      operationId: getPacking
+      summary: Every sphere, as CSV (default) or JSON
+      description: |
+        Chosen by `?f=csv|json`, else by `Accept` (`text/csv` or `application/json`).
+        Streamed from the stored file, with `Content-Length` and a strong ETag (weak when
+        the client accepts gzip, since the body may then be compressed on the fly).
+      parameters:
+        - $ref: "#/components/parameters/Format"
+        - name: If-None-Match
+          in: header
+          schema: {type: string}
+      responses:
+        "200":
+          description: The packing (the CSV is byte for byte the CLI's packing.csv).
+          headers:
+            ETag: {$ref: "#/components/headers/StrongETag"}
+            Content-Length: {schema: {type: integer}}
+          content:
+            text/csv:
+              schema: {type: string}
+            application/json:
+              schema: {$ref: "#/components/schemas/PackingJson"}
+        "304": {description: Unchanged.}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotReady"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
+  /jobs/{jobId}/results/porosity:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [results]
+      operationId: getPorosity
+      summary: Porosity profiles, JSON (default) or CSV along one axis
+      parameters:
+        - $ref: "#/components/parameters/Format"
+        - name: axis
+          in: query
+          description: The profile for CSV output.
+          schema: {type: string, enum: [z, x], default: z}
+        - name: If-None-Match
+          in: header
+          schema: {type: string}
+      responses:
+        "200":
+          description: The porosity document (the CLI's porosity.json) or one profile CSV.
+          headers:
+            ETag: {$ref: "#/components/headers/StrongETag"}
+            Content-Length: {schema: {type: integer}}
+          content:
+            application/json:
+              schema: {type: object}
+            text/csv:
+              schema: {type: string}
+        "304": {description: Unchanged.}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotReady"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
+  /health:
+    get:
+      tags: [operations]
+      operationId: health
+      summary: Liveness (never needs a token)
+      security: [{}]
+      responses:
+        "200":
+          description: The process answers.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Health"}
+  /ready:
+    get:
+      tags: [operations]
+      operationId: ready
+      summary: "Readiness: the store answers and every worker thread is alive"
+      responses:
+        "200":
+          description: Ready.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Ready"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+  /metrics:
+    get:
+      tags: [operations]
+      operationId: metrics
+      summary: Prometheus metrics
+      description: |
+        `powderbed_jobs{status}`, `powderbed_queue_depth`, `powderbed_workers_busy`,
+        `powderbed_spheres_placed_total`, `powderbed_jobs_submitted_total`,
+        `powderbed_jobs_finished_total{status}`, `powderbed_jobs_rejected_total{reason}`,
+        `powderbed_http_request_duration_seconds{method,route,status}` (histogram).
+      responses:
+        "200":
+          description: Prometheus text format 0.0.4.
+          content:
+            text/plain:
+              schema: {type: string}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "503": {$ref: "#/components/responses/Unavailable"}
+  /openapi.yaml:
+    get:
+      tags: [operations]
+      operationId: openapi
+      summary: This document
+      responses:
+        "200":
+          description: The API definition.
+          content:
+            application/yaml:
+              schema: {type: string}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+
+  parameters:
+    JobId:
+      name: jobId
+      in: path
+      required: true
+      description: The job's id (a UUID v7); anything else answers 404.
+      schema: {type: string}
+    IdempotencyKey:
+      name: Idempotency-Key
+      in: header
+      description: |
+        A retried POST with the same key and the same body returns the same job (201,
+        `Idempotent-Replayed: true`); the same key with another body is a 422.
+      schema: {type: string, minLength: 1, maxLength: 255}
+    Format:
+      name: f
+      in: query
+      description: Output format; overrides `Accept`.
+      schema: {type: string, enum: [csv, json]}
+
+  headers:
+    WeakETag:
+      description: Weak validator from the job's version, e.g. `W/"0193...-7"`.
+      schema: {type: string}
+    StrongETag:
+      description: Strong validator of the stored file (weak when gzip is accepted).
+      schema: {type: string}
+    RetryAfter:
+      description: Seconds until polling again is useful (unfinished jobs, 503).
+      schema: {type: integer}
+
+  responses:
+    Created:
+      description: The job is stored and queued.
+      headers:
+        Location:
+          description: "`/jobs/{jobId}`"
+          schema: {type: string}
+        ETag: {$ref: "#/components/headers/WeakETag"}
+        Retry-After: {$ref: "#/components/headers/RetryAfter"}
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/StatusInfo"}
+    BadRequest:
+      description: Malformed JSON (type `urn:powderbed:problem:malformed-json`) or a bad parameter.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    Unauthorized:
+      description: Tokens are configured and none (or a wrong one) was sent.
+      headers:
+        WWW-Authenticate: {schema: {type: string}}
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    NoSuchJob:
+      description: Unknown job or malformed id (type `.../ogcapi-processes-1/1.0/no-such-job`).
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    NotReady:
+      description: |
+        The job has not finished (type `.../ogcapi-processes-1/1.0/result-not-ready`), or
+        no such job (`no-such-job`).
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    JobFailed:
+      description: The job failed; `detail` is its error.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    JobDismissed:
+      description: The job was dismissed; it has no results.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    NotAcceptable:
+      description: The `Accept` header names no format this resource has.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    PayloadTooLarge:
+      description: The body is over `body_limit_bytes` (default 65536).
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    UnsupportedMediaType:
+      description: The body is not `application/json`.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    Invalid:
+      description: The job is well-formed JSON but invalid; `errors` lists every problem.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    Unavailable:
+      description: Queue full, shutting down, or the store unreachable or unwritable.
+      headers:
+        Retry-After: {$ref: "#/components/headers/RetryAfter"}
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+
+  schemas:
+    Link:
+      type: object
+      required: [href]
+      properties:
+        href: {type: string}
+        rel: {type: string}
+        type: {type: string}
+        title: {type: string}
+    Links:
+      type: array
+      items: {$ref: "#/components/schemas/Link"}
+
+    Problem:
+      description: RFC 9457 problem details.
+      type: object
+      required: [type, title, status, detail]
+      properties:
+        type: {type: string, format: uri-reference}
+        title: {type: string}
+        status: {type: integer, minimum: 400, maximum: 599}
+        detail: {type: string}
+        instance: {type: string}
+        errors:
+          description: For an invalid job, every problem with its JSON pointer (RFC 6901).
+          type: array
+          items:
+            type: object
+            required: [pointer, detail]
+            properties:
+              pointer: {type: string}
+              detail: {type: string}
+
+    Job:
+      description: |
+        A job specification (the engine's JSON). Its full JSON Schema is served as
+        `jobSchema` by `GET /processes/deposition`.
+      type: object
+      required: [psd, box]
+      properties:
+        psd: {type: object}
+        box:
+          type: object
+          properties:
+            x_um: {type: number}
+            y_um: {type: number}
+        particles: {type: integer, minimum: 1}
+        layer_height_um: {type: number}
+        seed: {type: integer, minimum: 0}
+    Execute:
+      type: object
+      required: [inputs]
+      properties:
+        inputs: {$ref: "#/components/schemas/Job"}
+
+    StatusInfo:
+      description: OGC API - Processes statusInfo, with powderbed's progress members.
+      type: object
+      required: [jobID, processID, type, status, message, progress, placed, total,
+                 created, started, finished, updated, eta_s, seed, links]
+      properties:
+        jobID: {type: string, format: uuid}
+        processID: {type: string, const: deposition}
+        type: {type: string, const: process}
+        status:
+          type: string
+          enum: [accepted, running, successful, failed, dismissed]
+        message: {type: string}
+        progress: {type: integer, minimum: 0, maximum: 100}
+        placed: {type: integer, minimum: 0, description: Spheres placed so far.}
+        total: {type: integer, minimum: 0, description: Spheres the job will drop.}
+        total_is_estimate: {type: boolean}
+        mean_height_um: {type: [number, "null"]}
+        spheres_per_s: {type: [number, "null"]}
+        created: {type: string, format: date-time}
+        started: {type: [string, "null"], format: date-time}
+        finished: {type: [string, "null"], format: date-time}
+        updated: {type: string, format: date-time}
+        eta_s: {type: [number, "null"], description: Seconds left at the current rate.}
+        seed: {type: integer, minimum: 0, description: The effective seed (named or drawn).}
+        links: {$ref: "#/components/schemas/Links"}
+    ProgressEvent:
+      description: Data of an SSE `progress` event.
+      type: object
+      required: [placed, total, progress]
+      properties:
+        placed: {type: integer, minimum: 0}
+        total: {type: integer, minimum: 0}
+        progress: {type: integer, minimum: 0, maximum: 100}
+        mean_height_um: {type: [number, "null"]}
+        spheres_per_s: {type: [number, "null"]}
+        eta_s: {type: [number, "null"]}
+    JobList:
+      type: object
+      required: [jobs, links]
+      properties:
+        jobs:
+          type: array
+          items: {$ref: "#/components/schemas/StatusInfo"}
+        links: {$ref: "#/components/schemas/Links"}
+
+    Results:
+      type: object
+      required: [jobID, summary, links]
+      properties:
+        jobID: {type: string, format: uuid}
+        summary: {$ref: "#/components/schemas/Summary"}
+        links: {$ref: "#/components/schemas/Links"}
+    Summary:
+      description: The run summary, the CLI's summary.json.
+      type: object
+      required: [engine_version, seed, particles, elapsed_s]
+      properties:
+        engine_version: {type: string}
+        seed: {type: integer}
+        particles: {type: integer}
+        boundary: {type: string}
+        porosity_bulk: {type: [number, "null"]}
+        porosity_apparent: {type: [number, "null"]}
+        surface_height_mean_um: {type: number}
+        surface_roughness_um: {type: number}
+        elapsed_s: {type: number}
+        spheres_per_s: {type: [number, "null"]}
+    PackingJson:
+      type: object
+      required: [spheres]
+      properties:
+        spheres:
+          type: array
+          items:
+            type: object
+            required: [id, x_um, y_um, z_um]
+            properties:
+              id: {type: integer}
+              x_um: {type: number}
+              y_um: {type: number}
+              z_um: {type: number}
+
+    LandingPage:
+      type: object
+      required: [title, links]
+      properties:
+        title: {type: string}
+        description: {type: string}
+        links: {$ref: "#/components/schemas/Links"}
+    Conformance:
+      type: object
+      required: [conformsTo]
+      properties:
+        conformsTo:
+          type: array
+          items: {type: string}
+    ProcessSummary:
+      type: object
+      required: [id, version, jobControlOptions, links]
+      properties:
+        id: {type: string}
+        title: {type: string}
+        description: {type: string}
+        version: {type: string}
+        jobControlOptions:
+          type: array
+          items: {type: string}
+        outputTransmission:
+          type: array
+          items: {type: string}
+        links: {$ref: "#/components/schemas/Links"}
+    ProcessList:
+      type: object
+      required: [processes, links]
+      properties:
+        processes:
+          type: array
+          items: {$ref: "#/components/schemas/ProcessSummary"}
+        links: {$ref: "#/components/schemas/Links"}
+    Process:
+      allOf:
+        - $ref: "#/components/schemas/ProcessSummary"
+        - type: object
+          required: [inputs, outputs, jobSchema]
+          properties:
+            inputs:
+              type: object
+              additionalProperties:
+                type: object
+                required: [schema]
+                properties:
+                  title: {type: string}
+                  schema: {type: object}
+                  minOccurs: {type: integer}
+                  maxOccurs: {type: integer}
+            outputs: {type: object}
+            jobSchema: {type: object, description: JSON Schema of a job.}
+
+    Health:
+      type: object
+      required: [status]
+      properties:
+        status: {type: string, const: ok}
+    Ready:
+      type: object
+      required: [status, workers, busy, queued]
+      properties:
+        status: {type: string, const: ready}
+        workers: {type: integer}
+        busy: {type: integer}
+        queued: {type: integer}

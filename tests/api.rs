@@ -1,1 +1,35 @@
-//! placeholder
+//! Black-box tests of the HTTP service against a real server: in-process on port 0 with a
+//! temporary data directory (`support`), and the built binary as a child process (`binary`).
+//!
+//! Modules:
+//! - `lifecycle`: POST -> poll -> results; CSV/JSON/porosity equal the library's run
+//!   directory for the same spec and seed; listing; OGC discovery and execute.
+//! - `errors`: every error status with its problem+json body; queue-full 503; panics.
+//! - `events`: the SSE sequence and `Last-Event-ID` resumption.
+//! - `cancel`: DELETE of queued, running and finished jobs.
+//! - `caching`: idempotent POST, ETag/304 on status and results, gzip.
+//! - `auth`: bearer tokens.
+//! - `openapi`: the router's routes equal the spec's paths; the spec is served.
+//! - `binary`: the real binary: start, SIGTERM, kill -9 mid-job and restart.
+//! - `load`: 50 concurrent clients polling while jobs run.
+
+mod support;
+
+#[path = "server/auth.rs"]
+mod auth;
+#[path = "server/binary.rs"]
+mod binary;
+#[path = "server/caching.rs"]
+mod caching;
+#[path = "server/cancel.rs"]
+mod cancel;
+#[path = "server/errors.rs"]
+mod errors;
+#[path = "server/events.rs"]
+mod events;
+#[path = "server/lifecycle.rs"]
+mod lifecycle;
+#[path = "server/load.rs"]
+mod load;
+#[path = "server/openapi.rs"]
+mod openapi;

@@ -1,0 +1,170 @@
+//! The built binary, started as a user would: `powderbed serve --bind 127.0.0.1:0 ...`.
+
+use crate::support::{PATIENCE, job, reference_run};
+use serde_json::Value;
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// A running `powderbed serve` child process.
+struct Server {
+    child: Child,
+    base: String,
+    client: reqwest::Client,
+}
+
+impl Server {
+    /// Starts the binary on a free port; reads the address from its log.
+    fn start(data_dir: &Path) -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_powderbed"))
+            .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
+            .arg(data_dir)
+            .env("POWDERBED_WORKERS", "1")
+            .env("POWDERBED_SHUTDOWN_DEADLINE_S", "5")
+            .env("POWDERBED_LOG_FORMAT", "json")
+            .env("RUST_LOG", "info")
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("the binary starts");
+        let stderr = child.stderr.take().unwrap();
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                if let Some(rest) = line.split("listening on http://").nth(1) {
+                    let addr: String = rest
+                        .chars()
+                        .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == ':')
+                        .collect();
+                    let _ = tx.send(addr);
+                }
+            }
+        });
+        let addr = rx.recv_timeout(PATIENCE).expect("the server logs its address");
+        Server {
+            child,
+            base: format!("http://{addr}"),
+            client: reqwest::Client::builder().no_proxy().build().unwrap(),
+        }
+    }
+
+    async fn get_json(&self, path: &str) -> Value {
+        let r = self.client.get(format!("{}{path}", self.base)).send().await.unwrap();
+        assert_eq!(r.status(), 200, "GET {path}");
+        r.json().await.unwrap()
+    }
+
+    async fn submit(&self, job: &Value) -> String {
+        let r = self.client.post(format!("{}/jobs", self.base)).json(job).send().await.unwrap();
+        assert_eq!(r.status(), 201);
+        let doc: Value = r.json().await.unwrap();
+        doc["jobID"].as_str().unwrap().to_string()
+    }
+
+    async fn wait_for(&self, id: &str, done: impl Fn(&Value) -> bool) -> Value {
+        let t = Instant::now();
+        loop {
+            let doc = self.get_json(&format!("/jobs/{id}")).await;
+            if done(&doc) {
+                return doc;
+            }
+            assert!(t.elapsed() < PATIENCE, "job {id}: {doc}");
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+    }
+
+    /// Waits for the process to exit by itself.
+    fn wait_exit(&mut self, within: Duration) -> std::process::ExitStatus {
+        let t = Instant::now();
+        loop {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                return s;
+            }
+            assert!(t.elapsed() < within, "the server did not exit within {within:?}");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn binary_runs_a_job_and_stops_on_sigterm() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut server = Server::start(dir.path());
+    assert_eq!(server.get_json("/health").await["status"], "ok");
+    assert_eq!(server.get_json("/ready").await["status"], "ready");
+    let id = server.submit(&job(1000, 11)).await;
+    let doc = server.wait_for(&id, |d| d["status"] == "successful").await;
+    assert_eq!(doc["placed"], 1000);
+    let status = Command::new("kill").args(["-TERM", &server.child.id().to_string()]).status();
+    assert!(status.unwrap().success());
+    let exit = server.wait_exit(Duration::from_secs(15));
+    assert!(exit.success(), "exit status {exit:?}");
+    assert!(dir.path().join("powderbed.sqlite3").is_file());
+    assert!(dir.path().join("jobs").join(&id).join("packing.csv").is_file());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn kill_9_mid_job_then_restart_ends_with_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = job(200_000, 1);
+    let (big, queued, done);
+    {
+        let mut server = Server::start(dir.path());
+        done = server.submit(&job(500, 2)).await;
+        server.wait_for(&done, |d| d["status"] == "successful").await;
+        big = server.submit(&spec).await;
+        queued = server.submit(&job(300, 3)).await;
+        // Kill it while the big job runs (as soon as it has placed something).
+        let seen = server
+            .wait_for(&big, |d| {
+                d["status"] != "accepted" && d["placed"].as_u64().unwrap_or(0) > 0
+                    || d["status"] == "successful"
+            })
+            .await;
+        server.child.kill().unwrap(); // SIGKILL
+        server.child.wait().unwrap();
+        if seen["status"] == "successful" {
+            eprintln!("note: the 200k-sphere job finished before the kill; restart still checked");
+        }
+    }
+    let server = Server::start(dir.path());
+    // Every accepted job is still there; the finished one still serves its results.
+    let d = server.get_json(&format!("/jobs/{done}")).await;
+    assert_eq!(d["status"], "successful");
+    let r = server.client.get(format!("{}/jobs/{done}/results/packing", server.base)).send().await;
+    assert_eq!(r.unwrap().status(), 200);
+    let doc = server.wait_for(&big, |d| d["status"] == "successful").await;
+    assert_eq!(doc["placed"], 200_000);
+    let doc = server.wait_for(&queued, |d| d["status"] == "successful").await;
+    assert_eq!(doc["placed"], 300);
+    // Same bytes as an uninterrupted run.
+    let csv = server
+        .client
+        .get(format!("{}/jobs/{big}/results/packing", server.base))
+        .send()
+        .await
+        .unwrap()
+        .bytes()
+        .await
+        .unwrap();
+    let reference = tokio::task::spawn_blocking(move || reference_run(&spec, 1)).await.unwrap();
+    let expected = std::fs::read(reference.path().join("packing.csv")).unwrap();
+    assert_eq!(csv.len(), expected.len());
+    assert!(csv == expected, "restarted job's CSV differs from an uninterrupted run");
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path().join("jobs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}

@@ -1,0 +1,135 @@
+//! Every error the API gives, each as an RFC 9457 problem document.
+
+use crate::support::runners::{Gate, panics_on_666};
+use crate::support::{assert_problem, job, spawn_app, spawn_app_with};
+use serde_json::Value;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn client_errors_are_problem_documents() {
+    let app = spawn_app().await;
+    let post = |body: Vec<u8>, ct: &'static str| {
+        app.client.post(app.url("/jobs")).header("content-type", ct).body(body).send()
+    };
+    // 400: not JSON.
+    let r = post(b"{\"psd\": ".to_vec(), "application/json").await.unwrap();
+    assert_problem(r, 400, "malformed-json").await;
+    // 400: JSON of the wrong shape (an unknown field).
+    let mut bad = job(10, 1);
+    bad["colour"] = "blue".into();
+    let r = post(serde_json::to_vec(&bad).unwrap(), "application/json").await.unwrap();
+    assert_problem(r, 400, "malformed-json").await;
+    // 413: over 64 KiB, announced by Content-Length.
+    let big = format!("{{\"pad\": \"{}\"}}", "x".repeat(70_000));
+    let r = post(big.into_bytes(), "application/json").await.unwrap();
+    let p = assert_problem(r, 413, "payload-too-large").await;
+    assert!(p["detail"].as_str().unwrap().contains("65536"));
+    // 415: not JSON's media type (and none at all).
+    let r = post(serde_json::to_vec(&job(10, 1)).unwrap(), "text/plain").await.unwrap();
+    assert_problem(r, 415, "unsupported-media-type").await;
+    let r = app.client.post(app.url("/jobs")).body("{}").send().await.unwrap();
+    assert_problem(r, 415, "unsupported-media-type").await;
+    // 422: every invalid value, each with its pointer.
+    let mut bad = job(10, 1);
+    bad["psd"]["diameter_um"] = (-1.0).into();
+    bad["box"]["x_um"] = 0.into();
+    let r = post(serde_json::to_vec(&bad).unwrap(), "application/json").await.unwrap();
+    let p = assert_problem(r, 422, "invalid-job").await;
+    let pointers: Vec<&str> =
+        p["errors"].as_array().unwrap().iter().map(|e| e["pointer"].as_str().unwrap()).collect();
+    assert!(pointers.contains(&"/psd/diameter_um"), "{pointers:?}");
+    assert!(pointers.contains(&"/box/x_um"), "{pointers:?}");
+    // 422: more spheres than the deployment allows.
+    let r =
+        post(serde_json::to_vec(&job(50_000_000, 1)).unwrap(), "application/json").await.unwrap();
+    assert_problem(r, 422, "invalid-job").await;
+
+    // 404: unknown job, malformed id, unknown route.
+    let unknown = "0193a000-0000-7000-8000-000000000000";
+    for path in [
+        format!("/jobs/{unknown}"),
+        format!("/jobs/{unknown}/events"),
+        format!("/jobs/{unknown}/results"),
+        format!("/jobs/{unknown}/results/packing"),
+        "/jobs/not-a-uuid".to_string(),
+        "/jobs/not-a-uuid/results/porosity".to_string(),
+    ] {
+        assert_problem(app.get(&path).await, 404, "no-such-job").await;
+    }
+    let r = app.client.delete(app.url("/jobs/not-a-uuid")).send().await.unwrap();
+    assert_problem(r, 404, "no-such-job").await;
+    assert_problem(app.get("/nowhere").await, 404, "not-found").await;
+    // 405.
+    let r = app.client.put(app.url("/jobs")).send().await.unwrap();
+    assert_problem(r, 405, "method-not-allowed").await;
+    // 400: bad parameters.
+    assert_problem(app.get("/jobs?limit=0").await, 400, "bad-request").await;
+    assert_problem(app.get("/jobs?status=done").await, 400, "bad-request").await;
+
+    // Result parameters: 400 for a bad format, 406 for an Accept we cannot serve.
+    let id = app.submit(&job(20, 1)).await;
+    app.wait_status(&id, "successful").await;
+    let r = app.get(&format!("/jobs/{id}/results/packing?f=xml")).await;
+    assert_problem(r, 400, "bad-request").await;
+    let r = app.get(&format!("/jobs/{id}/results/porosity?f=csv&axis=y")).await;
+    assert_problem(r, 400, "bad-request").await;
+    let r = app
+        .client
+        .get(app.url(&format!("/jobs/{id}/results/packing")))
+        .header("accept", "image/png")
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 406, "not-acceptable").await;
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn results_of_unfinished_jobs_are_not_ready_and_a_full_queue_is_503() {
+    let gate = Gate::default();
+    let app = spawn_app_with(|s| s.max_queued = 2, Some(gate.runner())).await;
+    let first = app.submit(&job(100, 1)).await;
+    app.wait_status(&first, "running").await;
+    let r = app.get(&format!("/jobs/{first}/results")).await;
+    assert_problem(r, 404, "result-not-ready").await;
+    let r = app.get(&format!("/jobs/{first}/results/packing")).await;
+    assert!(r.headers().contains_key("retry-after"));
+    assert_problem(r, 404, "result-not-ready").await;
+    // Running: Retry-After on polls.
+    let r = app.get(&format!("/jobs/{first}")).await;
+    assert!(r.headers().contains_key("retry-after"));
+
+    let queued = [app.submit(&job(100, 2)).await, app.submit(&job(100, 3)).await];
+    let r = app.post_job(&job(100, 4)).await;
+    let retry = r.headers().get("retry-after").cloned();
+    assert_problem(r, 503, "queue-full").await;
+    assert!(retry.is_some(), "503 without Retry-After");
+    let listed: Value = app.get("/jobs?status=accepted").await.json().await.unwrap();
+    assert_eq!(listed["jobs"].as_array().unwrap().len(), 2, "the refused job was not stored");
+
+    gate.open();
+    for id in [&first, &queued[0], &queued[1]] {
+        assert_eq!(app.wait_finished(id).await["status"], "successful");
+    }
+    // Room again.
+    let id = app.submit(&job(100, 4)).await;
+    assert_eq!(app.wait_finished(&id).await["status"], "successful");
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_panicking_job_fails_with_a_message_and_the_worker_survives() {
+    let app = spawn_app_with(|_| {}, Some(panics_on_666())).await;
+    let bad = app.submit(&job(100, 666)).await;
+    let doc = app.wait_finished(&bad).await;
+    assert_eq!(doc["status"], "failed");
+    assert!(doc["message"].as_str().unwrap().contains("panicked"), "{doc}");
+    assert!(doc.get("retry-after").is_none());
+    let p = assert_problem(app.get(&format!("/jobs/{bad}/results")).await, 409, "job-failed").await;
+    assert!(p["detail"].as_str().unwrap().contains("panicked"));
+    // The single worker takes the next job.
+    let good = app.submit(&job(100, 1)).await;
+    assert_eq!(app.wait_finished(&good).await["status"], "successful");
+    let r = app.get("/ready").await;
+    assert_eq!(r.status(), 200);
+    app.shutdown().await;
+}

@@ -1,0 +1,180 @@
+//! Test helpers: start the service in-process on port 0 with a temporary data directory,
+//! talk to it, read its event streams, check bodies against `openapi.yaml`.
+
+#![allow(dead_code)] // each module uses a different subset
+
+pub mod runners;
+pub mod schema;
+pub mod sse;
+
+use powderbed::server::{Application, Runner, Settings};
+use reqwest::{Client, Response};
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+use tokio::sync::oneshot;
+
+/// Upper bound for anything a test waits for (a loaded 2-core machine is slow).
+pub const PATIENCE: Duration = Duration::from_secs(60);
+
+/// A monodisperse job of `n` spheres with `seed`: 10 um spheres in a 200 x 200 um box.
+pub fn job(n: u64, seed: u64) -> Value {
+    json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
+           "box": {"x_um": 200, "y_um": 200}, "particles": n, "seed": seed})
+}
+
+/// A service running in this process.
+pub struct TestApp {
+    pub base: String,
+    pub client: Client,
+    pub data_dir: PathBuf,
+    _tmp: Option<tempfile::TempDir>,
+    stop: Option<oneshot::Sender<()>>,
+    task: Option<tokio::task::JoinHandle<Result<(), String>>>,
+}
+
+/// Settings for a test: port 0, one worker, short deadline, in `dir`.
+pub fn test_settings(dir: &Path) -> Settings {
+    let mut s = Settings::defaults();
+    s.bind = "127.0.0.1:0".parse().unwrap();
+    s.data_dir = dir.to_path_buf();
+    s.workers = 1;
+    s.shutdown_deadline_s = 3;
+    s
+}
+
+/// Starts the service with the real engine and default test settings.
+pub async fn spawn_app() -> TestApp {
+    spawn_app_with(|_| {}, None).await
+}
+
+/// Starts the service with settings adjusted by `f` and, if given, `runner` as engine.
+pub async fn spawn_app_with(f: impl FnOnce(&mut Settings), runner: Option<Runner>) -> TestApp {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut s = test_settings(tmp.path());
+    f(&mut s);
+    let mut app = spawn_in(s, runner).await;
+    app._tmp = Some(tmp);
+    app
+}
+
+/// Starts the service with exactly `settings`.
+pub async fn spawn_in(settings: Settings, runner: Option<Runner>) -> TestApp {
+    let data_dir = settings.data_dir.clone();
+    let app = match runner {
+        Some(r) => Application::build_with_runner(settings, r).await,
+        None => Application::build(settings).await,
+    }
+    .expect("the service builds");
+    let base = format!("http://{}", app.local_addr());
+    let (tx, rx) = oneshot::channel::<()>();
+    let task = tokio::spawn(async move {
+        app.run_until(async move {
+            let _ = rx.await;
+        })
+        .await
+        .map_err(|e| e.to_string())
+    });
+    TestApp {
+        base,
+        client: Client::builder().no_proxy().build().unwrap(),
+        data_dir,
+        _tmp: None,
+        stop: Some(tx),
+        task: Some(task),
+    }
+}
+
+impl TestApp {
+    pub fn url(&self, path: &str) -> String {
+        format!("{}{path}", self.base)
+    }
+
+    pub async fn get(&self, path: &str) -> Response {
+        self.client.get(self.url(path)).send().await.expect("GET")
+    }
+
+    /// POSTs a job to `/jobs`.
+    pub async fn post_job(&self, job: &Value) -> Response {
+        self.client.post(self.url("/jobs")).json(job).send().await.expect("POST /jobs")
+    }
+
+    /// POSTs a job and returns its id, asserting 201.
+    pub async fn submit(&self, job: &Value) -> String {
+        let r = self.post_job(job).await;
+        assert_eq!(r.status(), 201, "POST /jobs: {}", r.text().await.unwrap_or_default());
+        let doc: Value = r.json().await.unwrap();
+        schema::assert_valid("StatusInfo", &doc);
+        doc["jobID"].as_str().unwrap().to_string()
+    }
+
+    pub async fn status(&self, id: &str) -> Value {
+        let r = self.get(&format!("/jobs/{id}")).await;
+        assert_eq!(r.status(), 200);
+        r.json().await.unwrap()
+    }
+
+    /// Polls the job until `done(doc)` holds; panics after [`PATIENCE`].
+    pub async fn wait_for(&self, id: &str, what: &str, done: impl Fn(&Value) -> bool) -> Value {
+        let t = Instant::now();
+        loop {
+            let doc = self.status(id).await;
+            if done(&doc) {
+                return doc;
+            }
+            assert!(t.elapsed() < PATIENCE, "job {id} never became {what}; last: {doc}");
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+
+    /// Polls until the job is in `status`.
+    pub async fn wait_status(&self, id: &str, status: &str) -> Value {
+        self.wait_for(id, status, |d| d["status"] == status).await
+    }
+
+    /// Polls until the job has ended, whichever way.
+    pub async fn wait_finished(&self, id: &str) -> Value {
+        self.wait_for(id, "finished", |d| {
+            matches!(d["status"].as_str(), Some("successful" | "failed" | "dismissed"))
+        })
+        .await
+    }
+
+    /// Stops the service (as on SIGTERM) and waits for it.
+    pub async fn shutdown(mut self) {
+        if let Some(tx) = self.stop.take() {
+            let _ = tx.send(());
+        }
+        if let Some(t) = self.task.take() {
+            t.await.unwrap().unwrap();
+        }
+    }
+}
+
+/// A problem document: checks the media type, the status member and the schema.
+pub async fn assert_problem(r: Response, status: u16, type_suffix: &str) -> Value {
+    assert_eq!(r.status().as_u16(), status);
+    let ct = r.headers()["content-type"].to_str().unwrap().to_string();
+    assert_eq!(ct, "application/problem+json");
+    let doc: Value = r.json().await.unwrap();
+    assert_eq!(doc["status"], status);
+    let ty = doc["type"].as_str().unwrap();
+    assert!(ty.ends_with(type_suffix), "type {ty} should end with {type_suffix}");
+    assert!(doc["title"].is_string() && doc["detail"].is_string());
+    schema::assert_valid("Problem", &doc);
+    doc
+}
+
+/// The files `powderbed run` writes for `job` with `seed`: runs the library in-process and
+/// writes its run directory into a fresh temporary directory.
+pub fn reference_run(job: &Value, seed: u64) -> tempfile::TempDir {
+    let bytes = serde_json::to_vec(job).unwrap();
+    let spec =
+        powderbed::spec::JobSpec::from_json(&bytes, &powderbed::spec::Limits::default()).unwrap();
+    let out = powderbed::job::run_job(&spec, seed, None, &mut powderbed::engine::NoObserver)
+        .expect("reference run");
+    let dir = tempfile::tempdir().unwrap();
+    powderbed::export::write_run_dir(dir.path(), &out.packing, &out.analysis, &out.summary)
+        .unwrap();
+    dir
+}
