@@ -82,20 +82,21 @@ impl Settings {
     }
 
     /// Defaults, then `file`, then the environment, then `flags`.
-    pub fn load(file: Option<&Path>, flags: &Overrides) -> Result<Self, figment::Error> {
+    pub fn load(file: Option<&Path>, flags: &Overrides) -> Result<Self, Box<figment::Error>> {
         let mut fig = Figment::from(Toml::string(DEFAULTS_TOML));
         if let Some(f) = file {
             if !f.is_file() {
-                return Err(figment::Error::from(format!(
+                return Err(Box::new(figment::Error::from(format!(
                     "configuration file {} not found",
                     f.display()
-                )));
+                ))));
             }
             fig = fig.merge(Toml::file(f));
         }
-        fig.merge(Env::prefixed("POWDERBED_").filter(|k| KEYS.contains(&k.as_str())))
+        fig.merge(Env::prefixed("POWDERBED_").filter(|k| KEYS.iter().any(|key| k == *key)))
             .merge(Serialized::defaults(flags))
             .extract()
+            .map_err(Box::new)
     }
 
     /// Worker threads to start.
@@ -135,6 +136,22 @@ mod tests {
             assert_eq!(s.workers, 1);
             assert_eq!(s.auth_tokens, vec!["a".to_string(), "b".to_string()]);
             assert_eq!(s.bind, "127.0.0.1:9001".parse().unwrap());
+            Ok(())
+        });
+    }
+
+    #[test]
+    fn a_file_overrides_defaults_and_env_overrides_the_file() {
+        figment::Jail::expect_with(|jail| {
+            jail.create_file("pb.toml", "workers = 3\nmax_queued = 5\nlog_format = \"json\"")?;
+            jail.set_env("POWDERBED_MAX_QUEUED", "7");
+            let s = Settings::load(Some(Path::new("pb.toml")), &Overrides::default()).unwrap();
+            assert_eq!((s.workers, s.max_queued, s.log_format), (3, 7, LogFormat::Json));
+            jail.create_file("bad.toml", "wokers = 3")?;
+            assert!(Settings::load(Some(Path::new("bad.toml")), &Overrides::default()).is_err());
+            assert!(
+                Settings::load(Some(Path::new("missing.toml")), &Overrides::default()).is_err()
+            );
             Ok(())
         });
     }

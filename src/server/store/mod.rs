@@ -27,6 +27,9 @@ impl From<sqlx::Error> for StoreError {
 
 pub type StoreResult<T> = Result<T, StoreError>;
 
+/// A stored job with the request it was created from.
+pub type JobWithSpec = (JobRecord, Vec<u8>);
+
 /// A job to insert.
 #[derive(Clone, Debug)]
 pub struct NewJob {
@@ -60,10 +63,7 @@ pub trait JobStore: Send + Sync + 'static {
     fn insert(&self, job: NewJob) -> BoxFuture<'_, StoreResult<Inserted>>;
     fn get(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<JobRecord>>>;
     /// The job stored under an idempotency key, with its request.
-    fn by_idempotency_key(
-        &self,
-        key: String,
-    ) -> BoxFuture<'_, StoreResult<Option<(JobRecord, Vec<u8>)>>>;
+    fn by_idempotency_key(&self, key: String) -> BoxFuture<'_, StoreResult<Option<JobWithSpec>>>;
     fn get_spec(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Vec<u8>>>>;
     fn list(&self, q: ListQuery) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>>;
     /// accepted -> running; `None` if the job is no longer accepted.

@@ -4,7 +4,7 @@
 //! (NORMAL would survive `kill -9` but not that). Statements are short; nothing holds a
 //! transaction while a response streams.
 
-use super::{Inserted, JobStore, ListQuery, NewJob, StoreError, StoreResult};
+use super::{Inserted, JobStore, JobWithSpec, ListQuery, NewJob, StoreError, StoreResult};
 use crate::server::model::{JobRecord, JobStatus, parse_rfc3339, rfc3339};
 use futures_util::future::BoxFuture;
 use sqlx::Row;
@@ -141,7 +141,7 @@ impl SqliteStore {
         }
     }
 
-    async fn by_key(&self, key: String) -> StoreResult<Option<(JobRecord, Vec<u8>)>> {
+    async fn by_key(&self, key: String) -> StoreResult<Option<JobWithSpec>> {
         let row = sql!("SELECT ", cols!(), ", spec FROM jobs WHERE idempotency_key = ?")
             .bind(key)
             .fetch_optional(&self.pool)
@@ -199,10 +199,7 @@ impl JobStore for SqliteStore {
         Box::pin(self.get_rec(id))
     }
 
-    fn by_idempotency_key(
-        &self,
-        key: String,
-    ) -> BoxFuture<'_, StoreResult<Option<(JobRecord, Vec<u8>)>>> {
+    fn by_idempotency_key(&self, key: String) -> BoxFuture<'_, StoreResult<Option<JobWithSpec>>> {
         Box::pin(self.by_key(key))
     }
 
