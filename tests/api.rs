@@ -10,6 +10,7 @@
 //! - `caching`: idempotent POST, ETag/304 on status and results, gzip.
 //! - `auth`: bearer tokens.
 //! - `openapi`: the router's routes equal the spec's paths; the spec is served.
+//! - `recovery`: shutdown requeues, restart finishes; unwritable data directory.
 //! - `binary`: the real binary: start, SIGTERM, kill -9 mid-job and restart.
 //! - `load`: 50 concurrent clients polling while jobs run.
 
@@ -33,3 +34,5 @@ mod lifecycle;
 mod load;
 #[path = "server/openapi.rs"]
 mod openapi;
+#[path = "server/recovery.rs"]
+mod recovery;

@@ -12,7 +12,7 @@ async fn fifty_clients_polling_while_jobs_run() {
     let app = spawn_app_with(|s| s.workers = 2, None).await;
     let mut ids = Vec::new();
     for seed in 0..4 {
-        ids.push(app.submit(&job(20_000, seed)).await);
+        ids.push(app.submit(&job(60_000, seed)).await);
     }
     let started = Instant::now();
     let mut tasks = Vec::new();
