@@ -23,9 +23,18 @@ async fn dismiss_queued_and_running_jobs() {
     assert_eq!(app.status(&queued).await["status"], "dismissed");
 
     // Running: stops (the gate runner checks cancellation every 10 ms) and is dismissed.
+    // Let it publish progress first: the live version runs ahead of the stored one.
+    app.wait_for(&running, "progressing", |d| d["placed"].as_u64().unwrap() >= 30).await;
+    let etag = |r: &reqwest::Response| {
+        let t = r.headers()["etag"].to_str().unwrap().to_string();
+        t.trim_end_matches('"').rsplit('-').next().unwrap().parse::<u64>().unwrap()
+    };
+    let seen = etag(&app.get(&format!("/jobs/{running}")).await);
     let r = app.client.delete(app.url(&format!("/jobs/{running}"))).send().await.unwrap();
     assert_eq!(r.status(), 200);
     let doc = app.wait_status(&running, "dismissed").await;
+    let after = etag(&app.get(&format!("/jobs/{running}")).await);
+    assert!(after > seen, "version went from {seen} to {after}: an ETag could repeat");
     assert!(doc["finished"].is_string());
     // Its event stream ends with `dismissed`.
     let kinds: Vec<String> =

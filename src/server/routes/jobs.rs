@@ -275,7 +275,8 @@ pub async fn dismiss(
             return Err(ApiError::NoSuchJob);
         };
         if !rec.status.is_terminal() {
-            let Some(d) = st.store.dismiss(id, now()).await? else {
+            let seen = st.hub.get(id).map_or(0, |l| l.snapshot().rec.version);
+            let Some(d) = st.store.dismiss(id, now(), seen).await? else {
                 continue;
             };
             st.queue.remove(id);

@@ -66,8 +66,10 @@ pub fn router(st: AppState) -> Router {
         .layer(DefaultBodyLimit::max(st.settings.body_limit_bytes))
         .layer(middleware::from_fn_with_state(st.clone(), auth))
         .layer(middleware::from_fn(record_latency))
-        // Event streams are never compressed (the default predicate skips them).
-        .layer(CompressionLayer::new())
+        // Event streams are never compressed (the default predicate skips them). The fastest
+        // level: a million-sphere CSV compresses 2.4:1 either way, and the default level
+        // holds a core for seconds.
+        .layer(CompressionLayer::new().quality(tower_http::CompressionLevel::Fastest))
         .layer(CatchPanicLayer::custom(|_| {
             ApiError::Internal("a request handler panicked".into()).into_response()
         }))

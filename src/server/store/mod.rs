@@ -72,11 +72,14 @@ pub trait JobStore: Send + Sync + 'static {
     fn save_progress(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<()>>;
     /// running -> `rec.status` (terminal); false if the job was no longer running.
     fn finish(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<bool>>;
-    /// accepted|running -> dismissed; the new record, or `None` if already finished.
+    /// accepted|running -> dismissed; the new record, or `None` if already finished. The
+    /// new version is above both the stored one and `seen` (the live one, which runs ahead
+    /// of the store between progress saves).
     fn dismiss(
         &self,
         id: Uuid,
         at: OffsetDateTime,
+        seen: u64,
     ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>>;
     /// running -> accepted (a restart or a shutdown), with the version bumped by `bump`.
     /// `None`: every running job. Returns how many.

@@ -257,11 +257,13 @@ impl JobStore for SqliteStore {
         &self,
         id: Uuid,
         at: OffsetDateTime,
+        seen: u64,
     ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
         Box::pin(async move {
-            let row = sql!("UPDATE jobs SET status = 'dismissed', message = 'dismissed by request', finished = ?, updated = ?, version = version + 1 WHERE id = ? AND status IN ('accepted', 'running') RETURNING ", cols!())
+            let row = sql!("UPDATE jobs SET status = 'dismissed', message = 'dismissed by request', finished = ?, updated = ?, version = MAX(version, ?) + 1 WHERE id = ? AND status IN ('accepted', 'running') RETURNING ", cols!())
                 .bind(rfc3339(at))
                 .bind(rfc3339(at))
+                .bind(to_i64(seen))
                 .bind(id.to_string())
                 .fetch_optional(&self.pool)
                 .await?;
