@@ -62,7 +62,7 @@ pub fn run(a: RunArgs) -> ExitCode {
                 Ok(f) => f,
                 Err(e) => return usage_error(format_args!("cannot read {}: {e}", path.display())),
             };
-            match read_drops_csv(file, &spec) {
+            match read_drops_csv(file, &spec, &limits) {
                 Ok(d) => Some(d),
                 Err(e) => {
                     let lines: Vec<String> =

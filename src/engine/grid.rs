@@ -249,11 +249,6 @@ impl HGrid {
         }
     }
 
-    /// Largest radius stored on any level (0 while empty).
-    pub fn r_max(&self) -> Real {
-        self.levels.iter().map(|l| l.r_max).fold(0.0, Real::max)
-    }
-
     /// Bytes held by the grid (for the benchmark's memory figure).
     pub fn heap_bytes(&self) -> usize {
         self.next.capacity() * 4

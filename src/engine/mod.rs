@@ -113,7 +113,7 @@ pub fn deposit_with_stats(
         }
     }
     let periodic = spec.boundary == Boundary::Periodic;
-    let estimate = estimated_spheres(spec).max(1);
+    let estimate = spec.estimated_spheres().max(1);
     let (limit, total_is_estimate) = match (drops, spec.particles, spec.layer_height_um) {
         (Some(ds), _, _) => (ds.len() as u64, false),
         (None, Some(n), _) => (n, false),
@@ -206,16 +206,3 @@ pub fn deposit_with_stats(
     Ok((Packing { lx, ly, boundary: spec.boundary, spheres }, stats))
 }
 
-/// Spheres a job is expected to need: its count, or the layer height at a packing fraction
-/// of 0.6 (whichever is smaller when both are given).
-fn estimated_spheres(spec: &JobSpec) -> u64 {
-    let by_height = spec
-        .layer_height_um
-        .map(|h| (0.6 * spec.lx_um * spec.ly_um * h / spec.psd.mean_volume_um3()).ceil() as u64);
-    match (spec.particles, by_height) {
-        (Some(n), Some(h)) => n.min(h),
-        (Some(n), None) => n,
-        (None, Some(h)) => h,
-        (None, None) => 0,
-    }
-}

@@ -19,6 +19,8 @@ pub struct Trig {
 }
 
 impl Trig {
+    /// `g(t)`.
+    #[cfg(test)]
     pub fn at(&self, t: Real) -> Real {
         self.a * det::cos(t) + self.b * det::sin(t) + self.c
     }

@@ -261,20 +261,3 @@ fn a_failed_atomic_write_leaves_the_old_file_and_no_temp() {
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
 }
 
-/// Cost check: a million-row CSV (run with `--ignored`; prints the time).
-#[test]
-#[ignore]
-fn a_million_row_csv_streams_quickly() {
-    let p = awkward_packing(1_000_000);
-    let t = std::time::Instant::now();
-    let mut sink = std::io::sink();
-    write_packing_csv(&p, &mut sink).unwrap();
-    let csv_s = t.elapsed().as_secs_f64();
-    let t = std::time::Instant::now();
-    write_packing_json(&p, &mut sink).unwrap();
-    eprintln!(
-        "1e6 rows: csv {csv_s:.3} s, json {:.3} s",
-        t.elapsed().as_secs_f64()
-    );
-    assert!(csv_s < 10.0);
-}

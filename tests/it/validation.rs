@@ -22,7 +22,7 @@ fn monodisperse_bed_packs_at_0_581_with_coordination_six() {
     let three = counts[RestKind::Three as usize];
     assert_eq!(floor + three, 25_000, "rest kinds {counts:?}");
     assert!(floor > 500 && floor < 1500, "floor layer {floor}");
-    let cb = a.coordination_bulk.expect("bulk coordination");
+    let cb = a.coordination.coordination_bulk.expect("bulk coordination");
     assert!((cb - 6.0).abs() < 0.005, "bulk coordination {cb}");
     // Porosity is the complement.
     assert!((a.porosity_bulk.unwrap() + phi - 1.0).abs() < 1e-12);
@@ -40,7 +40,7 @@ fn sticking_at_first_contact_gives_ballistic_deposit() {
     let a = &out.analysis;
     let phi = a.packing_fraction_bulk.expect("bulk slab");
     assert!((phi - 0.15).abs() <= 0.01, "packing fraction {phi}");
-    let cb = a.coordination_bulk.unwrap();
+    let cb = a.coordination.coordination_bulk.unwrap();
     assert!((cb - 2.0).abs() < 0.02, "bulk coordination {cb}");
     let counts = out.packing.rest_counts();
     assert_eq!(counts[RestKind::Three as usize], 0);
