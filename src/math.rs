@@ -83,7 +83,17 @@ pub mod det {
 /// (`l = INFINITY` for a bounded axis: no wrap).
 #[inline]
 pub fn min_image(d: Real, l: Real) -> Real {
-    if l.is_finite() { d - l * (d / l).round() } else { d }
+    // Differences of wrapped coordinates lie within (-l, l), so one or two steps suffice;
+    // this avoids a call to `round` in the hottest loop. An infinite `l` never steps.
+    let h = 0.5 * l;
+    let mut d = d;
+    while d > h {
+        d -= l;
+    }
+    while d < -h {
+        d += l;
+    }
+    d
 }
 
 /// Wraps a coordinate into `[0, l)` on a periodic axis; identity when `l` is infinite.
@@ -95,5 +105,22 @@ pub fn wrap(x: Real, l: Real) -> Real {
         if w >= l { 0.0 } else { w }
     } else {
         x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn min_image_is_the_nearest_periodic_difference() {
+        assert_eq!(min_image(0.7, 1.0), 0.7 - 1.0);
+        assert_eq!(min_image(-0.7, 1.0), -0.7 + 1.0);
+        assert_eq!(min_image(0.3, 1.0), 0.3);
+        assert_eq!(min_image(2.6, 1.0), 2.6 - 3.0);
+        assert_eq!(min_image(5.0, Real::INFINITY), 5.0);
+        assert_eq!(wrap(-0.25, 1.0), 0.75);
+        assert_eq!(wrap(1.25, 1.0), 0.25);
+        assert_eq!(wrap(-1e-18, 1.0), 0.0);
     }
 }

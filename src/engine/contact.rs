@@ -170,8 +170,11 @@ pub fn choose_motion(
     for size in (0..=3usize.min(eligible.len())).rev() {
         let mut best: Option<(Choice, Real, [u64; 3])> = None;
         for_each_subset(&eligible, size, |set| {
-            let ns: Vec<Vec3> = set.iter().map(|&i| normals[i]).collect();
-            let Some((lambda, v)) = solve_set(&ns) else { return };
+            let mut ns = [Vec3::zeros(); 3];
+            for (k, &i) in set.iter().enumerate() {
+                ns[k] = normals[i];
+            }
+            let Some((lambda, v)) = solve_set(&ns[..size]) else { return };
             for (k, &i) in set.iter().enumerate() {
                 if lambda[k] < -contacts[i].bond - eps {
                     return;
@@ -211,13 +214,14 @@ fn for_each_subset(items: &[usize], size: usize, mut f: impl FnMut(&[usize])) {
     if size > n {
         return;
     }
-    let mut idx: Vec<usize> = (0..size).collect();
-    let mut buf = vec![0usize; size];
+    let mut idx = [0usize, 1, 2, 3];
+    let mut buf = [0usize; 4];
+    let (idx, buf) = (&mut idx[..size], &mut buf[..size]);
     loop {
-        for (b, &i) in buf.iter_mut().zip(&idx) {
+        for (b, &i) in buf.iter_mut().zip(idx.iter()) {
             *b = items[i];
         }
-        f(&buf);
+        f(buf);
         // Advance to the next combination.
         let mut k = size;
         loop {
