@@ -14,6 +14,7 @@ mod grid;
 mod path;
 mod surface;
 mod validate;
+#[cfg(test)] mod rk4_check;
 
 pub use validate::validate_packing;
 pub use descent::Settled;
