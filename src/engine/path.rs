@@ -65,9 +65,11 @@ pub struct Arc {
     pub rho: Real,
     /// Unit vector from `p` to the start point.
     pub e1: Vec3,
-    /// Unit tangent at the start, in the direction of motion (`e2.z < 0`), `e2 . e1 = 0`.
+    /// Unit tangent at the start, in the direction of motion, `e2 . e1 = 0`; `e2.z < 0`,
+    /// except from the top of the circle (`e1` up), where it is horizontal to within 1e-9.
     pub e2: Vec3,
-    /// Parameter of the circle's lowest point, in `(0, pi)`: the path ends there.
+    /// Parameter of the circle's lowest point, in `(0, pi]` (a hair above `pi` from the top
+    /// of the circle with a rounding-level upward `e2`): the path ends there.
     pub t_low: Real,
 }
 
