@@ -1,14 +1,46 @@
-//! powderbed: exact sequential deposition of polydisperse spheres (WIP skeleton).
+//! powderbed: the packing of a freshly poured powder layer, by exact sequential deposition
+//! of polydisperse spheres (Kovalev and Kovaleva, J. Appl. Mech. Tech. Phys. 2014; the
+//! contract is `MODEL.md`, restated with every choice in `docs/model.md`).
+//!
+//! A job names the size distribution, the box and whether van der Waals adhesion acts;
+//! spheres are dropped one at a time and each slides, in closed form, over the spheres it
+//! meets until it rests on three of them or on the floor, or sticks. The result is every
+//! sphere's centre and radius and the bed's porosity.
+//!
+//! Data flows one way: [`spec`] (wire format and validation) -> [`engine`] (deposition)
+//! -> [`packing`] -> [`analysis`] -> [`export`]. [`job`] strings them together for the
+//! command line ([`cli`]) and the HTTP service (`server`, behind the default `server`
+//! feature; `--no-default-features` builds the engine alone, with no async, HTTP or database
+//! dependency).
+//!
+//! A tour:
+//! - [`math`]: scalar and vector types, the named tolerances, deterministic `libm` functions;
+//! - [`rng`]: the job's portable random generator (PCG-64) and its draw order;
+//! - [`psd`]: particle size distributions, sampled by number with one uniform draw;
+//! - [`spec`]: the job's JSON, validated into a [`spec::JobSpec`] (every problem at once);
+//! - [`adhesion`]: the van der Waals force law and Bond numbers;
+//! - [`engine`]: the deposition itself, its neighbour grid and its invariant checker;
+//! - [`packing`]: the finished bed;
+//! - [`analysis`]: porosity (bulk, apparent, profiles, the paper's cube segments), surface,
+//!   coordination;
+//! - [`export`]: CSV and JSON writers, streamed, and atomic result directories;
+//! - [`job`]: one job from specification to results.
+
+pub mod adhesion;
+pub mod analysis;
+pub mod cli;
+pub mod engine;
+pub mod export;
+pub mod job;
 pub mod math;
 pub mod packing;
 pub mod psd;
 pub mod rng;
-pub mod spec;
-pub mod adhesion;
-pub mod engine;
-pub mod analysis;
-pub mod export;
-pub mod job;
-pub mod cli;
 #[cfg(feature = "server")]
 pub mod server;
+pub mod spec;
+
+pub use engine::{Drop, EngineError, Observer, Progress, deposit, validate_packing};
+pub use job::{JobOutput, run_job};
+pub use packing::{Packing, RestKind, Sphere};
+pub use spec::{JobSpec, Limits, SpecError};

@@ -287,18 +287,41 @@ mod tests {
     }
 
     #[test]
-    fn support_straight_above_the_centre_of_mass_line_is_released() {
-        // Two supports, both on the same side: the centre is outside the support triangle, so
-        // the sphere rolls on one of them or both.
-        let cs = [ball(0, Vec3::new(0.0, 0.0, 0.0), 2.0), ball(1, Vec3::new(0.5, 1.9, 0.0), 2.0)];
-        let f = Vec3::new(1.2, 0.9, 0.0);
-        let f = f + Vec3::new(0.0, 0.0, 1.0) * 0.0;
-        // Place f exactly on both spheres: solve for z.
-        let z = (4.0 - f.x * f.x - f.y * f.y).sqrt();
-        let f = Vec3::new(f.x, f.y, z);
-        let ch = choose_motion(&cs, &f, &[], 1e9).unwrap();
-        assert!(ch.len >= 1);
-        assert!(ch.v.z < 0.0);
+    fn support_straight_above_holds_only_with_enough_adhesion() {
+        // The falling centre straight below a support (n = -z): its reaction would be -1.
+        let mut cs = [ball(0, Vec3::new(0.0, 0.0, 2.0), 2.0)];
+        let f = Vec3::zeros();
+        // No adhesion: the support lets go, free fall.
+        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        assert_eq!(ch.len, 0);
+        assert_eq!(ch.v, -Z);
+        // Bo = 2 >= 1: it hangs (v = 0, lambda = -1 within the adhesion bound).
+        cs[0].bond = 2.0;
+        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        assert_eq!(ch.len, 1);
+        assert!(ch.v.norm() < 1e-15);
+        assert!((ch.lambda[0] + 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn centre_outside_the_support_triangle_rolls_on_two() {
+        // Three floor-level unit spheres; the falling sphere touches A and B on top but C only
+        // at its side: C's reaction would be negative, so the motion is a roll on A and B.
+        let d = 2.0;
+        let (a, b) = (Vec3::new(-1.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0));
+        let f = Vec3::new(0.0, 0.5, (d * d - 1.0 - 0.25f64).sqrt());
+        let c = f + Vec3::new(0.0, -1.0, -0.2).normalize() * d;
+        let cs = [ball(0, a, d), ball(1, b, d), ball(2, c, d)];
+        for k in &cs {
+            assert!(k.touches(&f, 1.0), "gap {}", k.gap(&f));
+        }
+        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        assert_eq!(ch.members(), &[0, 1]);
+        assert!(ch.lambda[0] > 0.0 && ch.lambda[1] > 0.0);
+        // Rolls away from C (+y) and down, tangent to both supports.
+        assert!(ch.v.y > 0.0 && ch.v.z < 0.0);
+        assert!(ch.v.dot(&cs[0].normal(&f)).abs() < 1e-12);
+        assert!(ch.v.dot(&cs[2].normal(&f)) > 0.0);
     }
 
     #[test]
