@@ -30,10 +30,12 @@ impl Trig {
     /// contact-set rule has already checked that the motion does not enter there.
     pub fn first_descent_root(&self, t_max: Real) -> Option<Real> {
         // sqrt of a sum of squares is exactly rounded everywhere; `hypot` is the C library's.
-        let r = (self.a * self.a + self.b * self.b).sqrt();
-        if r == 0.0 {
+        let r2 = self.a * self.a + self.b * self.b;
+        // No crossing unless |c| < r (cheap test first: most candidates fail it).
+        if self.c * self.c >= r2 {
             return None;
         }
+        let r = r2.sqrt();
         let x = -self.c / r;
         if x >= 1.0 || x <= -1.0 {
             // No crossing (a tangency at |x| = 1 only touches).
