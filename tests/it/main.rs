@@ -5,10 +5,12 @@
 //!   rest kinds, ballistic deposition) with the invariant checker on every bed;
 //! - `degenerate`: hand-built drops for the event solvers' degenerate cases;
 //! - `determinism`: same seed, same bytes; other seed, other packing;
+//! - `observer`: progress reports and cooperative cancellation;
 //! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input.
 
 mod cli;
 mod degenerate;
 mod determinism;
+mod observer;
 mod support;
 mod validation;
