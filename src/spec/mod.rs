@@ -30,8 +30,11 @@ use serde::{Deserialize, Serialize};
 
 /// Default Hamaker constant, J (paper: 1e-20 to 1e-18).
 pub const DEFAULT_HAMAKER_J: f64 = 1e-19;
-/// Default surface gap of the force law, nanometres (provisional: to be recalibrated).
-pub const DEFAULT_GAP_NM: f64 = 20.0;
+/// Default surface gap of the force law, nanometres: calibrated against the seed paper's
+/// table at `DEFAULT_HAMAKER_J` (the gap that brings the 904L and Co212-F presets closest to the
+/// paper's computed porosities, 53% and 42%); the sweep, its score and every assumption are in
+/// `docs/validation.md`.
+pub const DEFAULT_GAP_NM: f64 = 100.0;
 /// Default particle density, kg/m^3 (a steel or nickel alloy).
 pub const DEFAULT_DENSITY_KG_M3: f64 = 8000.0;
 /// Default sum of Bond numbers at which a sphere sticks.
