@@ -96,6 +96,22 @@ pub fn min_image(d: Real, l: Real) -> Real {
     d
 }
 
+/// `floor(x)` as an integer, exact for `|x| < 2^52`, without the library call that `f64::floor`
+/// becomes on baseline x86-64.
+#[inline]
+pub fn floor_i64(x: Real) -> i64 {
+    let i = x as i64;
+    if (i as Real) > x { i - 1 } else { i }
+}
+
+/// An angle in `(-2 pi, 4 pi)` brought into `[0, 2 pi)` (cheaper than `rem_euclid`).
+#[inline]
+pub fn wrap_angle(t: Real) -> Real {
+    use std::f64::consts::TAU;
+    let t = if t < 0.0 { t + TAU } else { t };
+    if t >= TAU { t - TAU } else { t }
+}
+
 /// Wraps a coordinate into `[0, l)` on a periodic axis; identity when `l` is infinite.
 #[inline]
 pub fn wrap(x: Real, l: Real) -> Real {
@@ -122,5 +138,12 @@ mod tests {
         assert_eq!(wrap(-0.25, 1.0), 0.75);
         assert_eq!(wrap(1.25, 1.0), 0.25);
         assert_eq!(wrap(-1e-18, 1.0), 0.0);
+        for x in [-2.5, -2.0, -0.1, 0.0, 0.1, 3.0, 3.7, 1e10 + 0.5] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
+        use std::f64::consts::TAU;
+        for t in [-TAU + 0.1, -0.5, 0.0, 1.0, TAU, TAU + 1.0, 1.5 * TAU] {
+            assert_eq!(wrap_angle(t), t.rem_euclid(TAU), "{t}");
+        }
     }
 }

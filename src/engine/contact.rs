@@ -10,6 +10,7 @@
 
 use crate::math::{CONTACT_REL, GRAM_DET_MIN, Real, VALIDITY_EPS, Vec3};
 use crate::packing::{SUPPORT_FLOOR, SUPPORT_WALL0};
+use smallvec::SmallVec;
 
 /// What the falling sphere touches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -163,8 +164,8 @@ pub fn choose_motion(
     slack: Real,
 ) -> Option<Choice> {
     let n = contacts.len();
-    let normals: Vec<Vec3> = contacts.iter().map(|c| c.normal(f)).collect();
-    let eligible: Vec<usize> =
+    let normals: SmallVec<[Vec3; 8]> = contacts.iter().map(|c| c.normal(f)).collect();
+    let eligible: SmallVec<[usize; 8]> =
         (0..n).filter(|&i| !released.contains(&contacts[i].obstacle)).collect();
     let eps = VALIDITY_EPS * slack;
     for size in (0..=3usize.min(eligible.len())).rev() {

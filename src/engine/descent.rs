@@ -12,6 +12,12 @@ use crate::math::{
 use crate::packing::{NO_SUPPORT, RestKind, Sphere};
 use crate::rng::JobRng;
 use crate::spec::Boundary;
+use smallvec::SmallVec;
+
+/// Small per-event lists stay on the stack.
+type Few<T> = SmallVec<[T; 8]>;
+/// Lists that are moved around (hits, events): smaller inline capacity, less copying.
+type Four<T> = SmallVec<[T; 4]>;
 
 /// Events one descent may take before it is cut short and counted as an anomaly.
 const MAX_EVENTS: u32 = 10_000;
@@ -97,9 +103,9 @@ impl World<'_> {
     }
 
     /// Free fall from `f` down the vertical line: the new height and what is touched there.
-    fn fall(&self, f: &Vec3, r: Real, contacts: &[Contact]) -> (Real, Vec<Contact>) {
+    fn fall(&self, f: &Vec3, r: Real, contacts: &[Contact]) -> (Real, Four<Contact>) {
         let (px, py) = self.periods();
-        let mut found: Vec<(u32, Real, Real)> = Vec::new();
+        let mut found: Four<(u32, Real, Real)> = Four::new();
         let mut best = Real::NEG_INFINITY;
         self.grid.for_each_below_line(f.x, f.y, f.z, r, |id| {
             if contacts.iter().any(|c| c.obstacle == Obstacle::Sphere(id)) {
@@ -119,7 +125,7 @@ impl World<'_> {
         });
         let z = best.max(r);
         let at = Vec3::new(f.x, f.y, z);
-        let mut hits = Vec::new();
+        let mut hits = Four::new();
         for &(id, zh, reach) in &found {
             if zh >= z - 2.0 * CONTACT_REL * reach {
                 let c = self.sphere_contact(id, self.image(id, &at), r);
@@ -136,8 +142,8 @@ impl World<'_> {
 
     /// The arc that the chosen motion follows from `f`, or `None` for free fall.
     fn arc_for(&self, ch: &Choice, contacts: &[Contact], f: &Vec3, dir: Vec3) -> Option<Arc> {
-        let mut balls: Vec<(Vec3, Real)> = Vec::new();
-        let mut planes: Vec<(Vec3, Real)> = Vec::new();
+        let mut balls: Few<(Vec3, Real)> = Few::new();
+        let mut planes: Few<(Vec3, Real)> = Few::new();
         for &i in ch.members() {
             match contacts[i].shape {
                 Shape::Ball { c, reach } => balls.push((c, reach)),
@@ -166,12 +172,12 @@ impl World<'_> {
     /// Drops a sphere of radius `r` at `(x0, y0)` and follows it to rest.
     pub fn descend(&self, r: Real, x0: Real, y0: Real, rng: &mut JobRng) -> Settled {
         let mut f = Vec3::new(x0, y0, Real::INFINITY);
-        let mut contacts: Vec<Contact> = Vec::new();
+        let mut contacts: Few<Contact> = Few::new();
         if self.boundary == Boundary::Walls {
             let probe = Vec3::new(x0, y0, 0.0);
             contacts.extend(self.walls(r).into_iter().filter(|w| w.touches(&probe, r)));
         }
-        let mut released: Vec<Obstacle> = Vec::new();
+        let mut released: Few<Obstacle> = Few::new();
         let mut slide_dir: Option<Vec3> = None;
         let mut events = 0u32;
         let finish =
@@ -189,7 +195,7 @@ impl World<'_> {
                     anomaly,
                 }
             };
-        let sphere_supports = |contacts: &[Contact]| -> Vec<Obstacle> {
+        let sphere_supports = |contacts: &[Contact]| -> Few<Obstacle> {
             contacts.iter().filter(|c| c.is_sphere()).map(|c| c.obstacle).collect()
         };
         loop {
@@ -205,7 +211,7 @@ impl World<'_> {
                 let s = sphere_supports(&contacts);
                 return finish(f, RestKind::Three, &s, events, true);
             };
-            let members: Vec<Obstacle> =
+            let members: Few<Obstacle> =
                 ch.members().iter().map(|&i| contacts[i].obstacle).collect();
             let ball_members = ch.members().iter().filter(|&&i| contacts[i].is_sphere()).count();
             if ch.len == 3 {
@@ -260,7 +266,7 @@ impl World<'_> {
 
             // Releases of the supports: lambda_k(t) + Bo_k, each linear in (1, cos t, sin t).
             let mut t_end = arc.t_low;
-            let mut found: Vec<(Real, Event)> = Vec::new();
+            let mut found: Four<(Real, Event)> = Four::new();
             let mut immediate = false;
             for (k, lam) in self.reactions_along(&ch, &contacts, &arc).into_iter().enumerate() {
                 let i = ch.members[k];
@@ -281,7 +287,8 @@ impl World<'_> {
                 continue;
             }
             // Floor and walls.
-            let mut planes = vec![Self::floor(r)];
+            let mut planes: Few<Contact> = Few::new();
+            planes.push(Self::floor(r));
             if self.boundary == Boundary::Walls {
                 planes.extend(self.walls(r));
             }
@@ -311,8 +318,7 @@ impl World<'_> {
                 if members.contains(&Obstacle::Sphere(id)) {
                     return;
                 }
-                if let Some(t) = arc.ball_gap(&c, reach).first_descent_root(t_end + EVENT_ANGLE_EPS)
-                {
+                if let Some(t) = arc.ball_gap(&c, reach).first_descent_root(t_end + EVENT_ANGLE_EPS) {
                     t_end = t_end.min(t);
                     found.push((t, Event::Hit(self.sphere_contact(id, c, r))));
                 }
@@ -369,7 +375,7 @@ impl World<'_> {
 
     /// With adhesion, after hitting a new sphere: stuck when the Bond numbers of every
     /// sphere touched add up to the threshold (MODEL.md 3.3). Returns the supports.
-    fn stuck(&self, contacts: &[Contact], new_sphere: bool) -> Option<Vec<Obstacle>> {
+    fn stuck(&self, contacts: &[Contact], new_sphere: bool) -> Option<Few<Obstacle>> {
         let (_, threshold) = self.adhesion?;
         if !new_sphere {
             return None;
@@ -381,13 +387,13 @@ impl World<'_> {
     }
 
     /// `lambda_k(t)` of each member along the arc (the Gram matrix is constant on it).
-    fn reactions_along(&self, ch: &Choice, contacts: &[Contact], arc: &Arc) -> Vec<Trig> {
+    fn reactions_along(&self, ch: &Choice, contacts: &[Contact], arc: &Arc) -> Few<Trig> {
         let nz = |i: usize| match contacts[i].shape {
             Shape::Ball { c, reach } => arc.normal_z(&c, reach),
             Shape::Plane { .. } => Trig { a: 0.0, b: 0.0, c: 0.0 },
         };
         match ch.members() {
-            [i] => vec![nz(*i)],
+            [i] => smallvec::smallvec![nz(*i)],
             [i, j] => {
                 let f0 = arc.point(0.0);
                 let cij = contacts[*i].normal(&f0).dot(&contacts[*j].normal(&f0));
@@ -398,9 +404,9 @@ impl World<'_> {
                     b: (p.b - cij * q.b) / det,
                     c: (p.c - cij * q.c) / det,
                 };
-                vec![comb(&gi, &gj), comb(&gj, &gi)]
+                smallvec::smallvec![comb(&gi, &gj), comb(&gj, &gi)]
             }
-            _ => Vec::new(),
+            _ => Few::new(),
         }
     }
 }

@@ -13,7 +13,7 @@
 //! four a sphere. Cells grow upwards with the bed. Lateral indices wrap on a periodic bed
 //! and are clamped between walls. The grid stores ids only; callers keep the centres.
 
-use crate::math::{Real, Vec3};
+use crate::math::{Real, Vec3, floor_i64};
 
 const EMPTY: u32 = u32::MAX;
 
@@ -55,8 +55,8 @@ pub struct HGrid {
 /// Lateral index range of a level for a coordinate interval, as up to two contiguous runs
 /// (a periodic range that crosses the seam splits in two).
 fn axis_cells(lo: Real, hi: Real, inv_c: Real, n: usize, periodic: bool) -> [(usize, usize); 2] {
-    let a = (lo * inv_c).floor() as i64;
-    let b = (hi * inv_c).floor() as i64;
+    let a = floor_i64(lo * inv_c);
+    let b = floor_i64(hi * inv_c);
     let n_i = n as i64;
     if periodic {
         if b - a + 1 >= n_i {
@@ -149,10 +149,10 @@ impl HGrid {
             let g = reach + l.r_max;
             let xs = axis_cells(lo.x - g, hi.x + g, l.inv_cx, l.nx, self.periodic);
             let ys = axis_cells(lo.y - g, hi.y + g, l.inv_cy, l.ny, self.periodic);
-            let z0 = ((lo.z - g) * l.inv_cz).floor().max(0.0) as usize;
+            let z0 = floor_i64((lo.z - g) * l.inv_cz).max(0) as usize;
             let layers = l.layers();
-            let z1f = ((hi.z + g) * l.inv_cz).floor();
-            if z1f < 0.0 {
+            let z1f = floor_i64(((hi.z + g) * l.inv_cz).min(1e15));
+            if z1f < 0 {
                 continue;
             }
             let z1 = (z1f as usize).min(layers.saturating_sub(1));

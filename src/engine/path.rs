@@ -7,8 +7,10 @@
 //! centre plane. Every event along it (a gap closing, the floor, a wall, a support's
 //! reaction reaching `-Bo`) is a root of `g(t) = a cos t + b sin t + c`, solved exactly.
 
-use crate::math::{EVENT_ANGLE_EPS, Real, Vec3, det};
-use std::f64::consts::{PI, TAU};
+use crate::math::{EVENT_ANGLE_EPS, Real, Vec3, det, wrap_angle};
+use std::f64::consts::PI;
+#[cfg(test)]
+use std::f64::consts::TAU;
 
 /// An event function `g(t) = a cos t + b sin t + c` along an arc.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,7 +45,7 @@ impl Trig {
         }
         // g = r cos(t - phi) + c; it decreases through zero at t - phi = acos(x) in (0, pi).
         let phi = det::atan2(self.b, self.a);
-        let t = (phi + det::acos(x)).rem_euclid(TAU);
+        let t = wrap_angle(phi + det::acos(x));
         (t > EVENT_ANGLE_EPS && t <= t_max).then_some(t)
     }
 
@@ -161,12 +163,12 @@ impl Arc {
             let (mut l, mut h) = (x0.min(x1), x0.max(x1));
             let amp = (a * a + b * b).sqrt();
             if amp > 0.0 {
-                let phi = det::atan2(b, a).rem_euclid(TAU);
-                if phi <= t_end {
+                // The coordinate is `amp cos(t - phi)`, `(cos phi, sin phi) = (a, b) / amp`: its
+                // maximum is inside when `phi` is, its minimum when `phi + pi` is.
+                if angle_within(a / amp, b / amp, t_end, c1) {
                     h = amp;
                 }
-                let psi = (phi + PI).rem_euclid(TAU);
-                if psi <= t_end {
+                if angle_within(-a / amp, -b / amp, t_end, c1) {
                     l = -amp;
                 }
             }
@@ -175,6 +177,14 @@ impl Arc {
         }
         (lo, hi)
     }
+}
+
+/// Whether the angle of the unit vector `(ca, sa)`, taken in `[0, 2 pi)`, is at most `t`
+/// (`t` in `[0, 2 pi)`, `cos_t = cos t`), without an `atan2`: on `[0, pi]` the cosine
+/// decreases, on `[pi, 2 pi)` it increases.
+#[inline]
+fn angle_within(ca: Real, sa: Real, t: Real, cos_t: Real) -> bool {
+    if t <= PI { sa >= 0.0 && ca >= cos_t } else { sa >= 0.0 || ca <= cos_t }
 }
 
 /// Height at which a sphere falling along the vertical line through `(x, y)` first touches
@@ -247,6 +257,18 @@ mod tests {
         assert_abs_diff_eq!(f.norm(), 2.0, epsilon = 1e-14);
         // Symmetric point: x = 1.5.
         assert_abs_diff_eq!(f.x, 1.5, epsilon = 1e-14);
+    }
+
+    #[test]
+    fn angle_test_agrees_with_atan2() {
+        for k in 0..720 {
+            let ang = k as f64 * TAU / 720.0 + 0.001;
+            let (ca, sa) = (det::cos(ang), det::sin(ang));
+            for t in [0.3, 1.0, PI / 2.0, 3.0, PI, 3.5, 5.0, 6.2] {
+                let want = wrap_angle(det::atan2(sa, ca)) <= t;
+                assert_eq!(angle_within(ca, sa, t, det::cos(t)), want, "angle {ang}, t {t}");
+            }
+        }
     }
 
     #[test]
