@@ -452,7 +452,7 @@ fn checks(presets: &[&Preset], seeds: u64) {
         }
         let a = &rows[0];
         let f = |g: &dyn Fn(&Analysis) -> Option<f64>| {
-            let v: Vec<f64> = rows.iter().filter_map(|a| g(a)).collect();
+            let v: Vec<f64> = rows.iter().filter_map(g).collect();
             if v.is_empty() {
                 "—".to_string()
             } else {

@@ -17,14 +17,22 @@ fn stats(xs: &[f64]) -> (f64, f64) {
 fn main() {
     let seeds: Vec<u64> = (1..=5).collect();
     let cases = [
-        ("monodisperse, no adhesion, 25,000 spheres, 300 x 300 um (30 d)",
-         r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":300,"y_um":300},"particles":25000}"#),
-        ("monodisperse, no adhesion, 200,000 spheres, 700 x 700 um (70 d)",
-         r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":700,"y_um":700},"particles":200000}"#),
-        ("monodisperse, adhesion, bond_threshold 0, 25,000 spheres",
-         r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":300,"y_um":300},"particles":25000,"adhesion":{"bond_threshold":0}}"#),
+        (
+            "monodisperse, no adhesion, 25,000 spheres, 300 x 300 um (30 d)",
+            r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":300,"y_um":300},"particles":25000}"#,
+        ),
+        (
+            "monodisperse, no adhesion, 200,000 spheres, 700 x 700 um (70 d)",
+            r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":700,"y_um":700},"particles":200000}"#,
+        ),
+        (
+            "monodisperse, adhesion, bond_threshold 0, 25,000 spheres",
+            r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":300,"y_um":300},"particles":25000,"adhesion":{"bond_threshold":0}}"#,
+        ),
     ];
-    println!("| case | seeds | packing fraction (bulk) | coordination (bulk) | coordination (all) | rest kinds (floor/three/stuck/two/hang, seed 1) | invariants |");
+    println!(
+        "| case | seeds | packing fraction (bulk) | coordination (bulk) | coordination (all) | rest kinds (floor/three/stuck/two/hang, seed 1) | invariants |"
+    );
     println!("|---|---:|---:|---:|---:|---|---|");
     for (name, json) in cases {
         let spec = JobSpec::from_json(json.as_bytes(), &Limits::default()).expect("valid job");
@@ -33,13 +41,18 @@ fn main() {
         let mut ok = true;
         for &s in &seeds {
             let out = run_job(&spec, s, None, &mut NoObserver).expect("runs");
-            ok &= validate_packing(&out.packing, spec.adhesion.as_ref()).is_ok() && out.stats.anomalies == 0;
+            ok &= validate_packing(&out.packing, spec.adhesion.as_ref()).is_ok()
+                && out.stats.anomalies == 0;
             phi.push(out.analysis.packing_fraction_bulk.unwrap_or(f64::NAN));
             cb.push(out.analysis.coordination.coordination_bulk.unwrap_or(f64::NAN));
             ca.push(out.analysis.coordination.coordination_mean);
             if s == 1 {
                 let c = out.packing.rest_counts();
-                kinds = RestKind::ALL.iter().map(|k| c[*k as usize].to_string()).collect::<Vec<_>>().join("/");
+                kinds = RestKind::ALL
+                    .iter()
+                    .map(|k| c[*k as usize].to_string())
+                    .collect::<Vec<_>>()
+                    .join("/");
             }
         }
         let ((pm, ps), (cm, cs), (am, asd)) = (stats(&phi), stats(&cb), stats(&ca));

@@ -155,10 +155,6 @@ mod tests {
                 sphere_slab_below_volume(r, xc, zc, lo, hi, z_top)
             })
             .sum();
-        assert_relative_eq!(
-            total,
-            sphere_slab_volume(r, zc, -9.0, z_top),
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(total, sphere_slab_volume(r, zc, -9.0, z_top), max_relative = 1e-12);
     }
 }

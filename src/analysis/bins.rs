@@ -34,21 +34,13 @@ impl Bins {
     pub fn new(bin: f64, extent: f64) -> Self {
         let ok = bin > 0.0 && bin.is_finite() && extent > 0.0 && extent.is_finite();
         if !ok {
-            return Bins {
-                bin: 1.0,
-                extent: 0.0,
-                n: 0,
-            };
+            return Bins { bin: 1.0, extent: 0.0, n: 0 };
         }
         let mut n = (extent / bin).ceil() as usize;
         if n > 1 && extent - (n - 1) as f64 * bin < BIN_SLIVER_REL * bin {
             n -= 1;
         }
-        Bins {
-            bin,
-            extent,
-            n: n.max(1),
-        }
+        Bins { bin, extent, n: n.max(1) }
     }
 
     pub fn lo(&self, i: usize) -> f64 {
@@ -56,11 +48,7 @@ impl Bins {
     }
 
     pub fn hi(&self, i: usize) -> f64 {
-        if i + 1 == self.n {
-            self.extent
-        } else {
-            (i + 1) as f64 * self.bin
-        }
+        if i + 1 == self.n { self.extent } else { (i + 1) as f64 * self.bin }
     }
 
     /// The bins `[first, last]` that the interval `[a, b]` may overlap, or `None` when it lies
@@ -72,11 +60,7 @@ impl Bins {
         }
         let at = |t: f64| {
             let i = (t / self.bin).floor();
-            if i <= 0.0 {
-                0
-            } else {
-                (i as usize).min(self.n - 1)
-            }
+            if i <= 0.0 { 0 } else { (i as usize).min(self.n - 1) }
         };
         Some((at(a), at(b)))
     }

@@ -13,10 +13,7 @@ pub(super) fn bulk_slab(d_max: f64, h: f64, s_h: f64) -> Option<[f64; 2]> {
 /// Solid fraction of the layer `lo <= z <= hi` over the whole domain: the exact volume of
 /// every sphere inside it over `Lx Ly (hi - lo)`. Needs `hi > lo`.
 pub(super) fn packing_fraction(p: &Packing, lo: f64, hi: f64) -> f64 {
-    let solid: f64 = p
-        .spheres
-        .iter()
-        .map(|s| sphere_slab_volume(s.radius, s.center.z, lo, hi))
-        .sum();
+    let solid: f64 =
+        p.spheres.iter().map(|s| sphere_slab_volume(s.radius, s.center.z, lo, hi)).sum();
     solid / (p.lx * p.ly * (hi - lo))
 }

@@ -22,11 +22,7 @@ pub(super) fn coordination(p: &Packing, slab: Option<[f64; 2]>) -> Coordination 
     let total: u64 = p.spheres.iter().map(|s| u64::from(s.contacts)).sum();
     let mut hist: Vec<u64> = Vec::new();
     if let Some([lo, hi]) = slab {
-        for s in p
-            .spheres
-            .iter()
-            .filter(|s| lo <= s.center.z && s.center.z <= hi)
-        {
+        for s in p.spheres.iter().filter(|s| lo <= s.center.z && s.center.z <= hi) {
             let k = usize::from(s.contacts);
             if hist.len() <= k {
                 hist.resize(k + 1, 0);

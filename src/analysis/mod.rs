@@ -129,18 +129,13 @@ pub fn analyse(packing: &Packing, params: &AnalysisParams) -> Analysis {
     let phi_apparent = (h > 0.0).then(|| bulk::packing_fraction(packing, 0.0, h));
 
     let bin = params.bin_um.unwrap_or(DEFAULT_BIN_PER_DMAX * d_max);
-    let edge = params
-        .segment_um
-        .unwrap_or(DEFAULT_SEGMENT_PER_DMAX * d_max);
+    let edge = params.segment_um.unwrap_or(DEFAULT_SEGMENT_PER_DMAX * d_max);
     let profile_y = params.profile_y_um.unwrap_or(packing.ly / 2.0);
 
     Analysis {
         particles: packing.spheres.len() as u64,
         boundary: packing.boundary,
-        box_um: BoxUm {
-            x: packing.lx,
-            y: packing.ly,
-        },
+        box_um: BoxUm { x: packing.lx, y: packing.ly },
         d_max_um: d_max,
         d_min_um: sizes.d_min,
         sizes,

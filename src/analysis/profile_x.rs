@@ -42,11 +42,7 @@ pub(super) fn profile_x(p: &Packing, bin: f64, h: f64) -> Vec<XBin> {
         .enumerate()
         .map(|(i, v)| {
             let (lo, hi) = (bins.lo(i), bins.hi(i));
-            XBin {
-                x_lo_um: lo,
-                x_hi_um: hi,
-                porosity: 1.0 - v / ((hi - lo) * p.ly * h),
-            }
+            XBin { x_lo_um: lo, x_hi_um: hi, porosity: 1.0 - v / ((hi - lo) * p.ly * h) }
         })
         .collect()
 }

@@ -8,11 +8,7 @@ use crate::packing::Packing;
 /// `1 - V / (Lx Ly (z_hi - z_lo))` with `V` the exact volume of every sphere inside it. Each
 /// sphere touches only the bins it overlaps. Empty for an empty bed.
 pub(super) fn profile_z(p: &Packing, bin: f64) -> Vec<ZBin> {
-    let top = p
-        .spheres
-        .iter()
-        .map(|s| s.center.z + s.radius)
-        .fold(0.0, f64::max);
+    let top = p.spheres.iter().map(|s| s.center.z + s.radius).fold(0.0, f64::max);
     let bins = Bins::new(bin, top);
     let mut solid = vec![0.0f64; bins.n];
     for s in &p.spheres {
@@ -29,11 +25,7 @@ pub(super) fn profile_z(p: &Packing, bin: f64) -> Vec<ZBin> {
         .enumerate()
         .map(|(i, v)| {
             let (lo, hi) = (bins.lo(i), bins.hi(i));
-            ZBin {
-                z_lo_um: lo,
-                z_hi_um: hi,
-                porosity: 1.0 - v / (area * (hi - lo)),
-            }
+            ZBin { z_lo_um: lo, z_hi_um: hi, porosity: 1.0 - v / (area * (hi - lo)) }
         })
         .collect()
 }

@@ -32,11 +32,7 @@ pub struct Segments {
 
 /// Cubes along a side of length `l`: `floor(l / s)`, 0 when `s` is not positive and finite.
 fn count(l: f64, s: f64) -> usize {
-    if s > 0.0 && s.is_finite() && l.is_finite() && l > 0.0 {
-        (l / s).floor() as usize
-    } else {
-        0
-    }
+    if s > 0.0 && s.is_finite() && l.is_finite() && l > 0.0 { (l / s).floor() as usize } else { 0 }
 }
 
 /// The cube index of coordinate `t`, or `None` outside `[0, n s)`.
@@ -66,11 +62,7 @@ pub(super) fn segments(p: &Packing, s: f64, h: f64, profile_y: f64) -> Segments 
 
     let profile_iy = (!porosity.is_empty()).then(|| {
         let i = (profile_y / s).floor();
-        if i <= 0.0 {
-            0
-        } else {
-            (i as usize).min(ny - 1)
-        }
+        if i <= 0.0 { 0 } else { (i as usize).min(ny - 1) }
     });
     let profile_x = match profile_iy {
         Some(iy) => (0..nx)

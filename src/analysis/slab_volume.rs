@@ -114,13 +114,7 @@ mod tests {
     #[test]
     fn thin_slabs_match_numerical_integration() {
         let r = 1.3;
-        for &(lo, hi) in &[
-            (0.1, 0.13),
-            (-1.29, -1.2),
-            (1.25, 1.3),
-            (-0.02, 0.03),
-            (0.5, 0.9),
-        ] {
+        for &(lo, hi) in &[(0.1, 0.13), (-1.29, -1.2), (1.25, 1.3), (-0.02, 0.03), (0.5, 0.9)] {
             let exact = sphere_slab_volume(r, 0.0, lo, hi);
             let numeric = integrate(r, 0.0, lo, hi, 20_000);
             assert_relative_eq!(exact, numeric, max_relative = 1e-8);

@@ -19,11 +19,7 @@ pub struct Surface {
 
 /// Columns per axis for a side `l`: `floor(l / d_max)`, at least 1.
 pub(super) fn columns(l: f64, d_max: f64) -> usize {
-    if d_max > 0.0 && l.is_finite() {
-        ((l / d_max).floor() as usize).max(1)
-    } else {
-        1
-    }
+    if d_max > 0.0 && l.is_finite() { ((l / d_max).floor() as usize).max(1) } else { 1 }
 }
 
 /// The column of coordinate `x` on a side split into `n` columns of width `w`; a centre on
@@ -46,10 +42,5 @@ pub(super) fn surface(p: &Packing, d_max: f64) -> Surface {
     let n = top.len() as f64;
     let mean = top.iter().sum::<f64>() / n;
     let var = top.iter().map(|t| (t - mean) * (t - mean)).sum::<f64>() / n;
-    Surface {
-        columns_x: nx,
-        columns_y: ny,
-        height_mean_um: mean,
-        roughness_um: var.sqrt(),
-    }
+    Surface { columns_x: nx, columns_y: ny, height_mean_um: mean, roughness_um: var.sqrt() }
 }

@@ -113,7 +113,9 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    println!("| case | spheres | seconds | spheres/s | peak RSS (MB) | RSS bytes/sphere | engine heap bytes/sphere | events/sphere |");
+    println!(
+        "| case | spheres | seconds | spheres/s | peak RSS (MB) | RSS bytes/sphere | engine heap bytes/sphere | events/sphere |"
+    );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|");
     let mut secs_by_case = std::collections::HashMap::new();
     for case in &a.cases {
@@ -137,7 +139,8 @@ pub fn bench(a: BenchArgs) -> ExitCode {
                     return ExitCode::FAILURE;
                 }
             };
-            let faster = best.as_ref().is_none_or(|b| v["seconds"].as_f64() < b["seconds"].as_f64());
+            let faster =
+                best.as_ref().is_none_or(|b| v["seconds"].as_f64() < b["seconds"].as_f64());
             if faster {
                 best = Some(v);
             }

@@ -76,8 +76,10 @@ pub fn run(a: RunArgs) -> ExitCode {
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new(0);
         b.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} spheres {per_sec} {msg} (eta {eta})")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} spheres {per_sec} {msg} (eta {eta})",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         b
     });
@@ -112,7 +114,10 @@ pub fn run(a: RunArgs) -> ExitCode {
         a.out.display()
     );
     if out.stats.anomalies > 0 {
-        eprintln!("powderbed run: warning: {} descents ended without a valid motion", out.stats.anomalies);
+        eprintln!(
+            "powderbed run: warning: {} descents ended without a valid motion",
+            out.stats.anomalies
+        );
     }
     ExitCode::SUCCESS
 }

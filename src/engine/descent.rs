@@ -115,11 +115,12 @@ impl World<'_> {
             let reach = s.radius + r;
             let dx = min_image(s.center.x - f.x, px);
             let dy = min_image(s.center.y - f.y, py);
-            if let Some(z) = fall_hit_height(dx, dy, s.center.z, reach) {
-                if z <= f.z && z >= best - 2.0 * CONTACT_REL * reach {
-                    found.push((id, z, reach));
-                    best = best.max(z);
-                }
+            if let Some(z) = fall_hit_height(dx, dy, s.center.z, reach)
+                && z <= f.z
+                && z >= best - 2.0 * CONTACT_REL * reach
+            {
+                found.push((id, z, reach));
+                best = best.max(z);
             }
             best
         });
@@ -239,13 +240,13 @@ impl World<'_> {
                 released.clear();
                 contacts.retain(|c| c.touches(&f, r));
                 let new_sphere = hits.iter().any(|c| c.is_sphere());
-                if let [hit] = hits.as_slice() {
-                    if let Shape::Ball { c, reach } = hit.shape {
-                        let off = ((f.x - c.x).powi(2) + (f.y - c.y).powi(2)).sqrt();
-                        if off < DEAD_ON_TOP_REL * reach {
-                            let phi = std::f64::consts::TAU * rng.uniform();
-                            slide_dir = Some(Vec3::new(det::cos(phi), det::sin(phi), 0.0));
-                        }
+                if let [hit] = hits.as_slice()
+                    && let Shape::Ball { c, reach } = hit.shape
+                {
+                    let off = ((f.x - c.x).powi(2) + (f.y - c.y).powi(2)).sqrt();
+                    if off < DEAD_ON_TOP_REL * reach {
+                        let phi = std::f64::consts::TAU * rng.uniform();
+                        slide_dir = Some(Vec3::new(det::cos(phi), det::sin(phi), 0.0));
                     }
                 }
                 contacts.extend(hits);
@@ -272,7 +273,7 @@ impl World<'_> {
                 let i = ch.members[k];
                 let g = Trig { c: lam.c + contacts[i].bond, ..lam };
                 match g.first_descent_or_now(t_end + EVENT_ANGLE_EPS, VALIDITY_EPS) {
-                    Some(t) if t == 0.0 => {
+                    Some(0.0) => {
                         released.push(contacts[i].obstacle);
                         immediate = true;
                     }
@@ -296,13 +297,12 @@ impl World<'_> {
                 if members.contains(&p.obstacle) {
                     continue;
                 }
-                if let Shape::Plane { n, off } = p.shape {
-                    if let Some(t) =
+                if let Shape::Plane { n, off } = p.shape
+                    && let Some(t) =
                         arc.plane_gap(&n, off).first_descent_root(t_end + EVENT_ANGLE_EPS)
-                    {
-                        t_end = t_end.min(t);
-                        found.push((t, Event::Hit(p)));
-                    }
+                {
+                    t_end = t_end.min(t);
+                    found.push((t, Event::Hit(p)));
                 }
             }
             // Spheres near the arc.
@@ -318,7 +318,8 @@ impl World<'_> {
                 if members.contains(&Obstacle::Sphere(id)) {
                     return;
                 }
-                if let Some(t) = arc.ball_gap(&c, reach).first_descent_root(t_end + EVENT_ANGLE_EPS) {
+                if let Some(t) = arc.ball_gap(&c, reach).first_descent_root(t_end + EVENT_ANGLE_EPS)
+                {
                     t_end = t_end.min(t);
                     found.push((t, Event::Hit(self.sphere_contact(id, c, r))));
                 }

@@ -12,9 +12,10 @@ mod contact;
 mod descent;
 mod grid;
 mod path;
+#[cfg(test)]
+mod rk4_check;
 mod surface;
 mod validate;
-#[cfg(test)] mod rk4_check;
 
 pub use descent::Settled;
 pub use validate::validate_packing;
@@ -139,12 +140,13 @@ pub fn deposit_with_stats(
         });
     };
     while placed < limit {
-        if let Some(h) = spec.layer_height_um {
-            if drops.is_none() && surface.mean() >= h {
-                break;
-            }
+        if let Some(h) = spec.layer_height_um
+            && drops.is_none()
+            && surface.mean() >= h
+        {
+            break;
         }
-        if placed % PROGRESS_EVERY == 0 && placed > 0 {
+        if placed.is_multiple_of(PROGRESS_EVERY) && placed > 0 {
             report(placed, &surface, observer);
             if observer.is_cancelled() {
                 return Err(EngineError::Cancelled { placed });
@@ -206,4 +208,3 @@ pub fn deposit_with_stats(
     stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>() + grid.heap_bytes();
     Ok((Packing { lx, ly, boundary: spec.boundary, spheres }, stats))
 }
-

@@ -82,12 +82,12 @@ impl Arc {
     /// part of `dir` tangent to the circle. `None` when `dir` has no downward tangent part
     /// (the arc would not descend).
     pub fn new(p: Vec3, rho: Real, e1: Vec3, dir: Vec3) -> Option<Arc> {
-        if !(rho > 0.0) {
+        if rho.is_nan() || rho <= 0.0 {
             return None;
         }
         let t = dir - e1 * e1.dot(&dir);
         let tn = t.norm();
-        if !(tn > 0.0) || !tn.is_finite() {
+        if tn.is_nan() || tn <= 0.0 || !tn.is_finite() {
             return None;
         }
         let e2 = t / tn;

@@ -133,22 +133,14 @@ fn integrate_to_event(
             }
         }
         let (xl, xh) = (rk4_step(&field, &x, lo), rk4_step(&field, &x, hi));
-        let (end, h) = if g(&xl).abs() <= g(&xh).abs() {
-            (xl, lo)
-        } else {
-            (xh, hi)
-        };
+        let (end, h) = if g(&xl).abs() <= g(&xh).abs() { (xl, lo) } else { (xh, hi) };
         return Run { end, s: s + h };
     }
     panic!("no event within s = {s_max}");
 }
 
 fn sphere(id: u32, c: Vec3, reach: Real) -> Contact {
-    Contact {
-        obstacle: Obstacle::Sphere(id),
-        shape: Shape::Ball { c, reach },
-        bond: 0.0,
-    }
+    Contact { obstacle: Obstacle::Sphere(id), shape: Shape::Ball { c, reach }, bond: 0.0 }
 }
 
 /// `|a - b| / d`.
@@ -158,11 +150,7 @@ fn rel(a: &Vec3, b: &Vec3, d: Real) -> Real {
 
 /// Point at polar angle `polar` (from the top) and azimuth `azim` on the sphere `(c, reach)`.
 fn on_sphere(c: Vec3, reach: Real, polar: Real, azim: Real) -> Vec3 {
-    c + Vec3::new(
-        polar.sin() * azim.cos(),
-        polar.sin() * azim.sin(),
-        polar.cos(),
-    ) * reach
+    c + Vec3::new(polar.sin() * azim.cos(), polar.sin() * azim.sin(), polar.cos()) * reach
 }
 
 /// The closed-form motion from `x0` on the given supports, as the engine chooses it.
@@ -179,9 +167,7 @@ fn check_meridian(c: Vec3, reach: Real, x0: Vec3) -> Real {
     assert_eq!(ch.len, 1, "one support");
     let arc = Arc::meridian(c, reach, x0, ch.v).expect("a descending meridian");
     let nz = arc.normal_z(&c, reach);
-    let t_rel = nz
-        .first_descent_root(arc.t_low)
-        .expect("release at the equator");
+    let t_rel = nz.first_descent_root(arc.t_low).expect("release at the equator");
     let cf_end = arc.point(t_rel);
 
     let ds = reach / STEPS_PER_D;
@@ -203,10 +189,7 @@ fn check_meridian(c: Vec3, reach: Real, x0: Vec3) -> Real {
     let (z0, z1) = (x0.z, cf_end.z);
     for k in 1..=4 {
         let zk = z0 + (z1 - z0) * k as Real / 5.0;
-        let tk = arc
-            .plane_gap(&Z, zk)
-            .first_descent_root(t_rel)
-            .expect("height on the arc");
+        let tk = arc.plane_gap(&Z, zk).first_descent_root(t_rel).expect("height on the arc");
         let rk = integrate_to_event(field, |x: &Vec3| x.z - zk, x0, ds, s_max);
         worst = worst.max(rel(&rk.end, &arc.point(tk), reach));
         worst = worst.max((rk.s - arc.rho * tk).abs() / reach);
@@ -217,12 +200,7 @@ fn check_meridian(c: Vec3, reach: Real, x0: Vec3) -> Real {
     assert!(worst < TOL, "meridian: closed form off RK4 by {worst:e} D");
 
     // Sensitivity: a wrong closed form (release at n_z = 0.1) is far off the RK4 end.
-    let wrong = Trig {
-        c: nz.c - 0.1,
-        ..nz
-    }
-    .first_descent_root(arc.t_low)
-    .unwrap();
+    let wrong = Trig { c: nz.c - 0.1, ..nz }.first_descent_root(arc.t_low).unwrap();
     let off = rel(&arc.point(wrong), &run.end, reach);
     assert!(off > 1e-2, "wrong release only {off:e} D off");
     worst
@@ -307,39 +285,27 @@ fn check_two_supports(
         assert_eq!(usize::from(lb < la), first, "released support");
     }
     // The engine's reactions at the start agree with the Trigs.
-    worst = worst
-        .max((ch.lambda[0] - lam[0].at(0.0)).abs())
-        .max((ch.lambda[1] - lam[1].at(0.0)).abs());
+    worst =
+        worst.max((ch.lambda[0] - lam[0].at(0.0)).abs()).max((ch.lambda[1] - lam[1].at(0.0)).abs());
 
     // Intermediate points at the same height; the paper's (8)-(9) direction agrees.
     let (z0, z1) = (x0.z, cf_end.z);
     for k in 1..=4 {
         let zk = z0 + (z1 - z0) * k as Real / 5.0;
-        let tk = arc
-            .plane_gap(&Z, zk)
-            .first_descent_root(t_rel)
-            .expect("height on the arc");
+        let tk = arc.plane_gap(&Z, zk).first_descent_root(t_rel).expect("height on the arc");
         let rk = integrate_to_event(field, |x: &Vec3| x.z - zk, x0, ds, s_max);
         worst = worst.max(rel(&rk.end, &arc.point(tk), dm));
         let x = arc.point(tk);
         worst =
             worst.max((paper_two_support_dir(&x, &ca, &cb) - descent_dir(&x, &[ca, cb])).norm());
     }
-    assert!(
-        worst < TOL,
-        "two supports: closed form off RK4 by {worst:e} D"
-    );
+    assert!(worst < TOL, "two supports: closed form off RK4 by {worst:e} D");
 
     // Sensitivity: wrong closed forms are far off the RK4 end: the release where the
     // support's lambda has halved, or (unless the pair is symmetric, where it is right)
     // where its n_z = 0 (the Gram inverse left out).
     let g = lam[first];
-    let half = Trig {
-        c: g.c - 0.5 * g.at(0.0),
-        ..g
-    }
-    .first_descent_root(arc.t_low)
-    .unwrap();
+    let half = Trig { c: g.c - 0.5 * g.at(0.0), ..g }.first_descent_root(arc.t_low).unwrap();
     let off = rel(&arc.point(half), &run.end, dm);
     assert!(off > 1e-2, "wrong release only {off:e} D off");
     let (cw, dw) = if first == 0 { (ca, da) } else { (cb, db) };
@@ -356,18 +322,10 @@ fn rk4_meridian_slide_to_equator() {
     // M: R = 35 um at (10, -20, 30); falling r = 25 um: D = 60 um. Start 20 degrees off the
     // top, azimuth 40 degrees (neither axis-aligned).
     let (c, reach) = (Vec3::new(10.0, -20.0, 30.0), 60.0);
-    let w = check_meridian(
-        c,
-        reach,
-        on_sphere(c, reach, 20f64.to_radians(), 40f64.to_radians()),
-    );
+    let w = check_meridian(c, reach, on_sphere(c, reach, 20f64.to_radians(), 40f64.to_radians()));
     // Very near the top, and just above the equator on the other side.
     let w = w.max(check_meridian(c, reach, on_sphere(c, reach, 1e-3, -2.5)));
-    let w = w.max(check_meridian(
-        c,
-        reach,
-        on_sphere(c, reach, 80f64.to_radians(), 3.0),
-    ));
+    let w = w.max(check_meridian(c, reach, on_sphere(c, reach, 80f64.to_radians(), 3.0)));
     eprintln!("rk4 meridian: worst deviation {w:e} D");
 }
 
@@ -408,20 +366,8 @@ fn rk4_roll_on_two_unequal_supports() {
     // 2. A: R = 40 um, high; B: R = 15 um on the floor, off-axis; falling r = 20 um:
     //    D_A = 60, D_B = 35 um. A lets go first.
     let pairs = [
-        (
-            Vec3::new(0.0, 0.0, 20.0),
-            45.0,
-            Vec3::new(70.0, 15.0, 45.0),
-            70.0,
-            1,
-        ),
-        (
-            Vec3::new(0.0, 0.0, 40.0),
-            60.0,
-            Vec3::new(60.0, -25.0, 15.0),
-            35.0,
-            0,
-        ),
+        (Vec3::new(0.0, 0.0, 20.0), 45.0, Vec3::new(70.0, 15.0, 45.0), 70.0, 1),
+        (Vec3::new(0.0, 0.0, 40.0), 60.0, Vec3::new(60.0, -25.0, 15.0), 35.0, 0),
     ];
     let mut worst: Real = 0.0;
     for (ca, da, cb, db, expect) in pairs {
@@ -445,26 +391,14 @@ fn rk4_slide_until_hit() {
     let contacts = [sphere(0, c, reach)];
     let ch = engine_choice(&contacts, &x0);
     let arc = Arc::meridian(c, reach, x0, ch.v).unwrap();
-    let t_rel = arc
-        .normal_z(&c, reach)
-        .first_descent_root(arc.t_low)
-        .unwrap();
-    let t_hit = arc
-        .ball_gap(&cc, dc)
-        .first_descent_root(arc.t_low)
-        .expect("a hit");
+    let t_rel = arc.normal_z(&c, reach).first_descent_root(arc.t_low).unwrap();
+    let t_hit = arc.ball_gap(&cc, dc).first_descent_root(arc.t_low).expect("a hit");
     assert!(t_hit < t_rel, "the hit comes before the release");
     let cf = arc.point(t_hit);
 
     let ds = reach / STEPS_PER_D;
     let gap = |x: &Vec3| (x - cc).norm() - dc;
-    let run = integrate_to_event(
-        |x: &Vec3| paper_meridian_dir(x, &c),
-        gap,
-        x0,
-        ds,
-        4.0 * reach,
-    );
+    let run = integrate_to_event(|x: &Vec3| paper_meridian_dir(x, &c), gap, x0, ds, 4.0 * reach);
     let mut worst = rel(&run.end, &cf, reach);
     worst = worst.max((run.s - reach * t_hit).abs() / reach);
     worst = worst.max(((run.end - c).norm() - reach).abs() / reach);
@@ -475,19 +409,11 @@ fn rk4_slide_until_hit() {
 
     // Sensitivity: C's reach off by 1e-7 relative moves the hit by more than the tolerance;
     // and a release at n_z = 0.1 instead of the hit is far off.
-    let t_bad = arc
-        .ball_gap(&cc, dc * (1.0 + 1e-7))
-        .first_descent_root(arc.t_low)
-        .unwrap();
+    let t_bad = arc.ball_gap(&cc, dc * (1.0 + 1e-7)).first_descent_root(arc.t_low).unwrap();
     let off = rel(&arc.point(t_bad), &run.end, reach);
     assert!(off > 10.0 * TOL, "perturbed hit only {off:e} D off");
     let nz = arc.normal_z(&c, reach);
-    let wrong = Trig {
-        c: nz.c - 0.1,
-        ..nz
-    }
-    .first_descent_root(arc.t_low)
-    .unwrap();
+    let wrong = Trig { c: nz.c - 0.1, ..nz }.first_descent_root(arc.t_low).unwrap();
     assert!(rel(&arc.point(wrong), &run.end, reach) > 1e-2);
     eprintln!("rk4 hit: worst deviation {worst:e} D (1e-7 perturbation: {off:e} D)");
 }

@@ -41,7 +41,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
             }
         };
         let r = s.radius;
-        if !(r > 0.0) || !s.center.iter().all(|x| x.is_finite()) {
+        if r.is_nan() || r <= 0.0 || !s.center.iter().all(|x| x.is_finite()) {
             err(format!("bad radius {r} or centre {:?}", s.center));
             continue;
         }

@@ -46,12 +46,7 @@ pub fn packing_json_rows(p: &Packing, range: Range<usize>, out: &mut Vec<u8>) {
         number(out, s.center.z);
         out.extend_from_slice(b",\"radius_um\":");
         number(out, s.radius);
-        let _ = write!(
-            out,
-            ",\"rest\":\"{}\",\"contacts\":{}}}",
-            s.rest.as_str(),
-            s.contacts
-        );
+        let _ = write!(out, ",\"rest\":\"{}\",\"contacts\":{}}}", s.rest.as_str(), s.contacts);
     }
 }
 

@@ -9,13 +9,8 @@ use std::io::{self, Write};
 use std::path::Path;
 
 /// The files [`write_run_dir`] writes, in the order it writes them.
-pub const RUN_DIR_FILES: [&str; 5] = [
-    "packing.csv",
-    "summary.json",
-    "porosity.json",
-    "porosity_z.csv",
-    "porosity_x.csv",
-];
+pub const RUN_DIR_FILES: [&str; 5] =
+    ["packing.csv", "summary.json", "porosity.json", "porosity_z.csv", "porosity_x.csv"];
 
 /// Creates `dir` (and its parents) if needed and writes [`RUN_DIR_FILES`] into it:
 /// the packing CSV, the summary (pretty JSON), the porosity document and the z and x profiles.
@@ -32,13 +27,7 @@ pub fn write_run_dir(
         serde_json::to_writer_pretty(&mut *w, summary)?;
         w.write_all(b"\n")
     })?;
-    write_atomic(&dir.join("porosity.json"), |w| {
-        write_porosity_json(analysis, w)
-    })?;
-    write_atomic(&dir.join("porosity_z.csv"), |w| {
-        write_porosity_csv(analysis, Axis::Z, w)
-    })?;
-    write_atomic(&dir.join("porosity_x.csv"), |w| {
-        write_porosity_csv(analysis, Axis::X, w)
-    })
+    write_atomic(&dir.join("porosity.json"), |w| write_porosity_json(analysis, w))?;
+    write_atomic(&dir.join("porosity_z.csv"), |w| write_porosity_csv(analysis, Axis::Z, w))?;
+    write_atomic(&dir.join("porosity_x.csv"), |w| write_porosity_csv(analysis, Axis::X, w))
 }

@@ -17,21 +17,10 @@ fn awkward_packing(n: usize) -> Packing {
         state ^= state << 17;
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
-    let fixed = [
-        1.0 / 3.0,
-        0.1 + 0.2,
-        1e-7,
-        123_456_789.123_456_78,
-        5e-324,
-        1e20,
-    ];
+    let fixed = [1.0 / 3.0, 0.1 + 0.2, 1e-7, 123_456_789.123_456_78, 5e-324, 1e20];
     let spheres = (0..n)
         .map(|i| {
-            let x = if i < fixed.len() {
-                fixed[i]
-            } else {
-                100.0 * u()
-            };
+            let x = if i < fixed.len() { fixed[i] } else { 100.0 * u() };
             Sphere {
                 center: Vec3::new(x, 100.0 * u(), 1.0 + 50.0 * u()),
                 radius: 0.5 + u(),
@@ -41,12 +30,7 @@ fn awkward_packing(n: usize) -> Packing {
             }
         })
         .collect();
-    Packing {
-        lx: 100.0,
-        ly: 100.0,
-        boundary: Boundary::Periodic,
-        spheres,
-    }
+    Packing { lx: 100.0, ly: 100.0, boundary: Boundary::Periodic, spheres }
 }
 
 #[test]
@@ -68,15 +52,7 @@ fn csv_round_trips_every_coordinate_bit_for_bit() {
     let mut rd = csv::Reader::from_reader(out.as_slice());
     assert_eq!(
         rd.headers().unwrap(),
-        vec![
-            "id",
-            "x_um",
-            "y_um",
-            "z_um",
-            "radius_um",
-            "rest",
-            "contacts"
-        ]
+        vec!["id", "x_um", "y_um", "z_um", "radius_um", "rest", "contacts"]
     );
     let mut n = 0;
     for (i, rec) in rd.records().enumerate() {
@@ -127,10 +103,7 @@ fn json_is_valid_and_chunks_concatenate_to_the_whole() {
         assert_eq!(row["contacts"], u64::from(s.contacts));
         // serde_json's default float parser may be one ulp off; Rust's own parser is exact.
         let x = row["x_um"].as_f64().unwrap();
-        assert!(
-            (x - s.center.x).abs() <= s.center.x.abs() * 1e-15,
-            "row {i}"
-        );
+        assert!((x - s.center.x).abs() <= s.center.x.abs() * 1e-15, "row {i}");
     }
     let mut pieces = packing_json_head().as_bytes().to_vec();
     for start in (0..300).step_by(7) {
@@ -240,10 +213,7 @@ fn run_dir_holds_every_file_and_no_temp_file() {
     assert_eq!(std::fs::read(dir.join("packing.csv")).unwrap(), csv);
     // Writing again replaces the files in place.
     write_run_dir(&dir, &p, &a, &s).unwrap();
-    assert_eq!(
-        std::fs::read_dir(&dir).unwrap().count(),
-        RUN_DIR_FILES.len()
-    );
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), RUN_DIR_FILES.len());
 }
 
 #[test]
@@ -260,4 +230,3 @@ fn a_failed_atomic_write_leaves_the_old_file_and_no_temp() {
     assert_eq!(std::fs::read(&path).unwrap(), b"old");
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
 }
-

@@ -31,10 +31,7 @@ pub struct ParamError {
 pub(super) type Errors = Vec<ParamError>;
 
 pub(super) fn push(errs: &mut Errors, field: impl Into<String>, detail: impl Into<String>) {
-    errs.push(ParamError {
-        field: field.into(),
-        detail: detail.into(),
-    });
+    errs.push(ParamError { field: field.into(), detail: detail.into() });
 }
 
 /// Checks `v > 0` and finite; returns whether it is.
@@ -88,11 +85,7 @@ impl SizeDistribution {
     pub fn try_monodisperse(diameter_um: f64) -> Result<Self, Vec<ParamError>> {
         let mut errs = vec![];
         positive(&mut errs, "diameter_um", diameter_um);
-        if errs.is_empty() {
-            Ok(Self::monodisperse(diameter_um))
-        } else {
-            Err(errs)
-        }
+        if errs.is_empty() { Ok(Self::monodisperse(diameter_um)) } else { Err(errs) }
     }
 
     /// `uniform {min_um, max_um}`: density constant in `d` on `basis` over `[min, max]`.
@@ -102,15 +95,7 @@ impl SizeDistribution {
         if ok {
             bounds(&mut errs, min_um, max_um, "min_um", "max_um");
         }
-        finish(
-            errs,
-            Shape::Uniform {
-                lo: min_um,
-                hi: max_um,
-            },
-            basis,
-            None,
-        )
+        finish(errs, Shape::Uniform { lo: min_um, hi: max_um }, basis, None)
     }
 
     /// `normal {mean_um, std_um, min_um, max_um}`: a normal in `d` on `basis`, truncated to
@@ -136,12 +121,7 @@ impl SizeDistribution {
         if ok {
             bounds(&mut errs, min_um, max_um, "min_um", "max_um");
         }
-        let shape = Shape::Normal {
-            mean: mean_um,
-            std: std_um,
-            lo: min_um,
-            hi: max_um,
-        };
+        let shape = Shape::Normal { mean: mean_um, std: std_um, lo: min_um, hi: max_um };
         finish(errs, shape, basis, None)
     }
 
@@ -160,11 +140,7 @@ impl SizeDistribution {
         let lo_ok = min_um.is_none_or(|v| positive(&mut errs, "min_um", v));
         let hi_ok = max_um.is_none_or(|v| positive(&mut errs, "max_um", v));
         if ok && sigma < MIN_REL_WIDTH {
-            push(
-                &mut errs,
-                "sigma",
-                format!("is below {MIN_REL_WIDTH:e}: use monodisperse"),
-            );
+            push(&mut errs, "sigma", format!("is below {MIN_REL_WIDTH:e}: use monodisperse"));
         }
         if !(errs.is_empty() && lo_ok && hi_ok) {
             return Err(errs);
@@ -207,47 +183,27 @@ impl SizeDistribution {
         let hi_ok = max_um.is_none_or(|v| positive(&mut errs, "max_um", v));
         if ok {
             if d50_um <= d10_um {
-                push(
-                    &mut errs,
-                    "d50_um",
-                    format!("must exceed d10_um ({d10_um})"),
-                );
+                push(&mut errs, "d50_um", format!("must exceed d10_um ({d10_um})"));
             }
             if d90_um <= d50_um {
-                push(
-                    &mut errs,
-                    "d90_um",
-                    format!("must exceed d50_um ({d50_um})"),
-                );
+                push(&mut errs, "d90_um", format!("must exceed d50_um ({d50_um})"));
             }
             if let (Some(lo), true) = (min_um, lo_ok)
                 && lo >= d10_um
             {
-                push(
-                    &mut errs,
-                    "min_um",
-                    format!("must be below d10_um ({d10_um})"),
-                );
+                push(&mut errs, "min_um", format!("must be below d10_um ({d10_um})"));
             }
             if let (Some(hi), true) = (max_um, hi_ok)
                 && hi <= d90_um
             {
-                push(
-                    &mut errs,
-                    "max_um",
-                    format!("must exceed d90_um ({d90_um})"),
-                );
+                push(&mut errs, "max_um", format!("must exceed d90_um ({d90_um})"));
             }
         }
         if !errs.is_empty() {
             return Err(errs);
         }
         let Some(fit) = fit_percentiles([d10_um, d50_um, d90_um], min_um, max_um) else {
-            push(
-                &mut errs,
-                "",
-                "no truncated lognormal fits these percentiles",
-            );
+            push(&mut errs, "", "no truncated lognormal fits these percentiles");
             return Err(errs);
         };
         bounds(&mut errs, fit.min_um, fit.max_um, "min_um", "max_um");

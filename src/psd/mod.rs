@@ -65,22 +65,13 @@ impl SizeDistribution {
     /// All spheres of diameter `d_um` (micrometres; the caller guarantees `> 0` and finite:
     /// `try_monodisperse` checks).
     pub fn monodisperse(d_um: f64) -> Self {
-        Self {
-            repr: Repr::Mono(d_um),
-        }
+        Self { repr: Repr::Mono(d_um) }
     }
 
     /// Tabulates a continuous shape; `None` when it holds no mass.
     fn tabulated(shape: Shape, basis: Basis, fit: Option<PercentileFit>) -> Option<Self> {
         let table = Table::build(&shape, basis)?;
-        Some(Self {
-            repr: Repr::Tabulated(Arc::new(Tabulated {
-                shape,
-                basis,
-                table,
-                fit,
-            })),
-        })
+        Some(Self { repr: Repr::Tabulated(Arc::new(Tabulated { shape, basis, table, fit })) })
     }
 
     /// The diameter (micrometres) at number-CDF value `u` in `[0, 1)`: a pure, deterministic

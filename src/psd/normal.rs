@@ -92,24 +92,9 @@ mod tests {
         assert!((phi_inv(0.9) - 1.281_551_565_544_600_4).abs() < 1e-14);
         assert!((phi_inv(0.1) + 1.281_551_565_544_600_4).abs() < 1e-14);
         assert!((phi_inv(0.975) - 1.959_963_984_540_054).abs() < 1e-14);
-        for &p in &[
-            1e-300,
-            1e-20,
-            1e-9,
-            0.001,
-            0.02,
-            0.3,
-            0.5,
-            0.7,
-            0.99,
-            1.0 - 1e-12,
-        ] {
+        for &p in &[1e-300, 1e-20, 1e-9, 0.001, 0.02, 0.3, 0.5, 0.7, 0.99, 1.0 - 1e-12] {
             let z = phi_inv(p);
-            let back = if p < 0.5 {
-                phi(z) / p
-            } else {
-                phi(-z) / (1.0 - p)
-            };
+            let back = if p < 0.5 { phi(z) / p } else { phi(-z) / (1.0 - p) };
             assert!((back - 1.0).abs() < 1e-9, "p = {p}: z = {z}, ratio {back}");
         }
         assert_eq!(phi_inv(0.0), f64::NEG_INFINITY);

@@ -30,19 +30,9 @@ pub(crate) enum Shape {
     /// Density constant in `d` on the basis.
     Uniform { lo: f64, hi: f64 },
     /// Normal in `d` on the basis, truncated to `[lo, hi]`.
-    Normal {
-        mean: f64,
-        std: f64,
-        lo: f64,
-        hi: f64,
-    },
+    Normal { mean: f64, std: f64, lo: f64, hi: f64 },
     /// Normal in `ln d` on the basis (`mu = ln median`), truncated to `[lo, hi]`.
-    LogNormal {
-        mu: f64,
-        sigma: f64,
-        lo: f64,
-        hi: f64,
-    },
+    LogNormal { mu: f64, sigma: f64, lo: f64, hi: f64 },
     /// Piecewise constant in `d` on the basis: `bins[k] = (lo, hi, density)`, sorted,
     /// disjoint (gaps have zero density).
     Bins { bins: Vec<(f64, f64, f64)> },
@@ -68,10 +58,9 @@ impl Shape {
     pub fn support(&self) -> (f64, f64) {
         match *self {
             Shape::Uniform { lo, hi } => (lo, hi),
-            Shape::Normal { mean, std, lo, hi } => (
-                lo.max(mean - TAIL_SIGMAS * std),
-                hi.min(mean + TAIL_SIGMAS * std),
-            ),
+            Shape::Normal { mean, std, lo, hi } => {
+                (lo.max(mean - TAIL_SIGMAS * std), hi.min(mean + TAIL_SIGMAS * std))
+            }
             Shape::LogNormal { mu, sigma, lo, hi } => {
                 // Number and volume medians differ by exp(3 sigma^2) (Hatch-Choate); `mu` is
                 // one of them, cut generously around both.

@@ -270,11 +270,7 @@ fn invert_linear_density(fa: f64, fb: f64, g: f64) -> f64 {
     if !(s > 0.0 && s.is_finite()) {
         return g;
     }
-    let t = if fb <= fa {
-        decreasing(fa, fb, s, g)
-    } else {
-        1.0 - decreasing(fb, fa, s, 1.0 - g)
-    };
+    let t = if fb <= fa { decreasing(fa, fb, s, g) } else { 1.0 - decreasing(fb, fa, s, 1.0 - g) };
     t.clamp(0.0, 1.0)
 }
 
@@ -295,10 +291,7 @@ mod tests {
                 let g = k as f64 / 20.0;
                 let t = invert_linear_density(fa, fb, g);
                 let cdf = (fa * t + 0.5 * (fb - fa) * t * t) / s;
-                assert!(
-                    (cdf - g).abs() < 1e-12,
-                    "fa {fa} fb {fb} g {g}: t {t} cdf {cdf}"
-                );
+                assert!((cdf - g).abs() < 1e-12, "fa {fa} fb {fb} g {g}: t {t} cdf {cdf}");
             }
         }
     }

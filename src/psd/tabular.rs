@@ -57,18 +57,10 @@ impl SizeDistribution {
             let ok = positive(&mut errs, &f("min_um"), b.min_um)
                 & positive(&mut errs, &f("max_um"), b.max_um);
             if ok && b.min_um >= b.max_um {
-                push(
-                    &mut errs,
-                    f("min_um"),
-                    format!("must be below max_um ({})", b.max_um),
-                );
+                push(&mut errs, f("min_um"), format!("must be below max_um ({})", b.max_um));
             }
             if !b.fraction.is_finite() || !(0.0..=1.0).contains(&b.fraction) {
-                push(
-                    &mut errs,
-                    f("fraction"),
-                    format!("must lie in [0, 1] (got {})", b.fraction),
-                );
+                push(&mut errs, f("fraction"), format!("must lie in [0, 1] (got {})", b.fraction));
             }
             valid &= ok && b.min_um < b.max_um;
         }
@@ -125,11 +117,7 @@ impl SizeDistribution {
     pub fn cumulative(points: &[CurvePoint], basis: Basis) -> Result<Self, Vec<ParamError>> {
         let mut errs = vec![];
         if points.len() < 2 {
-            push(
-                &mut errs,
-                "points",
-                "must list at least two points (0 % and 100 %)",
-            );
+            push(&mut errs, "points", "must list at least two points (0 % and 100 %)");
             return Err(errs);
         }
         if points.len() > MAX_TABLE_ROWS {
@@ -164,10 +152,7 @@ impl SizeDistribution {
                     push(
                         &mut errs,
                         f("passing_pct"),
-                        format!(
-                            "must not fall below the previous point's ({})",
-                            q.passing_pct
-                        ),
+                        format!("must not fall below the previous point's ({})", q.passing_pct),
                     );
                 }
             }
@@ -202,10 +187,7 @@ impl SizeDistribution {
         Self::table(&bins, basis).map_err(|es| {
             // Only the size ratio can fail here; name it on the curve.
             es.into_iter()
-                .map(|e| ParamError {
-                    field: "points".into(),
-                    detail: e.detail,
-                })
+                .map(|e| ParamError { field: "points".into(), detail: e.detail })
                 .collect()
         })
     }

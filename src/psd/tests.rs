@@ -34,11 +34,7 @@ fn lognormal_number_basis_median_and_quantiles() {
     let (a, b) = (det::ln(2.0), det::ln(20.0));
     for p in PS {
         let exact = det::exp(fit::truncated_ln_quantile(det::ln(m), s, a, b, p));
-        assert!(
-            rel(d.sample(p), exact) < 1e-9,
-            "p {p}: {} vs {exact}",
-            d.sample(p)
-        );
+        assert!(rel(d.sample(p), exact) < 1e-9, "p {p}: {} vs {exact}", d.sample(p));
     }
     // Default bounds are symmetric in ln d, so the median stays the median.
     let d = SizeDistribution::lognormal(m, s, None, None, Basis::Number).unwrap();
@@ -53,28 +49,14 @@ fn volume_lognormal_number_median_is_hatch_choate() {
     let (m, s) = (8.0, 0.5);
     let d = SizeDistribution::lognormal(m, s, Some(0.05), Some(1000.0), Basis::Volume).unwrap();
     let number_median = m * det::exp(-3.0 * s * s);
-    assert!(
-        rel(d.sample(0.5), number_median) < 1e-9,
-        "{} vs {number_median}",
-        d.sample(0.5)
-    );
+    assert!(rel(d.sample(0.5), number_median) < 1e-9, "{} vs {number_median}", d.sample(0.5));
     assert!((d.volume_cdf(m) - 0.5).abs() < 1e-9);
     // Every number quantile is that of the shifted lognormal, truncated to the same bounds.
     let d = SizeDistribution::lognormal(m, s, Some(1.0), Some(16.0), Basis::Volume).unwrap();
     let (a, b) = (0.0, det::ln(16.0));
     for p in PS {
-        let exact = det::exp(fit::truncated_ln_quantile(
-            det::ln(number_median),
-            s,
-            a,
-            b,
-            p,
-        ));
-        assert!(
-            rel(d.sample(p), exact) < 1e-9,
-            "p {p}: {} vs {exact}",
-            d.sample(p)
-        );
+        let exact = det::exp(fit::truncated_ln_quantile(det::ln(number_median), s, a, b, p));
+        assert!(rel(d.sample(p), exact) < 1e-9, "p {p}: {} vs {exact}", d.sample(p));
     }
     // E[d^3] of a number lognormal: median^3 exp(9 sigma^2 / 2) (wide bounds: untruncated).
     let d = SizeDistribution::lognormal(m, s, Some(0.05), Some(1000.0), Basis::Volume).unwrap();
@@ -88,11 +70,7 @@ fn truncated_normal_quantiles() {
     let d = SizeDistribution::normal(m, s, lo, hi, Basis::Number).unwrap();
     for p in PS {
         let exact = truncated_normal_quantile(m, s, lo, hi, p);
-        assert!(
-            rel(d.sample(p), exact) < 1e-9,
-            "p {p}: {} vs {exact}",
-            d.sample(p)
-        );
+        assert!(rel(d.sample(p), exact) < 1e-9, "p {p}: {} vs {exact}", d.sample(p));
     }
     assert_eq!((d.d_min(), d.d_max()), (lo, hi));
     // Wide bounds are cut at 12 std: no draw reaches further.
@@ -105,23 +83,11 @@ fn table_volume_fractions_convert_to_number_fractions() {
     // Volume fraction 1/2 in [1, 2) and 1/2 in [2, 4): q0 ~ q3 / d^3, so the number masses
     // are 0.5 * (1 - 1/4) / 2 = 3/16 and 0.25 * (1/4 - 1/16) / 2 = 3/128: 8/9 by number.
     let bins = [
-        Bin {
-            min_um: 1.0,
-            max_um: 2.0,
-            fraction: 0.5,
-        },
-        Bin {
-            min_um: 2.0,
-            max_um: 4.0,
-            fraction: 0.5,
-        },
+        Bin { min_um: 1.0, max_um: 2.0, fraction: 0.5 },
+        Bin { min_um: 2.0, max_um: 4.0, fraction: 0.5 },
     ];
     let d = SizeDistribution::table(&bins, Basis::Volume).unwrap();
-    assert!(
-        (d.number_cdf(2.0) - 8.0 / 9.0).abs() < 1e-12,
-        "{}",
-        d.number_cdf(2.0)
-    );
+    assert!((d.number_cdf(2.0) - 8.0 / 9.0).abs() < 1e-12, "{}", d.number_cdf(2.0));
     assert!((d.volume_cdf(2.0) - 0.5).abs() < 1e-12);
     assert!(d.sample(8.0 / 9.0 - 1e-9) < 2.0 && d.sample(8.0 / 9.0 + 1e-9) >= 2.0);
     // Inside bin 1: N(d) = (3/16)^-1 0.5 (1 - d^-2) / 2 * 8/9 normalised... check at d = 1.5.
@@ -149,11 +115,7 @@ fn cumulative_curve_round_trip() {
     assert!((v.volume_cdf(3.5) - 0.35).abs() < 1e-12);
     let n = SizeDistribution::cumulative(&pts, Basis::Number).unwrap();
     for p in &pts[..3] {
-        assert!(
-            rel(n.sample(p.passing_pct / 100.0), p.d_um) < 1e-12,
-            "{}",
-            p.d_um
-        );
+        assert!(rel(n.sample(p.passing_pct / 100.0), p.d_um) < 1e-12, "{}", p.d_um);
     }
     assert!(rel(n.sample(0.35), 3.5) < 1e-12);
     assert_eq!((n.d_min(), n.d_max()), (1.0, 10.0));
@@ -162,26 +124,10 @@ fn cumulative_curve_round_trip() {
 #[test]
 fn zero_fraction_ends_and_gaps_are_never_drawn() {
     let bins = [
-        Bin {
-            min_um: 1.0,
-            max_um: 2.0,
-            fraction: 0.0,
-        },
-        Bin {
-            min_um: 3.0,
-            max_um: 4.0,
-            fraction: 0.5,
-        },
-        Bin {
-            min_um: 6.0,
-            max_um: 7.0,
-            fraction: 0.5,
-        },
-        Bin {
-            min_um: 7.0,
-            max_um: 9.0,
-            fraction: 0.0,
-        },
+        Bin { min_um: 1.0, max_um: 2.0, fraction: 0.0 },
+        Bin { min_um: 3.0, max_um: 4.0, fraction: 0.5 },
+        Bin { min_um: 6.0, max_um: 7.0, fraction: 0.5 },
+        Bin { min_um: 7.0, max_um: 9.0, fraction: 0.0 },
     ];
     let d = SizeDistribution::table(&bins, Basis::Number).unwrap();
     assert_eq!((d.d_min(), d.d_max()), (3.0, 7.0));
@@ -209,10 +155,7 @@ fn percentile_fit_recovers_sigma() {
     let d =
         SizeDistribution::percentiles(q(0.1), q(0.5), q(0.9), None, None, Basis::Volume).unwrap();
     let f = d.percentile_fit().unwrap();
-    assert!(
-        (f.sigma - s).abs() < 1e-12 && rel(f.median_um, m) < 1e-12,
-        "{f:?}"
-    );
+    assert!((f.sigma - s).abs() < 1e-12 && rel(f.median_um, m) < 1e-12, "{f:?}");
     assert!(rel(f.min_um, m * det::exp(-1.6)) < 1e-12);
     // A skewed certificate cannot be met exactly; the residual says by how much.
     let d = SizeDistribution::percentiles(5.0, 10.0, 30.0, None, None, Basis::Volume).unwrap();
@@ -300,50 +243,22 @@ fn fields(r: Result<SizeDistribution, Vec<ParamError>>) -> Vec<String> {
 
 #[test]
 fn bad_parameters_are_all_reported() {
+    assert_eq!(fields(SizeDistribution::uniform(5.0, 2.0, Basis::Volume)), ["min_um"]);
     assert_eq!(
-        fields(SizeDistribution::uniform(5.0, 2.0, Basis::Volume)),
-        ["min_um"]
-    );
-    assert_eq!(
-        fields(SizeDistribution::uniform(
-            -1.0,
-            f64::INFINITY,
-            Basis::Volume
-        )),
+        fields(SizeDistribution::uniform(-1.0, f64::INFINITY, Basis::Volume)),
         ["min_um", "max_um"]
     );
+    assert_eq!(fields(SizeDistribution::uniform(1e-3, 1e3, Basis::Volume)), ["max_um"]);
     assert_eq!(
-        fields(SizeDistribution::uniform(1e-3, 1e3, Basis::Volume)),
-        ["max_um"]
-    );
-    assert_eq!(
-        fields(SizeDistribution::lognormal(
-            8.0,
-            -0.5,
-            None,
-            None,
-            Basis::Volume
-        )),
+        fields(SizeDistribution::lognormal(8.0, -0.5, None, None, Basis::Volume)),
         ["sigma"]
     );
     assert_eq!(
-        fields(SizeDistribution::lognormal(
-            8.0,
-            50.0,
-            None,
-            None,
-            Basis::Volume
-        )),
+        fields(SizeDistribution::lognormal(8.0, 50.0, None, None, Basis::Volume)),
         ["sigma"]
     );
     assert_eq!(
-        fields(SizeDistribution::lognormal(
-            8.0,
-            0.5,
-            Some(0.0),
-            Some(4.0),
-            Basis::Volume
-        )),
+        fields(SizeDistribution::lognormal(8.0, 0.5, Some(0.0), Some(4.0), Basis::Volume)),
         ["min_um"]
     );
     assert_eq!(
@@ -351,36 +266,12 @@ fn bad_parameters_are_all_reported() {
         ["mean_um", "std_um", "min_um"]
     );
     // Bounds far out in a tail hold nothing.
-    assert_eq!(
-        fields(SizeDistribution::normal(
-            10.0,
-            0.1,
-            20.0,
-            30.0,
-            Basis::Number
-        )),
-        [""]
-    );
-    assert_eq!(
-        fields(SizeDistribution::table(&[], Basis::Volume)),
-        ["bins"]
-    );
+    assert_eq!(fields(SizeDistribution::normal(10.0, 0.1, 20.0, 30.0, Basis::Number)), [""]);
+    assert_eq!(fields(SizeDistribution::table(&[], Basis::Volume)), ["bins"]);
     let bins = [
-        Bin {
-            min_um: 1.0,
-            max_um: 3.0,
-            fraction: 0.5,
-        },
-        Bin {
-            min_um: 2.0,
-            max_um: 4.0,
-            fraction: 0.4,
-        },
-        Bin {
-            min_um: 4.0,
-            max_um: 4.0,
-            fraction: -0.1,
-        },
+        Bin { min_um: 1.0, max_um: 3.0, fraction: 0.5 },
+        Bin { min_um: 2.0, max_um: 4.0, fraction: 0.4 },
+        Bin { min_um: 4.0, max_um: 4.0, fraction: -0.1 },
     ];
     assert_eq!(
         fields(SizeDistribution::table(&bins, Basis::Volume)),
@@ -390,24 +281,13 @@ fn bad_parameters_are_all_reported() {
         fields(SizeDistribution::table(&bins[..2], Basis::Volume)),
         ["bins", "bins/1/min_um"]
     );
-    let one = [CurvePoint {
-        d_um: 5.0,
-        passing_pct: 100.0,
-    }];
-    assert_eq!(
-        fields(SizeDistribution::cumulative(&one, Basis::Volume)),
-        ["points"]
-    );
+    let one = [CurvePoint { d_um: 5.0, passing_pct: 100.0 }];
+    assert_eq!(fields(SizeDistribution::cumulative(&one, Basis::Volume)), ["points"]);
     let pts = [(1.0, 5.0), (1.0, 50.0), (3.0, 40.0), (4.0, 99.0)]
         .map(|(d_um, passing_pct)| CurvePoint { d_um, passing_pct });
     assert_eq!(
         fields(SizeDistribution::cumulative(&pts, Basis::Volume)),
-        [
-            "points/1/d_um",
-            "points/2/passing_pct",
-            "points/0/passing_pct",
-            "points/3/passing_pct"
-        ]
+        ["points/1/d_um", "points/2/passing_pct", "points/0/passing_pct", "points/3/passing_pct"]
     );
     assert_eq!(
         fields(SizeDistribution::percentiles(
@@ -420,18 +300,12 @@ fn bad_parameters_are_all_reported() {
         )),
         ["d50_um", "min_um", "max_um"]
     );
-    assert_eq!(
-        fields(SizeDistribution::try_monodisperse(f64::NAN)),
-        ["diameter_um"]
-    );
+    assert_eq!(fields(SizeDistribution::try_monodisperse(f64::NAN)), ["diameter_um"]);
 }
 
 #[test]
 fn debug_output_stays_short() {
     let d = SizeDistribution::lognormal(8.0, 0.5, None, None, Basis::Volume).unwrap();
     let s = format!("{d:?}");
-    assert!(
-        s.len() < 400 && s.contains("LogNormal") && s.contains("nodes"),
-        "{s}"
-    );
+    assert!(s.len() < 400 && s.contains("LogNormal") && s.contains("nodes"), "{s}");
 }

@@ -36,10 +36,7 @@ pub fn read_drops_csv(
             let got: Vec<&str> = h.iter().collect();
             p.push(
                 "/drops",
-                format!(
-                    "the header must be `diameter_um,x_um,y_um`, not `{}`",
-                    got.join(",")
-                ),
+                format!("the header must be `diameter_um,x_um,y_um`, not `{}`", got.join(",")),
             );
             return Err(ValidationErrors(p.0));
         }
@@ -60,10 +57,7 @@ pub fn read_drops_csv(
     let mut row = 0usize;
     for rec in records {
         if row as u64 >= limits.max_particles {
-            p.push(
-                "/drops",
-                format!("has more than {} rows, the limit", limits.max_particles),
-            );
+            p.push("/drops", format!("has more than {} rows, the limit", limits.max_particles));
             break;
         }
         match rec {
@@ -108,10 +102,7 @@ fn check_row(
     p: &mut Problems,
 ) -> Option<Drop> {
     if rec.len() != 3 {
-        p.push(
-            format!("/drops/{row}"),
-            format!("must have 3 fields, has {}", rec.len()),
-        );
+        p.push(format!("/drops/{row}"), format!("must have 3 fields, has {}", rec.len()));
         return None;
     }
     let before = p.0.len();
@@ -131,10 +122,7 @@ fn check_row(
         if d <= 0.0 {
             p.push(ptr, format!("must be positive (got {d})"));
         } else if d > d_max {
-            p.push(
-                ptr,
-                format!("must not exceed the distribution's d_max = {d_max} um (got {d})"),
-            );
+            p.push(ptr, format!("must not exceed the distribution's d_max = {d_max} um (got {d})"));
         } else {
             r = 0.5 * d;
         }
@@ -148,20 +136,13 @@ fn check_row(
             }
             Boundary::Walls if !(r..=l - r).contains(&c) => p.push(
                 ptr,
-                format!(
-                    "must lie in [r, L - r] = [{r}, {}] between the walls (got {c})",
-                    l - r
-                ),
+                format!("must lie in [r, L - r] = [{r}, {}] between the walls (got {c})", l - r),
             ),
             _ => {}
         }
     }
     match (p.0.len() == before, v) {
-        (true, [Some(d), Some(x), Some(y)]) => Some(Drop {
-            diameter_um: d,
-            x_um: x,
-            y_um: y,
-        }),
+        (true, [Some(d), Some(x), Some(y)]) => Some(Drop { diameter_um: d, x_um: x, y_um: y }),
         _ => None,
     }
 }
@@ -185,20 +166,10 @@ mod tests {
 
     #[test]
     fn good_file_reads_in_order() {
-        let d = read(
-            "diameter_um,x_um,y_um\n10,0,0\n5.5, 99.9 ,49.9\r\n7,50,25\n",
-            "periodic",
-        )
-        .unwrap();
+        let d = read("diameter_um,x_um,y_um\n10,0,0\n5.5, 99.9 ,49.9\r\n7,50,25\n", "periodic")
+            .unwrap();
         assert_eq!(d.len(), 3);
-        assert_eq!(
-            d[1],
-            Drop {
-                diameter_um: 5.5,
-                x_um: 99.9,
-                y_um: 49.9
-            }
-        );
+        assert_eq!(d[1], Drop { diameter_um: 5.5, x_um: 99.9, y_um: 49.9 });
         assert_eq!(d[2].diameter_um, 7.0);
     }
 
@@ -227,11 +198,8 @@ mod tests {
             "{e}"
         );
         // Walls: the centre stays r from each wall.
-        let e = read(
-            "diameter_um,x_um,y_um\n10,4.9,25\n10,5,45\n10,95.1,25\n",
-            "walls",
-        )
-        .unwrap_err();
+        let e =
+            read("diameter_um,x_um,y_um\n10,4.9,25\n10,5,45\n10,95.1,25\n", "walls").unwrap_err();
         assert_eq!(e.pointers(), ["/drops/0/x_um", "/drops/2/x_um"], "{e}");
         assert!(read("diameter_um,x_um,y_um\n10,5,45\n", "walls").is_ok());
     }
@@ -239,16 +207,8 @@ mod tests {
     #[test]
     fn header_emptiness_and_limits() {
         assert_eq!(read("", "periodic").unwrap_err().pointers(), ["/drops"]);
-        assert_eq!(
-            read("diameter_um,x_um,y_um\n", "periodic")
-                .unwrap_err()
-                .pointers(),
-            ["/drops"]
-        );
-        assert_eq!(
-            read("d,x,y\n10,1,1\n", "periodic").unwrap_err().pointers(),
-            ["/drops"]
-        );
+        assert_eq!(read("diameter_um,x_um,y_um\n", "periodic").unwrap_err().pointers(), ["/drops"]);
+        assert_eq!(read("d,x,y\n10,1,1\n", "periodic").unwrap_err().pointers(), ["/drops"]);
         let few = Limits { max_particles: 2 };
         let e = read_drops_csv(
             "diameter_um,x_um,y_um\n5,1,1\n5,1,1\n5,1,1\n".as_bytes(),
@@ -263,10 +223,6 @@ mod tests {
         }
         let e = read(&many, "periodic").unwrap_err();
         assert_eq!(e.0.len(), MAX_REPORTED_PROBLEMS + 1);
-        assert!(
-            e.0.last().unwrap().detail.contains("1000 more"),
-            "{}",
-            e.0.last().unwrap().detail
-        );
+        assert!(e.0.last().unwrap().detail.contains("1000 more"), "{}", e.0.last().unwrap().detail);
     }
 }

@@ -18,11 +18,7 @@ pub enum SpecError {
 }
 
 fn line(pointer: &str, message: &str) -> String {
-    if pointer.is_empty() {
-        message.to_string()
-    } else {
-        format!("{pointer}: {message}")
-    }
+    if pointer.is_empty() { message.to_string() } else { format!("{pointer}: {message}") }
 }
 
 impl SpecError {

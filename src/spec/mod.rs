@@ -106,10 +106,8 @@ impl JobSpec {
         let req: JobRequest =
             serde_path_to_error::deserialize(&mut de).map_err(SpecError::malformed)?;
         // serde_json leaves trailing characters to `end`.
-        de.end().map_err(|e| SpecError::Malformed {
-            pointer: String::new(),
-            message: e.to_string(),
-        })?;
+        de.end()
+            .map_err(|e| SpecError::Malformed { pointer: String::new(), message: e.to_string() })?;
         JobSpec::from_request(&req, limits).map_err(SpecError::Invalid)
     }
 
@@ -118,14 +116,7 @@ impl JobSpec {
     /// `ceil(0.6 Lx Ly z / mean_volume)`; the smaller of the two when both are given (the job
     /// stops at whichever comes first). At least 1; saturates at `u64::MAX`.
     pub fn estimated_spheres(&self) -> u64 {
-        estimate_spheres(
-            &self.psd,
-            self.lx_um,
-            self.ly_um,
-            self.layer_height_um,
-            self.particles,
-        )
-        .0
+        estimate_spheres(&self.psd, self.lx_um, self.ly_um, self.layer_height_um, self.particles).0
     }
 }
 
@@ -141,11 +132,7 @@ pub(crate) fn estimate_spheres(
     let from_height = z.map(|z| {
         let n = (PACKING_FRACTION_ESTIMATE * lx * ly * z / psd.mean_volume_um3()).ceil();
         // `as` saturates: an overflowing or NaN estimate becomes u64::MAX or 0.
-        if n.is_nan() {
-            u64::MAX
-        } else {
-            (n as u64).max(1)
-        }
+        if n.is_nan() { u64::MAX } else { (n as u64).max(1) }
     });
     match (particles, from_height) {
         (Some(n), Some(h)) if h < n => (h, false),

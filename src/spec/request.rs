@@ -93,15 +93,8 @@ pub enum PsdRequest {
 
 impl PsdRequest {
     /// Every `kind`, in the order of the enum.
-    pub const KINDS: [&'static str; 7] = [
-        "monodisperse",
-        "uniform",
-        "normal",
-        "lognormal",
-        "percentiles",
-        "table",
-        "cumulative",
-    ];
+    pub const KINDS: [&'static str; 7] =
+        ["monodisperse", "uniform", "normal", "lognormal", "percentiles", "table", "cumulative"];
 
     /// The basis the request states, or the default (volume).
     pub fn basis(&self) -> Basis {

@@ -40,10 +40,7 @@ fn kind(
 }
 
 fn props(pairs: &[(&str, Value)]) -> serde_json::Map<String, Value> {
-    pairs
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.clone()))
-        .collect()
+    pairs.iter().map(|(k, v)| (k.to_string(), v.clone())).collect()
 }
 
 fn psd_schema() -> Value {
@@ -201,10 +198,8 @@ mod tests {
     fn schema_lists_every_kind_with_the_fields_of_its_type() {
         let schema = job_json_schema();
         let kinds = schema["properties"]["psd"]["oneOf"].as_array().unwrap();
-        let consts: Vec<&str> = kinds
-            .iter()
-            .map(|k| k["properties"]["kind"]["const"].as_str().unwrap())
-            .collect();
+        let consts: Vec<&str> =
+            kinds.iter().map(|k| k["properties"]["kind"]["const"].as_str().unwrap()).collect();
         assert_eq!(consts, PsdRequest::KINDS);
         let examples = kind_examples();
         assert_eq!(examples.len(), kinds.len());
@@ -226,22 +221,12 @@ mod tests {
         let req: JobRequest = serde_json::from_value(full.clone()).unwrap();
         let echoed = serde_json::to_value(&req).unwrap();
         assert_eq!(keys(&echoed), schema_keys(&schema));
-        assert_eq!(
-            keys(&echoed["box"]),
-            schema_keys(&schema["properties"]["box"])
-        );
-        assert_eq!(
-            keys(&echoed["analysis"]),
-            schema_keys(&schema["properties"]["analysis"])
-        );
+        assert_eq!(keys(&echoed["box"]), schema_keys(&schema["properties"]["box"]));
+        assert_eq!(keys(&echoed["analysis"]), schema_keys(&schema["properties"]["analysis"]));
         let adhesion = &schema["properties"]["adhesion"]["oneOf"][2];
         assert_eq!(keys(&echoed["adhesion"]), schema_keys(adhesion));
-        let required: Vec<&str> = schema["required"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_str().unwrap())
-            .collect();
+        let required: Vec<&str> =
+            schema["required"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
         assert_eq!(required, ["psd", "box"]);
         assert_eq!(
             schema["properties"]["adhesion"]["oneOf"][2]["properties"]["gap_nm"]["default"],

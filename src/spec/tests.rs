@@ -39,10 +39,7 @@ fn minimal() -> Value {
 #[test]
 fn example_job_parses() {
     let spec = JobSpec::from_json(EXAMPLE.as_bytes(), &Limits::default()).unwrap();
-    assert_eq!(
-        (spec.lx_um, spec.ly_um, spec.layer_height_um),
-        (250.0, 250.0, Some(80.0))
-    );
+    assert_eq!((spec.lx_um, spec.ly_um, spec.layer_height_um), (250.0, 250.0, Some(80.0)));
     assert_eq!(spec.particles, Some(30000));
     assert_eq!(spec.boundary, Boundary::Periodic);
     assert_eq!(spec.seed, Some(42));
@@ -97,13 +94,7 @@ fn adhesion_forms() {
     assert_eq!(with(json!(true)), Some(defaults));
     assert_eq!(with(json!({})), Some(defaults));
     assert_eq!(with(json!({"enabled": false, "gap_nm": 5.0})), None);
-    assert_eq!(
-        with(json!({"gap_nm": 5.0})),
-        Some(Adhesion {
-            gap_nm: 5.0,
-            ..defaults
-        })
-    );
+    assert_eq!(with(json!({"gap_nm": 5.0})), Some(Adhesion { gap_nm: 5.0, ..defaults }));
     let mut v = minimal();
     v["adhesion"] = json!({"gap": 5.0});
     let (ptr, msg) = malformed(&v.to_string());
@@ -153,10 +144,7 @@ fn box_against_d_max() {
     });
     let e = invalid(&v);
     assert_eq!(e.pointers(), ["/box/x_um"]);
-    assert_eq!(
-        e.0[0].detail,
-        "must exceed 4 d_max = 64 um for a periodic bed"
-    );
+    assert_eq!(e.0[0].detail, "must exceed 4 d_max = 64 um for a periodic bed");
     v["boundary"] = json!("walls");
     assert!(parse(&v).is_ok());
     v["box"]["y_um"] = json!(16.0);
@@ -220,18 +208,12 @@ fn psd_errors_carry_their_pointer() {
             json!({"kind": "cumulative", "points": [{"d_um": 5.0, "passing_pct": 3.0}, {"d_um": 6.0, "passing_pct": 100.0}]}),
             "/psd/points/0/passing_pct",
         ),
-        (
-            json!({"kind": "lognormal", "median_um": 8.0, "sigma": -0.5}),
-            "/psd/sigma",
-        ),
+        (json!({"kind": "lognormal", "median_um": 8.0, "sigma": -0.5}), "/psd/sigma"),
         (
             json!({"kind": "normal", "mean_um": 8.0, "std_um": 1.0, "min_um": 9.0, "max_um": 4.0}),
             "/psd/min_um",
         ),
-        (
-            json!({"kind": "monodisperse", "diameter_um": 0.0}),
-            "/psd/diameter_um",
-        ),
+        (json!({"kind": "monodisperse", "diameter_um": 0.0}), "/psd/diameter_um"),
         (
             json!({"kind": "percentiles", "d10_um": 3.0, "d50_um": 2.0, "d90_um": 9.0}),
             "/psd/d50_um",
@@ -291,17 +273,9 @@ fn infinite_values_from_code_are_invalid() {
     let mut req: JobRequest = serde_json::from_value(minimal()).unwrap();
     req.bed.x_um = f64::INFINITY;
     req.bed.z_um = Some(f64::NAN);
-    req.psd = PsdRequest::Uniform {
-        min_um: 1.0,
-        max_um: f64::INFINITY,
-        basis: None,
-    };
+    req.psd = PsdRequest::Uniform { min_um: 1.0, max_um: f64::INFINITY, basis: None };
     let e = JobSpec::from_request(&req, &Limits::default()).unwrap_err();
-    assert_eq!(
-        e.pointers(),
-        ["/psd/max_um", "/box/x_um", "/box/z_um"],
-        "{e}"
-    );
+    assert_eq!(e.pointers(), ["/psd/max_um", "/box/x_um", "/box/z_um"], "{e}");
 }
 
 #[test]

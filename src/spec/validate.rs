@@ -30,9 +30,7 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Self {
-            max_particles: 5_000_000,
-        }
+        Self { max_particles: 5_000_000 }
     }
 }
 
@@ -68,10 +66,7 @@ pub(crate) struct Problems(pub Vec<FieldError>);
 
 impl Problems {
     pub fn push(&mut self, pointer: impl Into<String>, detail: impl Into<String>) {
-        self.0.push(FieldError {
-            pointer: pointer.into(),
-            detail: detail.into(),
-        });
+        self.0.push(FieldError { pointer: pointer.into(), detail: detail.into() });
     }
     /// Checks `v > 0` and finite.
     pub fn positive(&mut self, pointer: &str, v: f64) -> bool {
@@ -89,11 +84,7 @@ impl Problems {
         }
     }
     pub fn into_result<T>(self, value: impl FnOnce() -> T) -> Result<T, ValidationErrors> {
-        if self.0.is_empty() {
-            Ok(value())
-        } else {
-            Err(ValidationErrors(self.0))
-        }
+        if self.0.is_empty() { Ok(value()) } else { Err(ValidationErrors(self.0)) }
     }
 }
 
@@ -106,38 +97,22 @@ fn psd(req: &PsdRequest, p: &mut Problems) -> Option<SizeDistribution> {
         PsdRequest::Uniform { min_um, max_um, .. } => {
             SizeDistribution::uniform(min_um, max_um, basis)
         }
-        PsdRequest::Normal {
-            mean_um,
-            std_um,
-            min_um,
-            max_um,
-            ..
-        } => SizeDistribution::normal(mean_um, std_um, min_um, max_um, basis),
-        PsdRequest::Lognormal {
-            median_um,
-            sigma,
-            min_um,
-            max_um,
-            ..
-        } => SizeDistribution::lognormal(median_um, sigma, min_um, max_um, basis),
-        PsdRequest::Percentiles {
-            d10_um,
-            d50_um,
-            d90_um,
-            min_um,
-            max_um,
-            ..
-        } => SizeDistribution::percentiles(d10_um, d50_um, d90_um, min_um, max_um, basis),
+        PsdRequest::Normal { mean_um, std_um, min_um, max_um, .. } => {
+            SizeDistribution::normal(mean_um, std_um, min_um, max_um, basis)
+        }
+        PsdRequest::Lognormal { median_um, sigma, min_um, max_um, .. } => {
+            SizeDistribution::lognormal(median_um, sigma, min_um, max_um, basis)
+        }
+        PsdRequest::Percentiles { d10_um, d50_um, d90_um, min_um, max_um, .. } => {
+            SizeDistribution::percentiles(d10_um, d50_um, d90_um, min_um, max_um, basis)
+        }
         PsdRequest::Table { ref bins, .. } => SizeDistribution::table(bins, basis),
         PsdRequest::Cumulative { ref points, .. } => SizeDistribution::cumulative(points, basis),
     };
     r.map_err(|errs: Vec<ParamError>| {
         for e in errs {
-            let pointer = if e.field.is_empty() {
-                "/psd".to_string()
-            } else {
-                format!("/psd/{}", e.field)
-            };
+            let pointer =
+                if e.field.is_empty() { "/psd".to_string() } else { format!("/psd/{}", e.field) };
             p.push(pointer, e.detail);
         }
     })
@@ -194,15 +169,11 @@ impl JobSpec {
                 match boundary {
                     Boundary::Periodic if l <= 4.0 * d_max => p.push(
                         ptr,
-                        format!(
-                            "must exceed 4 d_max = {} um for a periodic bed",
-                            4.0 * d_max
-                        ),
+                        format!("must exceed 4 d_max = {} um for a periodic bed", 4.0 * d_max),
                     ),
-                    Boundary::Walls if l <= d_max => p.push(
-                        ptr,
-                        format!("must exceed d_max = {d_max} um for a walled bed"),
-                    ),
+                    Boundary::Walls if l <= d_max => {
+                        p.push(ptr, format!("must exceed d_max = {d_max} um for a walled bed"))
+                    }
                     _ => {}
                 }
             }
@@ -253,10 +224,7 @@ impl JobSpec {
                 };
                 p.push(
                     ptr,
-                    format!(
-                        "{what} {n} spheres, more than the limit of {}",
-                        limits.max_particles
-                    ),
+                    format!("{what} {n} spheres, more than the limit of {}", limits.max_particles),
                 );
             }
         }

@@ -50,7 +50,15 @@ fn drops_file_replaces_sampling() {
     let drops = dir.path().join("drops.csv");
     std::fs::write(&drops, "diameter_um,x_um,y_um\n2,20,20\n2,20.5,20\n").unwrap();
     let out = dir.path().join("out");
-    let st = powderbed().arg("run").arg(&job).arg("--drops").arg(&drops).arg("--out").arg(&out).status().unwrap();
+    let st = powderbed()
+        .arg("run")
+        .arg(&job)
+        .arg("--drops")
+        .arg(&drops)
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
     assert!(st.success());
     let csv = std::fs::read_to_string(out.join("packing.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().collect();
@@ -67,7 +75,8 @@ fn bad_job_exits_2_naming_every_field() {
         r#"{"psd":{"kind":"uniform","min_um":20,"max_um":10},"box":{"x_um":-5,"y_um":100},"particles":10}"#,
     )
     .unwrap();
-    let o = powderbed().arg("run").arg(&job).arg("--out").arg(dir.path().join("o")).output().unwrap();
+    let o =
+        powderbed().arg("run").arg(&job).arg("--out").arg(dir.path().join("o")).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("/psd/min_um"), "{err}");

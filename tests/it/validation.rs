@@ -57,8 +57,12 @@ fn walled_polydisperse_bed_keeps_its_invariants() {
     );
     let out = run(&job, 11);
     for s in &out.packing.spheres {
-        assert!(s.center.x >= s.radius * (1.0 - 1e-9) && s.center.x <= 150.0 - s.radius * (1.0 - 1e-9));
-        assert!(s.center.y >= s.radius * (1.0 - 1e-9) && s.center.y <= 150.0 - s.radius * (1.0 - 1e-9));
+        assert!(
+            s.center.x >= s.radius * (1.0 - 1e-9) && s.center.x <= 150.0 - s.radius * (1.0 - 1e-9)
+        );
+        assert!(
+            s.center.y >= s.radius * (1.0 - 1e-9) && s.center.y <= 150.0 - s.radius * (1.0 - 1e-9)
+        );
     }
     let phi = out.analysis.packing_fraction_bulk.unwrap();
     assert!(phi > 0.5 && phi < 0.62, "walled polydisperse packing fraction {phi}");
@@ -75,7 +79,12 @@ fn size_ratio_twenty_bed_keeps_its_invariants() {
     );
     let out = run(&job, 5);
     let kinds = out.packing.rest_counts();
-    assert_eq!(kinds[RestKind::Stuck as usize] + kinds[RestKind::Two as usize] + kinds[RestKind::Hang as usize], 0);
+    assert_eq!(
+        kinds[RestKind::Stuck as usize]
+            + kinds[RestKind::Two as usize]
+            + kinds[RestKind::Hang as usize],
+        0
+    );
 }
 
 /// A layer-height job stops when the mean surface height reaches the height.
@@ -87,5 +96,5 @@ fn layer_height_job_stops_at_its_height() {
     );
     let out = run(&job, 2);
     let h = out.analysis.surface.height_mean_um;
-    assert!(h >= 60.0 && h < 63.0, "mean height {h}");
+    assert!((60.0..63.0).contains(&h), "mean height {h}");
 }
