@@ -4,8 +4,9 @@
 //! Checks, for every sphere: inside the domain and above the floor; no overlap with any
 //! other beyond `OVERLAP_REL` of the contact distance; supports placed earlier; and that it
 //! rests as its kind says — `floor` touching `z = 0`, `three` touching three supports whose
-//! reactions hold (`lambda_k >= -Bo_k`), `two`/`hang`/`stuck` only with adhesion, `stuck`
-//! touching a sphere.
+//! reactions hold (`lambda_k >= -Bo_k`), `two` and `hang` balanced (the weight equals the
+//! reactions) with every reaction within its adhesion, `two`/`hang`/`stuck` only with
+//! adhesion, `stuck` touching a sphere.
 
 use super::grid::HGrid;
 use crate::adhesion::BondModel;
@@ -140,6 +141,32 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
                 let want = if s.rest == RestKind::Two { 2 } else { 1 };
                 if normals.len() != want {
                     err(format!("{} rest with {} supports", s.rest.as_str(), normals.len()));
+                } else {
+                    // At rest the weight is balanced: z = sum lambda_k n_k with every
+                    // lambda_k >= -Bo_k (tension up to the adhesion).
+                    let z = Vec3::z();
+                    let l: Vec<Real> = if want == 1 {
+                        vec![normals[0].0.z]
+                    } else {
+                        let (a, b) = (normals[0].0, normals[1].0);
+                        let c = a.dot(&b);
+                        let det = 1.0 - c * c;
+                        vec![(a.z - c * b.z) / det, (b.z - c * a.z) / det]
+                    };
+                    let residual =
+                        normals.iter().zip(&l).fold(z, |acc, ((n, _), lk)| acc - n * *lk);
+                    if residual.norm() > REACTION_SLACK {
+                        err(format!(
+                            "{} rest out of balance by {}",
+                            s.rest.as_str(),
+                            residual.norm()
+                        ));
+                    }
+                    for (k, lk) in l.iter().enumerate() {
+                        if !(lk.is_finite() && *lk >= -normals[k].1 - REACTION_SLACK) {
+                            err(format!("support {} cannot hold: lambda = {lk}", used[k]));
+                        }
+                    }
                 }
             }
         }

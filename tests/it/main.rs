@@ -6,11 +6,13 @@
 //! - `degenerate`: hand-built drops for the event solvers' degenerate cases;
 //! - `determinism`: same seed, same bytes; other seed, other packing;
 //! - `observer`: progress reports and cooperative cancellation;
+//! - `robustness`: the rarer paths (strong adhesion, walls, broad distributions);
 //! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input.
 
 mod cli;
 mod degenerate;
 mod determinism;
 mod observer;
+mod robustness;
 mod support;
 mod validation;
