@@ -62,7 +62,7 @@ pub fn run(a: RunArgs) -> ExitCode {
                 Ok(f) => f,
                 Err(e) => return usage_error(format_args!("cannot read {}: {e}", path.display())),
             };
-            match read_drops_csv(file, &spec) {
+            match read_drops_csv(file, &spec, &limits) {
                 Ok(d) => Some(d),
                 Err(e) => {
                     let lines: Vec<String> =
@@ -76,8 +76,10 @@ pub fn run(a: RunArgs) -> ExitCode {
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new(0);
         b.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} spheres {per_sec} {msg} (eta {eta})")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} spheres {per_sec} {msg} (eta {eta})",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         b
     });
@@ -112,7 +114,10 @@ pub fn run(a: RunArgs) -> ExitCode {
         a.out.display()
     );
     if out.stats.anomalies > 0 {
-        eprintln!("powderbed run: warning: {} descents ended without a valid motion", out.stats.anomalies);
+        eprintln!(
+            "powderbed run: warning: {} descents ended without a valid motion",
+            out.stats.anomalies
+        );
     }
     ExitCode::SUCCESS
 }

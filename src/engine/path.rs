@@ -7,8 +7,10 @@
 //! centre plane. Every event along it (a gap closing, the floor, a wall, a support's
 //! reaction reaching `-Bo`) is a root of `g(t) = a cos t + b sin t + c`, solved exactly.
 
-use crate::math::{EVENT_ANGLE_EPS, Real, Vec3, det};
-use std::f64::consts::{PI, TAU};
+use crate::math::{EVENT_ANGLE_EPS, Real, Vec3, det, wrap_angle};
+use std::f64::consts::PI;
+#[cfg(test)]
+use std::f64::consts::TAU;
 
 /// An event function `g(t) = a cos t + b sin t + c` along an arc.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -19,6 +21,8 @@ pub struct Trig {
 }
 
 impl Trig {
+    /// `g(t)`.
+    #[cfg(test)]
     pub fn at(&self, t: Real) -> Real {
         self.a * det::cos(t) + self.b * det::sin(t) + self.c
     }
@@ -28,10 +32,12 @@ impl Trig {
     /// contact-set rule has already checked that the motion does not enter there.
     pub fn first_descent_root(&self, t_max: Real) -> Option<Real> {
         // sqrt of a sum of squares is exactly rounded everywhere; `hypot` is the C library's.
-        let r = (self.a * self.a + self.b * self.b).sqrt();
-        if r == 0.0 {
+        let r2 = self.a * self.a + self.b * self.b;
+        // No crossing unless |c| < r (cheap test first: most candidates fail it).
+        if self.c * self.c >= r2 {
             return None;
         }
+        let r = r2.sqrt();
         let x = -self.c / r;
         if x >= 1.0 || x <= -1.0 {
             // No crossing (a tangency at |x| = 1 only touches).
@@ -39,7 +45,7 @@ impl Trig {
         }
         // g = r cos(t - phi) + c; it decreases through zero at t - phi = acos(x) in (0, pi).
         let phi = det::atan2(self.b, self.a);
-        let t = (phi + det::acos(x)).rem_euclid(TAU);
+        let t = wrap_angle(phi + det::acos(x));
         (t > EVENT_ANGLE_EPS && t <= t_max).then_some(t)
     }
 
@@ -63,9 +69,11 @@ pub struct Arc {
     pub rho: Real,
     /// Unit vector from `p` to the start point.
     pub e1: Vec3,
-    /// Unit tangent at the start, in the direction of motion (`e2.z < 0`), `e2 . e1 = 0`.
+    /// Unit tangent at the start, in the direction of motion, `e2 . e1 = 0`; `e2.z < 0`,
+    /// except from the top of the circle (`e1` up), where it is horizontal to within 1e-9.
     pub e2: Vec3,
-    /// Parameter of the circle's lowest point, in `(0, pi)`: the path ends there.
+    /// Parameter of the circle's lowest point, in `(0, pi]` (a hair above `pi` from the top
+    /// of the circle with a rounding-level upward `e2`): the path ends there.
     pub t_low: Real,
 }
 
@@ -74,12 +82,12 @@ impl Arc {
     /// part of `dir` tangent to the circle. `None` when `dir` has no downward tangent part
     /// (the arc would not descend).
     pub fn new(p: Vec3, rho: Real, e1: Vec3, dir: Vec3) -> Option<Arc> {
-        if !(rho > 0.0) {
+        if rho.is_nan() || rho <= 0.0 {
             return None;
         }
         let t = dir - e1 * e1.dot(&dir);
         let tn = t.norm();
-        if !(tn > 0.0) || !tn.is_finite() {
+        if tn.is_nan() || tn <= 0.0 || !tn.is_finite() {
             return None;
         }
         let e2 = t / tn;
@@ -155,12 +163,12 @@ impl Arc {
             let (mut l, mut h) = (x0.min(x1), x0.max(x1));
             let amp = (a * a + b * b).sqrt();
             if amp > 0.0 {
-                let phi = det::atan2(b, a).rem_euclid(TAU);
-                if phi <= t_end {
+                // The coordinate is `amp cos(t - phi)`, `(cos phi, sin phi) = (a, b) / amp`: its
+                // maximum is inside when `phi` is, its minimum when `phi + pi` is.
+                if angle_within(a / amp, b / amp, t_end, c1) {
                     h = amp;
                 }
-                let psi = (phi + PI).rem_euclid(TAU);
-                if psi <= t_end {
+                if angle_within(-a / amp, -b / amp, t_end, c1) {
                     l = -amp;
                 }
             }
@@ -169,6 +177,14 @@ impl Arc {
         }
         (lo, hi)
     }
+}
+
+/// Whether the angle of the unit vector `(ca, sa)`, taken in `[0, 2 pi)`, is at most `t`
+/// (`t` in `[0, 2 pi)`, `cos_t = cos t`), without an `atan2`: on `[0, pi]` the cosine
+/// decreases, on `[pi, 2 pi)` it increases.
+#[inline]
+fn angle_within(ca: Real, sa: Real, t: Real, cos_t: Real) -> bool {
+    if t <= PI { sa >= 0.0 && ca >= cos_t } else { sa >= 0.0 || ca <= cos_t }
 }
 
 /// Height at which a sphere falling along the vertical line through `(x, y)` first touches
@@ -241,6 +257,18 @@ mod tests {
         assert_abs_diff_eq!(f.norm(), 2.0, epsilon = 1e-14);
         // Symmetric point: x = 1.5.
         assert_abs_diff_eq!(f.x, 1.5, epsilon = 1e-14);
+    }
+
+    #[test]
+    fn angle_test_agrees_with_atan2() {
+        for k in 0..720 {
+            let ang = k as f64 * TAU / 720.0 + 0.001;
+            let (ca, sa) = (det::cos(ang), det::sin(ang));
+            for t in [0.3, 1.0, PI / 2.0, 3.0, PI, 3.5, 5.0, 6.2] {
+                let want = wrap_angle(det::atan2(sa, ca)) <= t;
+                assert_eq!(angle_within(ca, sa, t, det::cos(t)), want, "angle {ang}, t {t}");
+            }
+        }
     }
 
     #[test]
