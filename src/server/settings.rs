@@ -124,6 +124,8 @@ mod tests {
         assert_eq!(s.log_format, LogFormat::Text);
     }
 
+    // figment's `Jail` closures return its (large) error type.
+    #[allow(clippy::result_large_err)]
     #[test]
     fn env_and_flags_override_in_order() {
         figment::Jail::expect_with(|jail| {
@@ -140,6 +142,7 @@ mod tests {
         });
     }
 
+    #[allow(clippy::result_large_err)]
     #[test]
     fn a_file_overrides_defaults_and_env_overrides_the_file() {
         figment::Jail::expect_with(|jail| {

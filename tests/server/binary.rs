@@ -32,6 +32,8 @@ impl Server {
             .expect("the binary starts");
         let stderr = child.stderr.take().unwrap();
         let (tx, rx) = mpsc::channel();
+        let log = std::sync::Arc::new(std::sync::Mutex::new(Vec::<String>::new()));
+        let lines = log.clone();
         std::thread::spawn(move || {
             for line in BufReader::new(stderr).lines().map_while(Result::ok) {
                 if let Some(rest) = line.split("listening on http://").nth(1) {
@@ -41,9 +43,15 @@ impl Server {
                         .collect();
                     let _ = tx.send(addr);
                 }
+                lines.lock().unwrap().push(line);
             }
         });
-        let addr = rx.recv_timeout(PATIENCE).expect("the server logs its address");
+        let addr = rx.recv_timeout(PATIENCE).unwrap_or_else(|e| {
+            panic!(
+                "the server did not log its address ({e}); its log:\n{}",
+                log.lock().unwrap().join("\n")
+            )
+        });
         Server {
             child,
             base: format!("http://{addr}"),
