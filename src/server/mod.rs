@@ -26,11 +26,11 @@ pub mod store;
 mod telemetry;
 mod worker;
 
-pub use model::JobStatus;
+pub use model::{JobRecord, JobStatus};
 pub use routes::ROUTES;
 pub use settings::{Overrides, Settings};
 pub use startup::{Application, shutdown_signal};
-pub use worker::Runner;
+pub use worker::{Runner, engine_runner};
 
 use std::path::PathBuf;
 

@@ -36,14 +36,28 @@ impl Application {
 
     /// Builds the service with `runner` in place of the engine (tests).
     pub async fn build_with_runner(settings: Settings, runner: Runner) -> anyhow::Result<Self> {
+        Self::build_with(settings, runner, None).await
+    }
+
+    /// Builds the service with `runner` as engine and `store` (default: the SQLite store in
+    /// the data directory). Tests use this to inject failures.
+    pub async fn build_with(
+        settings: Settings,
+        runner: Runner,
+        store: Option<Arc<dyn JobStore>>,
+    ) -> anyhow::Result<Self> {
         let data = DataDir::open(&settings.data_dir).with_context(|| {
             format!("data directory {} is not writable", settings.data_dir.display())
         })?;
         let swept = data.sweep_partials().context("cleaning the data directory")?;
-        let store = SqliteStore::open(&data.database())
-            .await
-            .with_context(|| format!("opening {}", data.database().display()))?;
-        let store: Arc<dyn JobStore> = Arc::new(store);
+        let store: Arc<dyn JobStore> = match store {
+            Some(s) => s,
+            None => Arc::new(
+                SqliteStore::open(&data.database())
+                    .await
+                    .with_context(|| format!("opening {}", data.database().display()))?,
+            ),
+        };
         // Crash recovery: whatever was running reruns from the start (deterministic engine).
         let requeued = store.requeue(None, VERSION_GAP).await?;
         let hub = Arc::new(Hub::default());

@@ -133,3 +133,128 @@ async fn a_panicking_job_fails_with_a_message_and_the_worker_survives() {
     assert_eq!(r.status(), 200);
     app.shutdown().await;
 }
+
+/// A store that fails on demand, as a full or unwritable disk would.
+struct FailingStore {
+    inner: powderbed::server::store::SqliteStore,
+    broken: std::sync::atomic::AtomicBool,
+}
+
+mod failing {
+    use super::FailingStore;
+    use futures_util::future::BoxFuture;
+    use powderbed::server::JobRecord;
+    use powderbed::server::store::*;
+    use std::sync::atomic::Ordering;
+    use uuid::Uuid;
+
+    impl FailingStore {
+        fn check(&self) -> StoreResult<()> {
+            if self.broken.load(Ordering::SeqCst) {
+                Err(StoreError("disk I/O error (database or disk is full)".into()))
+            } else {
+                Ok(())
+            }
+        }
+    }
+
+    macro_rules! guarded {
+        ($self:ident, $call:expr) => {{
+            let ok = $self.check();
+            Box::pin(async move {
+                ok?;
+                $call.await
+            })
+        }};
+    }
+
+    impl JobStore for FailingStore {
+        fn insert(&self, job: NewJob) -> BoxFuture<'_, StoreResult<Inserted>> {
+            guarded!(self, self.inner.insert(job))
+        }
+        fn get(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
+            guarded!(self, self.inner.get(id))
+        }
+        fn by_idempotency_key(
+            &self,
+            key: String,
+        ) -> BoxFuture<'_, StoreResult<Option<JobWithSpec>>> {
+            guarded!(self, self.inner.by_idempotency_key(key))
+        }
+        fn get_spec(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Vec<u8>>>> {
+            guarded!(self, self.inner.get_spec(id))
+        }
+        fn list(&self, q: ListQuery) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>> {
+            guarded!(self, self.inner.list(q))
+        }
+        fn claim(
+            &self,
+            id: Uuid,
+            at: time::OffsetDateTime,
+        ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
+            guarded!(self, self.inner.claim(id, at))
+        }
+        fn save_progress(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<()>> {
+            guarded!(self, self.inner.save_progress(rec))
+        }
+        fn finish(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<bool>> {
+            guarded!(self, self.inner.finish(rec))
+        }
+        fn dismiss(
+            &self,
+            id: Uuid,
+            at: time::OffsetDateTime,
+            seen: u64,
+        ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
+            guarded!(self, self.inner.dismiss(id, at, seen))
+        }
+        fn requeue(&self, id: Option<Uuid>, bump: u64) -> BoxFuture<'_, StoreResult<u64>> {
+            guarded!(self, self.inner.requeue(id, bump))
+        }
+        fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
+            guarded!(self, self.inner.delete(id))
+        }
+        fn pending(&self) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>> {
+            guarded!(self, self.inner.pending())
+        }
+        fn count_by_status(
+            &self,
+        ) -> BoxFuture<'_, StoreResult<Vec<(powderbed::server::JobStatus, u64)>>> {
+            guarded!(self, self.inner.count_by_status())
+        }
+        fn ping(&self) -> BoxFuture<'_, StoreResult<()>> {
+            guarded!(self, self.inner.ping())
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_failing_store_answers_503_and_loses_nothing_it_accepted() {
+    use std::sync::Arc;
+    use std::sync::atomic::Ordering;
+    let tmp = tempfile::tempdir().unwrap();
+    let settings = crate::support::test_settings(tmp.path());
+    let inner = powderbed::server::store::SqliteStore::open(&tmp.path().join("powderbed.sqlite3"))
+        .await
+        .unwrap();
+    let store = Arc::new(FailingStore { inner, broken: false.into() });
+    let app = crate::support::spawn_with_store(settings, store.clone()).await;
+    let before = app.submit(&job(50, 1)).await;
+    app.wait_status(&before, "successful").await;
+
+    store.broken.store(true, Ordering::SeqCst);
+    let r = app.post_job(&job(50, 2)).await;
+    assert!(r.headers().contains_key("retry-after"));
+    let p = assert_problem(r, 503, "store-unavailable").await;
+    assert!(!p["detail"].as_str().unwrap().contains("disk I/O"), "5xx details stay opaque");
+    assert_problem(app.get("/ready").await, 503, "store-unavailable").await;
+    assert_problem(app.get(&format!("/jobs/{before}")).await, 503, "store-unavailable").await;
+
+    store.broken.store(false, Ordering::SeqCst);
+    assert_eq!(app.get("/ready").await.status(), 200);
+    let listed: Value = app.get("/jobs").await.json().await.unwrap();
+    let ids: Vec<&str> =
+        listed["jobs"].as_array().unwrap().iter().map(|j| j["jobID"].as_str().unwrap()).collect();
+    assert_eq!(ids, [before.as_str()], "the refused job must not exist, the accepted one must");
+    app.shutdown().await;
+}

@@ -58,6 +58,17 @@ pub async fn spawn_app_with(f: impl FnOnce(&mut Settings), runner: Option<Runner
     app
 }
 
+/// Starts the service with the real engine over `store`.
+pub async fn spawn_with_store(
+    settings: Settings,
+    store: std::sync::Arc<dyn powderbed::server::store::JobStore>,
+) -> TestApp {
+    let app = Application::build_with(settings, powderbed::server::engine_runner(), Some(store))
+        .await
+        .expect("the service builds");
+    start(app)
+}
+
 /// Starts the service with exactly `settings`.
 pub async fn spawn_in(settings: Settings, runner: Option<Runner>) -> TestApp {
     let data_dir = settings.data_dir.clone();
@@ -66,6 +77,13 @@ pub async fn spawn_in(settings: Settings, runner: Option<Runner>) -> TestApp {
         None => Application::build(settings).await,
     }
     .expect("the service builds");
+    let mut t = start(app);
+    t.data_dir = data_dir;
+    t
+}
+
+fn start(app: Application) -> TestApp {
+    let data_dir = PathBuf::new();
     let base = format!("http://{}", app.local_addr());
     let (tx, rx) = oneshot::channel::<()>();
     let task = tokio::spawn(async move {
