@@ -11,7 +11,8 @@
 //! - `auth`: bearer tokens.
 //! - `openapi`: the router's routes equal the spec's paths; the spec is served.
 //! - `recovery`: shutdown requeues, restart finishes; unwritable data directory.
-//! - `binary`: the real binary: start, SIGTERM, kill -9 mid-job and restart.
+//! - `binary`: the real binary: start, SIGTERM, kill -9 mid-job and restart; served files
+//!   equal `powderbed run`'s.
 //! - `load`: 50 concurrent clients polling while jobs run.
 
 mod support;

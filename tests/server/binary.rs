@@ -176,3 +176,45 @@ async fn kill_9_mid_job_then_restart_ends_with_the_same_bytes() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn served_files_equal_what_powderbed_run_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = job(5000, 21);
+    let job_file = dir.path().join("job.json");
+    std::fs::write(&job_file, serde_json::to_vec(&spec).unwrap()).unwrap();
+    let out = dir.path().join("cli-out");
+    let status = Command::new(env!("CARGO_BIN_EXE_powderbed"))
+        .arg("run")
+        .arg(&job_file)
+        .arg("--out")
+        .arg(&out)
+        .stderr(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success(), "powderbed run: {status:?}");
+
+    let server = Server::start(&dir.path().join("data"));
+    let id = server.submit(&spec).await;
+    server.wait_for(&id, |d| d["status"] == "successful").await;
+    for (path, file) in [
+        ("packing", "packing.csv"),
+        ("porosity", "porosity.json"),
+        ("porosity?f=csv&axis=z", "porosity_z.csv"),
+        ("porosity?f=csv&axis=x", "porosity_x.csv"),
+    ] {
+        let url = format!("{}/jobs/{id}/results/{path}", server.base);
+        let served = server.client.get(url).send().await.unwrap().bytes().await.unwrap();
+        let written = std::fs::read(out.join(file)).unwrap();
+        assert!(served == written, "{path} differs from `powderbed run`'s {file}");
+    }
+    // The summary differs only in the timing fields.
+    let mut served = server.get_json(&format!("/jobs/{id}/results")).await["summary"].clone();
+    let mut written: Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    for v in [&mut served, &mut written] {
+        v.as_object_mut().unwrap().remove("elapsed_s");
+        v.as_object_mut().unwrap().remove("spheres_per_s");
+    }
+    assert_eq!(served, written);
+}

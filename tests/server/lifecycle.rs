@@ -11,6 +11,7 @@ async fn full_lifecycle_results_equal_the_cli_run_directory() {
     assert_eq!(r.status(), 201);
     let loc = r.headers()["location"].to_str().unwrap().to_string();
     assert!(r.headers().contains_key("etag"));
+    assert!(r.headers().contains_key("retry-after"), "201 tells when to poll");
     let doc: Value = r.json().await.unwrap();
     assert_valid("StatusInfo", &doc);
     let id = doc["jobID"].as_str().unwrap().to_string();
