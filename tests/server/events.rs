@@ -15,7 +15,9 @@ async fn sse_sequence_is_status_progress_terminal_then_end() {
     assert_eq!(r.headers()["content-type"], "text/event-stream");
     assert_eq!(r.headers()["x-accel-buffering"], "no");
     assert!(r.headers()["cache-control"].to_str().unwrap().contains("no-cache"));
+    let t0 = std::time::Instant::now();
     let events = Reader::new(r).collect(PATIENCE).await;
+    let secs = t0.elapsed().as_secs_f64();
     let kinds: Vec<&str> = events.iter().map(|e| e.event.as_str()).collect();
     assert_eq!(kinds[0], "status", "{kinds:?}");
     assert_eq!(kinds[kinds.len() - 1], "successful", "{kinds:?}");
@@ -24,8 +26,9 @@ async fn sse_sequence_is_status_progress_terminal_then_end() {
     assert!(progress.len() >= 2, "expected progress events: {kinds:?}");
     // Only status and progress between the first and the terminal event.
     assert!(kinds.iter().all(|k| matches!(*k, "status" | "progress" | "successful")));
-    // At most 4 progress events per second: 1.5 s of progress gives at most ~8.
-    assert!(progress.len() <= 12, "{} progress events", progress.len());
+    // At most 4 progress events per second over the stream's life (+1 for the first).
+    let bound = (4.0 * secs).floor() as usize + 1;
+    assert!(progress.len() <= bound, "{} progress events in {secs:.2} s", progress.len());
     for e in &events {
         if e.event == "progress" {
             assert_valid("ProgressEvent", &e.json());
