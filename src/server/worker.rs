@@ -39,6 +39,9 @@ const SAVE_EVERY: Duration = Duration::from_secs(2);
 /// shows after a restart never repeat ones it showed before: at most
 /// `SAVE_EVERY / PUBLISH_EVERY` = 20 published versions can be missing from the store.
 pub const VERSION_GAP: u64 = 100;
+/// Pause before retrying a failed store call from a worker, and how many retries.
+const STORE_RETRY: Duration = Duration::from_secs(1);
+const STORE_RETRIES: usize = 10;
 
 /// What every worker shares.
 pub struct WorkerCtx {
@@ -114,8 +117,11 @@ fn run_job(ctx: &WorkerCtx, id: Uuid) {
             return;
         }
         Err(e) => {
-            // The job stays accepted in the store and reruns after a restart.
-            tracing::error!(job = %id, error = %e, "could not claim job");
+            // The job stays accepted in the store; try again after a pause (it also reruns
+            // after a restart).
+            tracing::error!(job = %id, error = %e, "could not claim job; retrying in 1 s");
+            std::thread::sleep(STORE_RETRY);
+            ctx.queue.push_recovered(id);
             return;
         }
     };
@@ -173,7 +179,17 @@ fn run_job(ctx: &WorkerCtx, id: Uuid) {
             return;
         }
     }
-    match ctx.rt.block_on(ctx.store.finish(fin.clone())) {
+    // The results are on disk: keep trying to record that for a while before giving up
+    // (then the store still says running, and the job reruns after a restart).
+    let mut recorded = ctx.rt.block_on(ctx.store.finish(fin.clone()));
+    for _ in 0..STORE_RETRIES {
+        if recorded.is_ok() {
+            break;
+        }
+        std::thread::sleep(STORE_RETRY);
+        recorded = ctx.rt.block_on(ctx.store.finish(fin.clone()));
+    }
+    match recorded {
         Ok(true) => {
             tracing::info!(job = %id, status = fin.status.as_str(), elapsed_s = started.elapsed().as_secs_f64(), "job finished");
             metrics::counter!("powderbed_jobs_finished_total", "status" => fin.status.as_str())

@@ -137,7 +137,10 @@ async fn a_panicking_job_fails_with_a_message_and_the_worker_survives() {
 /// A store that fails on demand, as a full or unwritable disk would.
 struct FailingStore {
     inner: powderbed::server::store::SqliteStore,
+    /// Every call fails.
     broken: std::sync::atomic::AtomicBool,
+    /// Only claims (a worker taking a job) fail.
+    claims_broken: std::sync::atomic::AtomicBool,
 }
 
 mod failing {
@@ -192,6 +195,9 @@ mod failing {
             id: Uuid,
             at: time::OffsetDateTime,
         ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
+            if self.claims_broken.load(Ordering::SeqCst) {
+                return Box::pin(async { Err(StoreError("disk I/O error".into())) });
+            }
             guarded!(self, self.inner.claim(id, at))
         }
         fn save_progress(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<()>> {
@@ -237,7 +243,7 @@ async fn a_failing_store_answers_503_and_loses_nothing_it_accepted() {
     let inner = powderbed::server::store::SqliteStore::open(&tmp.path().join("powderbed.sqlite3"))
         .await
         .unwrap();
-    let store = Arc::new(FailingStore { inner, broken: false.into() });
+    let store = Arc::new(FailingStore { inner, broken: false.into(), claims_broken: false.into() });
     let app = crate::support::spawn_with_store(settings, store.clone()).await;
     let before = app.submit(&job(50, 1)).await;
     app.wait_status(&before, "successful").await;
@@ -256,5 +262,13 @@ async fn a_failing_store_answers_503_and_loses_nothing_it_accepted() {
     let ids: Vec<&str> =
         listed["jobs"].as_array().unwrap().iter().map(|j| j["jobID"].as_str().unwrap()).collect();
     assert_eq!(ids, [before.as_str()], "the refused job must not exist, the accepted one must");
+
+    // A worker that cannot claim a job retries; the job runs once the store is back.
+    store.claims_broken.store(true, Ordering::SeqCst);
+    let later = app.submit(&job(50, 3)).await;
+    tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
+    assert_eq!(app.status(&later).await["status"], "accepted");
+    store.claims_broken.store(false, Ordering::SeqCst);
+    assert_eq!(app.wait_finished(&later).await["status"], "successful");
     app.shutdown().await;
 }
