@@ -21,6 +21,9 @@
 //! (`analysis.segments.mean_porosity`); the tables compare that figure and also report the
 //! exact bulk porosity (MODEL.md 5) and the apparent porosity of `0 <= z <= H`.
 
+// The tables index parallel arrays (gaps x Hamaker constants) by position.
+#![allow(clippy::needless_range_loop)]
+
 use powderbed::analysis::{Analysis, analyse};
 use powderbed::engine::NoObserver;
 use powderbed::job::run_job;
