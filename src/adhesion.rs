@@ -10,7 +10,7 @@ use crate::spec::Adhesion;
 pub fn vdw_force_sphere_sphere(hamaker_j: Real, ri: Real, rj: Real, h: Real) -> Real {
     let s = h * h + 2.0 * ri * h + 2.0 * rj * h;
     let t = s + 4.0 * ri * rj;
-    hamaker_j / 6.0 * 64.0 * ri.powi(3) * rj.powi(3) * (h + ri + rj) / (s * s * t * t)
+    hamaker_j / 6.0 * 64.0 * (ri * ri * ri) * (rj * rj * rj) * (h + ri + rj) / (s * s * t * t)
 }
 
 /// Precomputed adhesion of one job: Bond numbers of sphere-sphere contacts.

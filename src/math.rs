@@ -66,6 +66,10 @@ pub mod det {
         libm::log(x)
     }
     #[inline]
+    pub fn log2(x: Real) -> Real {
+        libm::log2(x)
+    }
+    #[inline]
     pub fn erf(x: Real) -> Real {
         libm::erf(x)
     }

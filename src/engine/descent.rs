@@ -243,7 +243,8 @@ impl World<'_> {
                 if let [hit] = hits.as_slice()
                     && let Shape::Ball { c, reach } = hit.shape
                 {
-                    let off = ((f.x - c.x).powi(2) + (f.y - c.y).powi(2)).sqrt();
+                    let (ox, oy) = (f.x - c.x, f.y - c.y);
+                    let off = (ox * ox + oy * oy).sqrt();
                     if off < DEAD_ON_TOP_REL * reach {
                         let phi = std::f64::consts::TAU * rng.uniform();
                         slide_dir = Some(Vec3::new(det::cos(phi), det::sin(phi), 0.0));

@@ -13,7 +13,7 @@
 //! four a sphere. Cells grow upwards with the bed. Lateral indices wrap on a periodic bed
 //! and are clamped between walls. The grid stores ids only; callers keep the centres.
 
-use crate::math::{Real, Vec3, floor_i64};
+use crate::math::{Real, Vec3, det, floor_i64};
 
 const EMPTY: u32 = u32::MAX;
 
@@ -84,7 +84,7 @@ impl HGrid {
     /// A grid for diameters in `[d_min, d_max]` (micrometres) over `lx x ly`.
     pub fn new(lx: Real, ly: Real, d_min: Real, d_max: Real, periodic: bool) -> Self {
         let ratio = (d_max / d_min).max(1.0);
-        let n_levels = (ratio.log2().floor() as usize + 1).min(24);
+        let n_levels = (det::log2(ratio).floor() as usize + 1).min(24);
         let levels = (0..n_levels)
             .map(|k| {
                 let s = d_max / (1u64 << k) as Real;
@@ -109,7 +109,7 @@ impl HGrid {
 
     fn level_of(&self, radius: Real) -> usize {
         let ratio = self.d_max / (2.0 * radius);
-        let k = if ratio <= 1.0 { 0 } else { ratio.log2().floor() as usize };
+        let k = if ratio <= 1.0 { 0 } else { det::log2(ratio).floor() as usize };
         k.min(self.levels.len() - 1)
     }
 
