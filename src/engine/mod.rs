@@ -6,7 +6,10 @@
 //! - `path`: arcs, free fall and their event functions (MODEL.md 3.2);
 //! - `descent`: one sphere's descent, event to event;
 //! - `surface`: the running mean surface height (the layer-height stop);
-//! - `validate`: the invariant checker tests and debug builds run on a packing.
+//! - `validate`: the invariant checker; every test deposition and every deposition of a
+//!   debug build (`debug_assertions`) runs it;
+//! - `rk4_check` (tests only): the closed-form paths against RK4 integration of the paper's
+//!   equations.
 
 mod contact;
 mod descent;
@@ -17,7 +20,6 @@ mod rk4_check;
 mod surface;
 mod validate;
 
-pub use descent::Settled;
 pub use validate::validate_packing;
 
 use crate::adhesion::BondModel;
@@ -206,5 +208,11 @@ pub fn deposit_with_stats(
     }
     report(placed, &surface, observer);
     stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>() + grid.heap_bytes();
-    Ok((Packing { lx, ly, boundary: spec.boundary, spheres }, stats))
+    let packing = Packing { lx, ly, boundary: spec.boundary, spheres };
+    #[cfg(debug_assertions)]
+    if let Err(e) = validate_packing(&packing, spec.adhesion.as_ref()) {
+        // A broken invariant is an engine bug, never the input's fault.
+        panic!("engine bug, invariants broken (seed {seed}):\n{}", e.join("\n"));
+    }
+    Ok((packing, stats))
 }
