@@ -4,7 +4,8 @@
 //! resident memory (`VmHWM` of `/proc/self/status`) is its own. Cases: monodisperse beds of
 //! 10^4, 10^5 and 10^6 spheres (no adhesion, periodic, same bed height ~36 d for all, so
 //! the ratio of times measures the scaling alone), and 10^5 spheres of the 904L preset with
-//! adhesion (its box widened to hold them at the preset's layer height).
+//! adhesion (its box widened to hold them at the preset's layer height), and 10^5 spheres of
+//! a size ratio of 20 (90% by number of 1-1.2 um, 10% of 19-20 um; no adhesion).
 
 use crate::engine::{NoObserver, deposit_with_stats};
 use crate::psd::SizeDistribution;
@@ -22,7 +23,11 @@ pub struct BenchArgs {
     #[arg(long)]
     pub case: Option<String>,
     /// Cases to run (default: all).
-    #[arg(long, value_delimiter = ',', default_value = "mono-1e4,mono-1e5,mono-1e6,904L-1e5")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "mono-1e4,mono-1e5,mono-1e6,904L-1e5,ratio20-1e5"
+    )]
     pub cases: Vec<String>,
     /// Repetitions of each case; the fastest is reported.
     #[arg(long, default_value_t = 1)]
@@ -49,6 +54,13 @@ fn case_spec(name: &str) -> Option<JobSpec> {
         "mono-1e4" => Some(mono(10_000)),
         "mono-1e5" => Some(mono(100_000)),
         "mono-1e6" => Some(mono(1_000_000)),
+        "ratio20-1e5" => {
+            // Size ratio 20, the neighbour grid's hardest case.
+            let json = r#"{"psd":{"kind":"table","basis":"number","bins":[
+                {"min_um":1.0,"max_um":1.2,"fraction":0.9},{"min_um":19.0,"max_um":20.0,"fraction":0.1}]},
+                "box":{"x_um":400,"y_um":400},"particles":100000,"seed":1}"#;
+            JobSpec::from_json(json.as_bytes(), &Limits::default()).ok()
+        }
         "904L-1e5" => {
             let mut s = JobSpec::from_json(PRESET_904L.as_bytes(), &Limits::default()).ok()?;
             let n = 100_000u64;
