@@ -65,6 +65,13 @@ pub struct Sphere {
     pub contacts: u16,
 }
 
+/// Surface columns per axis of side `l` for the largest diameter `d_max` (MODEL.md 5):
+/// `floor(l / d_max)`, at least 1, so a column is at least `d_max` wide. The engine's
+/// layer-height stop and the analysis's surface both use it.
+pub fn surface_columns(l: Real, d_max: Real) -> usize {
+    if d_max > 0.0 && l.is_finite() { ((l / d_max).floor() as usize).max(1) } else { 1 }
+}
+
 /// A finished bed.
 #[derive(Clone, Debug)]
 pub struct Packing {

@@ -17,10 +17,7 @@ pub struct Surface {
     pub roughness_um: f64,
 }
 
-/// Columns per axis for a side `l`: `floor(l / d_max)`, at least 1.
-pub(super) fn columns(l: f64, d_max: f64) -> usize {
-    if d_max > 0.0 && l.is_finite() { ((l / d_max).floor() as usize).max(1) } else { 1 }
-}
+use crate::packing::surface_columns as columns;
 
 /// The column of coordinate `x` on a side split into `n` columns of width `w`; a centre on
 /// or past the far edge (walls, round-off) goes to the last column.

@@ -3,6 +3,7 @@
 //! the mean reaches its layer height. Updated in O(1) per placed sphere.
 
 use crate::math::Real;
+use crate::packing::surface_columns;
 
 #[derive(Clone, Debug)]
 pub struct SurfaceTracker {
@@ -17,8 +18,8 @@ pub struct SurfaceTracker {
 impl SurfaceTracker {
     /// Columns over `lx x ly` for the largest diameter `d_max` (all micrometres).
     pub fn new(lx: Real, ly: Real, d_max: Real) -> Self {
-        let nx = ((lx / d_max).floor() as usize).max(1);
-        let ny = ((ly / d_max).floor() as usize).max(1);
+        let nx = surface_columns(lx, d_max);
+        let ny = surface_columns(ly, d_max);
         Self {
             nx,
             ny,

@@ -34,3 +34,21 @@ pub use summary::Summary;
 /// Rows the whole-file packing writers render per buffer before handing it to the writer:
 /// large enough to amortise the `write_all`, small enough to stay in cache (~0.5 MB).
 pub const PACKING_CHUNK_ROWS: usize = 8192;
+
+/// Writes the rows of every sphere through `rows` (a `packing_*_rows` renderer), a chunk of
+/// [`PACKING_CHUNK_ROWS`] at a time, into `w`.
+fn write_rows_in_chunks(
+    p: &crate::packing::Packing,
+    w: &mut impl std::io::Write,
+    bytes_per_row: usize,
+    rows: fn(&crate::packing::Packing, std::ops::Range<usize>, &mut Vec<u8>),
+) -> std::io::Result<()> {
+    let mut buf = Vec::with_capacity(PACKING_CHUNK_ROWS * bytes_per_row);
+    let n = p.spheres.len();
+    for start in (0..n).step_by(PACKING_CHUNK_ROWS) {
+        buf.clear();
+        rows(p, start..(start + PACKING_CHUNK_ROWS).min(n), &mut buf);
+        w.write_all(&buf)?;
+    }
+    Ok(())
+}

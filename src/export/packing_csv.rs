@@ -1,7 +1,6 @@
 //! The packing as CSV: `id,x_um,y_um,z_um,radius_um,rest,contacts`, one row per sphere in drop
 //! order, `id` from 0, `rest` the lowercase kind name.
 
-use super::PACKING_CHUNK_ROWS;
 use crate::packing::Packing;
 use std::io::{self, Write};
 use std::ops::Range;
@@ -34,15 +33,9 @@ pub fn packing_csv_rows(p: &Packing, range: Range<usize>, out: &mut Vec<u8>) {
     }
 }
 
-/// Writes the whole CSV: the header, then the rows in chunks of [`PACKING_CHUNK_ROWS`].
+/// Writes the whole CSV: the header, then the rows in chunks of [`PACKING_CHUNK_ROWS`](super::PACKING_CHUNK_ROWS).
 pub fn write_packing_csv(p: &Packing, mut w: impl Write) -> io::Result<()> {
     w.write_all(packing_csv_header().as_bytes())?;
-    let mut buf = Vec::with_capacity(PACKING_CHUNK_ROWS * 64);
-    let n = p.spheres.len();
-    for start in (0..n).step_by(PACKING_CHUNK_ROWS) {
-        buf.clear();
-        packing_csv_rows(p, start..(start + PACKING_CHUNK_ROWS).min(n), &mut buf);
-        w.write_all(&buf)?;
-    }
+    super::write_rows_in_chunks(p, &mut w, 64, packing_csv_rows)?;
     w.flush()
 }

@@ -2,7 +2,6 @@
 //! `{"spheres":[{"id":0,"x_um":..,"y_um":..,"z_um":..,"radius_um":..,"rest":"floor","contacts":3},...]}`
 //! streamed row by row.
 
-use super::PACKING_CHUNK_ROWS;
 use crate::packing::Packing;
 use std::io::{self, Write};
 use std::ops::Range;
@@ -50,16 +49,10 @@ pub fn packing_json_rows(p: &Packing, range: Range<usize>, out: &mut Vec<u8>) {
     }
 }
 
-/// Writes the whole document: head, rows in chunks of [`PACKING_CHUNK_ROWS`], tail.
+/// Writes the whole document: head, rows in chunks of [`PACKING_CHUNK_ROWS`](super::PACKING_CHUNK_ROWS), tail.
 pub fn write_packing_json(p: &Packing, mut w: impl Write) -> io::Result<()> {
     w.write_all(packing_json_head().as_bytes())?;
-    let mut buf = Vec::with_capacity(PACKING_CHUNK_ROWS * 110);
-    let n = p.spheres.len();
-    for start in (0..n).step_by(PACKING_CHUNK_ROWS) {
-        buf.clear();
-        packing_json_rows(p, start..(start + PACKING_CHUNK_ROWS).min(n), &mut buf);
-        w.write_all(&buf)?;
-    }
+    super::write_rows_in_chunks(p, &mut w, 110, packing_json_rows)?;
     w.write_all(packing_json_tail().as_bytes())?;
     w.flush()
 }
