@@ -1,4 +1,4 @@
-//! Calibration sweep of the adhesion parameters against the seed paper's table (MODEL.md 6).
+//! Calibration sweep of the adhesion parameters against the seed paper's table (docs/model.md 6).
 //!
 //! Runs the two paper presets (`configs/jobs/paper-904L-16um.json`,
 //! `configs/jobs/paper-Co212F-16-31um.json`) over a grid of `gap_nm` and `hamaker_j`, a few
@@ -19,7 +19,7 @@
 //!
 //! The paper's porosity is the mean over its cube segments with centre counts
 //! (`analysis.segments.mean_porosity`); the tables compare that figure and also report the
-//! exact bulk porosity (MODEL.md 5) and the apparent porosity of `0 <= z <= H`.
+//! exact bulk porosity (docs/model.md 5) and the apparent porosity of `0 <= z <= H`.
 
 // The tables index parallel arrays (gaps x Hamaker constants) by position.
 #![allow(clippy::needless_range_loop)]
@@ -308,7 +308,7 @@ fn main() {
                 println!();
             }
             println!(
-                "\nDetail ({}): N placed, bulk (exact, MODEL.md 5) and apparent (0..H) porosity %, mean coordination, stuck fraction %, rest kinds `two`/`hang`, anomalies, seconds per run.\n",
+                "\nDetail ({}): N placed, bulk (exact, docs/model.md 5) and apparent (0..H) porosity %, mean coordination, stuck fraction %, rest kinds `two`/`hang`, anomalies, seconds per run.\n",
                 p.name
             );
             println!(

@@ -1,4 +1,4 @@
-//! The reference figures of MODEL.md 6, measured over several seeds:
+//! The reference figures of docs/model.md 6, measured over several seeds:
 //! `cargo run --release --no-default-features --example reference_figures`.
 //! Prints a Markdown table (mean +- standard deviation over the seeds).
 

@@ -1,5 +1,5 @@
 //! Van der Waals adhesion between two spheres and the Bond number of a contact
-//! (MODEL.md 3.3; the paper's section 1 after its refs 7, 10).
+//! (docs/model.md 3.3; the paper's section 1 after its refs 7, 10).
 
 use crate::math::{GRAVITY, Real, UM};
 use crate::spec::Adhesion;

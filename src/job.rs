@@ -2,10 +2,10 @@
 //! service both run jobs through [`run_job`], so their outputs are the same bytes.
 
 use crate::analysis::{Analysis, analyse};
-use crate::engine::{Drop, EngineError, Observer, RunStats, deposit_with_stats};
+use crate::engine::{EngineError, Observer, RunStats, deposit_with_stats};
 use crate::export::Summary;
 use crate::packing::Packing;
-use crate::spec::JobSpec;
+use crate::spec::{Drop, JobSpec};
 use std::time::Instant;
 
 /// Everything a finished job produces.

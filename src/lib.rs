@@ -1,6 +1,6 @@
 //! powderbed: the packing of a freshly poured powder layer, by exact sequential deposition
 //! of polydisperse spheres (Kovalev and Kovaleva, J. Appl. Mech. Tech. Phys. 2014; the
-//! contract is `MODEL.md`, restated with every choice in `docs/model.md`).
+//! model, with every choice made, is `docs/model.md`).
 //!
 //! A job names the size distribution, the box and whether van der Waals adhesion acts;
 //! spheres are dropped one at a time and each slides, in closed form, over the spheres it
@@ -40,7 +40,7 @@ pub mod rng;
 pub mod server;
 pub mod spec;
 
-pub use engine::{Drop, EngineError, Observer, Progress, deposit, validate_packing};
+pub use engine::{EngineError, Observer, Progress, deposit, validate_packing};
 pub use job::{JobOutput, run_job};
-pub use packing::{Packing, RestKind, Sphere};
-pub use spec::{JobSpec, Limits, SpecError};
+pub use packing::{Boundary, Packing, RestKind, Sphere};
+pub use spec::{Drop, JobSpec, Limits, SpecError};

@@ -14,23 +14,23 @@ pub type Real = f64;
 /// A point or a vector in the bed frame (micrometres, `z` up).
 pub type Vec3 = nalgebra::Vector3<Real>;
 
-/// Standard gravity, m/s^2 (MODEL.md 1; the paper uses 9.8).
+/// Standard gravity, m/s^2 (docs/model.md 1; the paper uses 9.8).
 pub const GRAVITY: Real = 9.81;
 
 /// A sphere touches a surface when its gap is at most this fraction of the contact
-/// distance `D` (MODEL.md 3.1: `|F - c| - D <= 1e-9 D`).
+/// distance `D` (docs/model.md 3.1: `|F - c| - D <= 1e-9 D`).
 pub const CONTACT_REL: Real = 1e-9;
-/// Reactions and normal velocities are compared with this slack (MODEL.md 3.1).
+/// Reactions and normal velocities are compared with this slack (docs/model.md 3.1).
 pub const VALIDITY_EPS: Real = 1e-12;
 /// Below this Gram determinant a set of contact normals is treated as dependent.
 pub const GRAM_DET_MIN: Real = 1e-12;
-/// Events closer than this along a path (radians) are one event (MODEL.md 3.2).
+/// Events closer than this along a path (radians) are one event (docs/model.md 3.2).
 pub const EVENT_ANGLE_EPS: Real = 1e-9;
 /// A sphere lands "dead on top" of another when its horizontal offset is below this
-/// fraction of the contact distance; its slide azimuth is then drawn (MODEL.md 2).
+/// fraction of the contact distance; its slide azimuth is then drawn (docs/model.md 2).
 pub const DEAD_ON_TOP_REL: Real = 1e-12;
 /// Coordination counts a sphere-sphere pair whose gap is below this fraction of the smaller
-/// diameter (MODEL.md 5).
+/// diameter (docs/model.md 5).
 pub const COORDINATION_GAP_REL: Real = 1e-6;
 /// The invariant checker allows overlaps up to this fraction of the contact distance.
 pub const OVERLAP_REL: Real = 1e-9;

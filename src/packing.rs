@@ -3,10 +3,20 @@
 //! exports read it.
 
 use crate::math::{Real, Vec3};
-use crate::spec::Boundary;
 use serde::{Deserialize, Serialize};
 
-/// How a sphere came to rest (MODEL.md 3 and 5).
+/// Lateral boundary of the bed (docs/model.md 1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Boundary {
+    /// The bed repeats in x and y (minimum image).
+    #[default]
+    Periodic,
+    /// Four frictionless, non-adhesive vertical planes at `x = 0, Lx`, `y = 0, Ly`.
+    Walls,
+}
+
+/// How a sphere came to rest (docs/model.md 3 and 5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RestKind {
@@ -14,7 +24,7 @@ pub enum RestKind {
     Floor,
     /// On three supports (spheres or walls) whose reactions hold.
     Three,
-    /// Stuck by adhesion where it hit (MODEL.md 3.3, 2).
+    /// Stuck by adhesion where it hit (docs/model.md 3.3, 2).
     Stuck,
     /// At the lowest point of its circle on two supports, held by adhesion.
     Two,
@@ -65,7 +75,7 @@ pub struct Sphere {
     pub contacts: u16,
 }
 
-/// Surface columns per axis of side `l` for the largest diameter `d_max` (MODEL.md 5):
+/// Surface columns per axis of side `l` for the largest diameter `d_max` (docs/model.md 5):
 /// `floor(l / d_max)`, at least 1, so a column is at least `d_max` wide. The engine's
 /// layer-height stop and the analysis's surface both use it.
 pub fn surface_columns(l: Real, d_max: Real) -> usize {

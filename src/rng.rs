@@ -4,7 +4,7 @@
 //! Both are portable by construction: PCG's output sequence is fixed by its algorithm and
 //! `seed_from_u64` by `rand_core`'s documented expansion, and the float is the top 53 bits
 //! scaled by `2^-53` (exact), so no library's distribution code is involved. Draw order is
-//! fixed by MODEL.md 2: diameter, `x0`, `y0`, then one azimuth only for a dead-on-top landing.
+//! fixed by docs/model.md 2: diameter, `x0`, `y0`, then one azimuth only for a dead-on-top landing.
 
 use rand_core::{Rng, SeedableRng};
 

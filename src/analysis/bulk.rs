@@ -1,9 +1,9 @@
-//! Bulk and apparent packing fraction from exact sphere-slab volumes (MODEL.md 5).
+//! Bulk and apparent packing fraction from exact sphere-slab volumes (docs/model.md 5).
 
 use super::slab_volume::sphere_slab_volume;
 use crate::packing::Packing;
 
-/// The bulk slab `[2 d_max, H - 2 d_max - 2 s_H]` [MODEL.md choice]; `None` when empty.
+/// The bulk slab `[2 d_max, H - 2 d_max - 2 s_H]` [choice, docs/model.md 5]; `None` when empty.
 pub(super) fn bulk_slab(d_max: f64, h: f64, s_h: f64) -> Option<[f64; 2]> {
     let lo = 2.0 * d_max;
     let hi = h - 2.0 * d_max - 2.0 * s_h;

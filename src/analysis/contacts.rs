@@ -1,4 +1,4 @@
-//! Coordination numbers from the engine's per-sphere contact counts (MODEL.md 5).
+//! Coordination numbers from the engine's per-sphere contact counts (docs/model.md 5).
 
 use crate::packing::Packing;
 use serde::{Deserialize, Serialize};

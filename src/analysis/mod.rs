@@ -1,4 +1,4 @@
-//! Bed analysis (MODEL.md 5): the surface, bulk and apparent porosity, porosity profiles along
+//! Bed analysis (docs/model.md 5): the surface, bulk and apparent porosity, porosity profiles along
 //! z and x, the paper's segment grid, coordination numbers and rest kinds of a [`Packing`].
 //!
 //! [`analyse`] is the one entry point; it returns an [`Analysis`], a plain serialisable value
@@ -33,8 +33,8 @@ pub use slab_volume::{ball_volume, cap_volume, sphere_slab_volume};
 pub use surface::Surface;
 
 use crate::math::Real;
-use crate::packing::{Packing, RestKind};
-use crate::spec::{AnalysisParams, Boundary};
+use crate::packing::{Boundary, Packing, RestKind};
+use crate::spec::AnalysisParams;
 use serde::{Deserialize, Serialize};
 
 /// A profile's last bin is dropped when it is narrower than this fraction of the bin width:
@@ -42,9 +42,9 @@ use serde::{Deserialize, Serialize};
 /// material worth a figure and would divide by a near-zero volume.
 pub const BIN_SLIVER_REL: Real = 1e-9;
 
-/// Default profile bin width, as a fraction of `d_max` (MODEL.md 5: `d_max / 4`).
+/// Default profile bin width, as a fraction of `d_max` (docs/model.md 5: `d_max / 4`).
 pub const DEFAULT_BIN_PER_DMAX: Real = 0.25;
-/// Default segment cube edge, as a multiple of `d_max` (MODEL.md 5: `4 d_max`).
+/// Default segment cube edge, as a multiple of `d_max` (docs/model.md 5: `4 d_max`).
 pub const DEFAULT_SEGMENT_PER_DMAX: Real = 4.0;
 
 /// Lateral size of the domain, micrometres.
@@ -54,7 +54,7 @@ pub struct BoxUm {
     pub y: f64,
 }
 
-/// Number of spheres of each rest kind (MODEL.md 3, 5).
+/// Number of spheres of each rest kind (docs/model.md 3, 5).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RestCounts {
     pub floor: u64,
@@ -78,7 +78,7 @@ impl RestCounts {
     }
 }
 
-/// Everything MODEL.md 5 reports about a bed. Lengths in micrometres; porosity and packing
+/// Everything docs/model.md 5 reports about a bed. Lengths in micrometres; porosity and packing
 /// fraction are dimensionless in `[0, 1]` (a bin can exceed this range only through round-off).
 #[derive(Clone, Debug, Serialize)]
 pub struct Analysis {
@@ -116,7 +116,7 @@ pub struct Analysis {
     pub rest_counts: RestCounts,
 }
 
-/// Analyses a bed (MODEL.md 5). Parameters left `None` take the defaults above; a bin width or
+/// Analyses a bed (docs/model.md 5). Parameters left `None` take the defaults above; a bin width or
 /// segment edge that is not positive and finite yields empty profiles or an empty grid.
 pub fn analyse(packing: &Packing, params: &AnalysisParams) -> Analysis {
     let sizes = Sizes::of(packing);

@@ -1,9 +1,9 @@
-//! Porosity along x in bins over the layer `0 <= z <= H` (MODEL.md 5).
+//! Porosity along x in bins over the layer `0 <= z <= H` (docs/model.md 5).
 
 use super::ball_cut::sphere_slab_below_volume;
 use super::bins::{Bins, XBin};
+use crate::packing::Boundary;
 use crate::packing::Packing;
-use crate::spec::Boundary;
 
 /// Bins of width `bin` over `[0, Lx)`, each the box `x_lo..x_hi` by `0..Ly` by `0..h`; its
 /// porosity is `1 - V / ((x_hi - x_lo) Ly h)` with `V` the exact volume of sphere material in

@@ -1,4 +1,4 @@
-//! Porosity along z in bins, from exact sphere-slab volumes (MODEL.md 5).
+//! Porosity along z in bins, from exact sphere-slab volumes (docs/model.md 5).
 
 use super::bins::{Bins, ZBin};
 use super::slab_volume::sphere_slab_volume;

@@ -1,4 +1,4 @@
-//! The paper's segment method (its figure 7 and table; MODEL.md 5): cubes tiling the layer,
+//! The paper's segment method (its figure 7 and table; docs/model.md 5): cubes tiling the layer,
 //! each with the porosity of the spheres whose centres lie in it.
 
 use super::bins::XBin;

@@ -1,4 +1,4 @@
-//! The column surface of a bed (MODEL.md 5): its mean height and roughness.
+//! The column surface of a bed (docs/model.md 5): its mean height and roughness.
 
 use crate::packing::Packing;
 use serde::{Deserialize, Serialize};

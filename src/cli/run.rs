@@ -64,11 +64,7 @@ pub fn run(a: RunArgs) -> ExitCode {
             };
             match read_drops_csv(file, &spec, &limits) {
                 Ok(d) => Some(d),
-                Err(e) => {
-                    let lines: Vec<String> =
-                        e.0.iter().map(|f| format!("{}: {}", f.pointer, f.detail)).collect();
-                    return usage_error(format_args!("{}:\n{}", path.display(), lines.join("\n")));
-                }
+                Err(e) => return usage_error(format_args!("{}:\n{e}", path.display())),
             }
         }
     };

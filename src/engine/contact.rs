@@ -1,4 +1,4 @@
-//! Contacts of the falling sphere and the choice of its motion (MODEL.md 3.1).
+//! Contacts of the falling sphere and the choice of its motion (docs/model.md 3.1).
 //!
 //! A contact is a settled sphere, the floor or a wall that the falling sphere touches within
 //! `CONTACT_REL`. From the set `C` of contacts the active subset `S` (at most three, normals
@@ -24,7 +24,7 @@ pub enum Obstacle {
 }
 
 impl Obstacle {
-    /// Sort key of MODEL.md 3.1's tie rule: floor and walls sort first.
+    /// Sort key of docs/model.md 3.1's tie rule: floor and walls sort first.
     pub fn key(self) -> u64 {
         match self {
             Obstacle::Floor => 0,
@@ -154,7 +154,7 @@ fn solve_set(ns: &[Vec3]) -> Option<([Real; 3], Vec3)> {
     }
 }
 
-/// Chooses the active set among `contacts` at the centre `f` (MODEL.md 3.1). Contacts whose
+/// Chooses the active set among `contacts` at the centre `f` (docs/model.md 3.1). Contacts whose
 /// obstacle is in `released` (let go at this very point) are never members. `slack` scales
 /// the validity tolerance (1 normally). `None` when no subset is valid.
 pub fn choose_motion(

@@ -1,4 +1,4 @@
-//! One sphere's descent (MODEL.md 3): free fall, sliding on one sphere, rolling on two,
+//! One sphere's descent (docs/model.md 3): free fall, sliding on one sphere, rolling on two,
 //! event to event in closed form, until it rests on the floor or on three supports, hangs,
 //! or sticks.
 
@@ -9,9 +9,9 @@ use crate::adhesion::BondModel;
 use crate::math::{
     CONTACT_REL, DEAD_ON_TOP_REL, EVENT_ANGLE_EPS, Real, VALIDITY_EPS, Vec3, det, min_image, wrap,
 };
+use crate::packing::Boundary;
 use crate::packing::{NO_SUPPORT, RestKind, Sphere};
 use crate::rng::JobRng;
-use crate::spec::Boundary;
 use smallvec::SmallVec;
 
 /// Small per-event lists stay on the stack.
@@ -331,7 +331,7 @@ impl World<'_> {
             let first = found.iter().map(|e| e.0).fold(Real::INFINITY, Real::min);
             if !first.is_finite() {
                 // Reached the lowest point of the circle with every support holding: only
-                // adhesion can do that (MODEL.md 3.2).
+                // adhesion can do that (docs/model.md 3.2).
                 f = arc.point(arc.t_low);
                 let kind = if ch.len == 2 { RestKind::Two } else { RestKind::Hang };
                 return finish(f, kind, &members, events, false);
@@ -376,7 +376,7 @@ impl World<'_> {
     }
 
     /// With adhesion, after hitting a new sphere: stuck when the Bond numbers of every
-    /// sphere touched add up to the threshold (MODEL.md 3.3). Returns the supports.
+    /// sphere touched add up to the threshold (docs/model.md 3.3). Returns the supports.
     fn stuck(&self, contacts: &[Contact], new_sphere: bool) -> Option<Few<Obstacle>> {
         let (_, threshold) = self.adhesion?;
         if !new_sphere {

@@ -1,9 +1,9 @@
-//! The deposition engine (MODEL.md 2-4): drops spheres one at a time and moves each, in
+//! The deposition engine (docs/model.md 2-4): drops spheres one at a time and moves each, in
 //! closed form, event to event, until it rests or sticks.
 //!
 //! - `grid`: the hierarchical neighbour grid;
-//! - `contact`: contacts and the choice of motion (MODEL.md 3.1);
-//! - `path`: arcs, free fall and their event functions (MODEL.md 3.2);
+//! - `contact`: contacts and the choice of motion (docs/model.md 3.1);
+//! - `path`: arcs, free fall and their event functions (docs/model.md 3.2);
 //! - `descent`: one sphere's descent, event to event;
 //! - `surface`: the running mean surface height (the layer-height stop);
 //! - `validate`: the invariant checker; every test deposition and every deposition of a
@@ -24,20 +24,13 @@ pub use validate::validate_packing;
 
 use crate::adhesion::BondModel;
 use crate::math::{COORDINATION_GAP_REL, Real, min_image};
+use crate::packing::Boundary;
 use crate::packing::{Packing, Sphere};
 use crate::rng::JobRng;
-use crate::spec::{Boundary, JobSpec};
+use crate::spec::{Drop, JobSpec};
 use descent::World;
 use grid::HGrid;
 use surface::SurfaceTracker;
-
-/// One explicit drop (MODEL.md 2): diameter and drop point, micrometres.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Drop {
-    pub diameter_um: f64,
-    pub x_um: f64,
-    pub y_um: f64,
-}
 
 /// A progress report, sent at least every 1,000 spheres and once at the end.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,7 +41,7 @@ pub struct Progress {
     /// from the layer height otherwise (`total_is_estimate`).
     pub total: u64,
     pub total_is_estimate: bool,
-    /// Current mean surface height, micrometres (MODEL.md 5).
+    /// Current mean surface height, micrometres (docs/model.md 5).
     pub mean_height_um: f64,
 }
 

@@ -1,5 +1,5 @@
 //! The closed-form paths of a falling sphere's centre and the events along them
-//! (MODEL.md 3.2).
+//! (docs/model.md 3.2).
 //!
 //! Every constrained path is an arc of a circle, `F(t) = P + rho (cos t E1 + sin t E2)`,
 //! `t >= 0` in the direction of motion: the meridian of one sphere (`P` its centre), the
@@ -92,7 +92,7 @@ impl Arc {
         }
         let e2 = t / tn;
         // The path must descend; from the top of its circle (e1 up) a horizontal start is
-        // the unstable balance that a drawn direction breaks (MODEL.md 2).
+        // the unstable balance that a drawn direction breaks (docs/model.md 2).
         if e2.z > 1e-9 || (e2.z >= 0.0 && e1.z <= 0.0) {
             return None;
         }

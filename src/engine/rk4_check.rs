@@ -1,10 +1,10 @@
-//! Numerical cross-check of the closed-form arcs (MODEL.md 6, "paths"): the paper's
+//! Numerical cross-check of the closed-form arcs (docs/model.md 6, "paths"): the paper's
 //! equations of motion, integrated with classical fourth-order Runge-Kutta, land on the
 //! points that [`Arc`] and [`Trig`] give in closed form, to 1e-9 relative to the contact
 //! distance `D`.
 //!
 //! The paper's (3) is singular at rest (`V0 = 0`), and without friction the path does not
-//! depend on the speed, so the equations are integrated in arc length `s` (MODEL.md 3):
+//! depend on the speed, so the equations are integrated in arc length `s` (docs/model.md 3):
 //! `dX/ds` is the unit tangent of the constrained steepest descent.
 //! - One support `M`: the paper's (4) with its misprint fixed
 //!   (`sin phi = (y_F - y_M) / rho_h`), `dX/ds = (sin theta cos phi, sin theta sin phi,
@@ -25,7 +25,7 @@ use super::path::{Arc, Trig};
 use crate::math::{Real, Vec3};
 
 const Z: Vec3 = Vec3::new(0.0, 0.0, 1.0);
-/// MODEL.md 6: paths equal to the integrated equations to 1e-9 relative.
+/// docs/model.md 6: paths equal to the integrated equations to 1e-9 relative.
 const TOL: Real = 1e-9;
 /// RK4 steps per contact distance.
 const STEPS_PER_D: Real = 1e3;
@@ -206,7 +206,7 @@ fn check_meridian(c: Vec3, reach: Real, x0: Vec3) -> Real {
     worst
 }
 
-/// The circle of two supports, built as `descent.rs`'s `arc_for` does (MODEL.md 3.2).
+/// The circle of two supports, built as `descent.rs`'s `arc_for` does (docs/model.md 3.2).
 fn two_support_circle(ca: Vec3, da: Real, cb: Vec3, db: Real) -> (Vec3, Vec3, Real) {
     let ab = cb - ca;
     let d = ab.norm();

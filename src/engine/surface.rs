@@ -1,4 +1,4 @@
-//! The running mean surface height of the bed (MODEL.md 5): `floor(L / d_max)` columns per
+//! The running mean surface height of the bed (docs/model.md 5): `floor(L / d_max)` columns per
 //! axis, each as high as the highest sphere top among the centres in it; the job stops when
 //! the mean reaches its layer height. Updated in O(1) per placed sphere.
 

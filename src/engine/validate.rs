@@ -11,8 +11,9 @@
 use super::grid::HGrid;
 use crate::adhesion::BondModel;
 use crate::math::{CONTACT_REL, OVERLAP_REL, Real, Vec3, min_image};
+use crate::packing::Boundary;
 use crate::packing::{NO_SUPPORT, Packing, RestKind, SUPPORT_FLOOR, SUPPORT_WALL0};
-use crate::spec::{Adhesion, Boundary};
+use crate::spec::Adhesion;
 
 /// Slack on reactions for the checker: looser than the engine's own, since the checker
 /// recomputes normals from the stored (rounded) centres.

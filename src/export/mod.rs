@@ -28,7 +28,7 @@ pub use packing_json::{
     packing_json_head, packing_json_rows, packing_json_tail, write_packing_json,
 };
 pub use porosity::{Axis, write_porosity_csv, write_porosity_json};
-pub use run_dir::{RUN_DIR_FILES, write_run_dir};
+pub use run_dir::{RUN_DIR_FILES, ResultFile, write_run_dir};
 pub use summary::Summary;
 
 /// Rows the whole-file packing writers render per buffer before handing it to the writer:

@@ -1,16 +1,60 @@
 //! A run directory: every result file of one job, each written atomically.
 
 use super::{
-    Axis, Summary, write_atomic, write_packing_csv, write_porosity_csv, write_porosity_json,
+    Axis, Summary, write_atomic, write_packing_csv, write_packing_json, write_porosity_csv,
+    write_porosity_json,
 };
 use crate::analysis::Analysis;
 use crate::packing::Packing;
 use std::io::{self, Write};
 use std::path::Path;
 
+/// A file of a run directory: its name and its media type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ResultFile {
+    PackingCsv,
+    Summary,
+    PorosityJson,
+    PorosityZ,
+    PorosityX,
+    /// The packing as JSON: written by the service (`write_results`), not by `write_run_dir`.
+    PackingJson,
+}
+
 /// The files [`write_run_dir`] writes, in the order it writes them.
-pub const RUN_DIR_FILES: [&str; 5] =
-    ["packing.csv", "summary.json", "porosity.json", "porosity_z.csv", "porosity_x.csv"];
+pub const RUN_DIR_FILES: [ResultFile; 5] = [
+    ResultFile::PackingCsv,
+    ResultFile::Summary,
+    ResultFile::PorosityJson,
+    ResultFile::PorosityZ,
+    ResultFile::PorosityX,
+];
+
+impl ResultFile {
+    /// The file's name in the run directory.
+    pub fn name(self) -> &'static str {
+        match self {
+            ResultFile::PackingCsv => "packing.csv",
+            ResultFile::PackingJson => "packing.json",
+            ResultFile::Summary => "summary.json",
+            ResultFile::PorosityJson => "porosity.json",
+            ResultFile::PorosityZ => "porosity_z.csv",
+            ResultFile::PorosityX => "porosity_x.csv",
+        }
+    }
+
+    /// Its media type.
+    pub fn media_type(self) -> &'static str {
+        match self {
+            ResultFile::PackingCsv | ResultFile::PorosityZ | ResultFile::PorosityX => {
+                "text/csv; charset=utf-8"
+            }
+            ResultFile::PackingJson | ResultFile::Summary | ResultFile::PorosityJson => {
+                "application/json"
+            }
+        }
+    }
+}
 
 /// Creates `dir` (and its parents) if needed and writes [`RUN_DIR_FILES`] into it:
 /// the packing CSV, the summary (pretty JSON), the porosity document and the z and x profiles.
@@ -22,12 +66,18 @@ pub fn write_run_dir(
     summary: &Summary,
 ) -> io::Result<()> {
     std::fs::create_dir_all(dir)?;
-    write_atomic(&dir.join("packing.csv"), |w| write_packing_csv(packing, w))?;
-    write_atomic(&dir.join("summary.json"), |w| {
-        serde_json::to_writer_pretty(&mut *w, summary)?;
-        w.write_all(b"\n")
-    })?;
-    write_atomic(&dir.join("porosity.json"), |w| write_porosity_json(analysis, w))?;
-    write_atomic(&dir.join("porosity_z.csv"), |w| write_porosity_csv(analysis, Axis::Z, w))?;
-    write_atomic(&dir.join("porosity_x.csv"), |w| write_porosity_csv(analysis, Axis::X, w))
+    for file in RUN_DIR_FILES {
+        write_atomic(&dir.join(file.name()), |w| match file {
+            ResultFile::PackingCsv => write_packing_csv(packing, w),
+            ResultFile::Summary => {
+                serde_json::to_writer_pretty(&mut *w, summary)?;
+                w.write_all(b"\n")
+            }
+            ResultFile::PorosityJson => write_porosity_json(analysis, w),
+            ResultFile::PorosityZ => write_porosity_csv(analysis, Axis::Z, w),
+            ResultFile::PorosityX => write_porosity_csv(analysis, Axis::X, w),
+            ResultFile::PackingJson => write_packing_json(packing, w),
+        })?;
+    }
+    Ok(())
 }

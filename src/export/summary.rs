@@ -1,7 +1,7 @@
 //! The run summary: the headline figures of a job, small enough to list and compare.
 
 use crate::analysis::{Analysis, BoxUm, RestCounts};
-use crate::spec::Boundary;
+use crate::packing::Boundary;
 use serde::{Deserialize, Serialize};
 
 /// Headline figures of one run. Lengths in micrometres; field names are public JSON.

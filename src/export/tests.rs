@@ -196,7 +196,7 @@ fn run_dir_holds_every_file_and_no_temp_file() {
     let a = analyse(&p, &AnalysisParams::default());
     let s = Summary::new(&a, 7, 1.5);
     write_run_dir(&dir, &p, &a, &s).unwrap();
-    for name in RUN_DIR_FILES {
+    for name in RUN_DIR_FILES.map(|f| f.name()) {
         let meta = std::fs::metadata(dir.join(name)).unwrap();
         assert!(meta.len() > 0, "{name} is empty");
     }

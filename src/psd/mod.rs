@@ -1,4 +1,4 @@
-//! Particle size distributions, sampled by number with one uniform draw (MODEL.md 2).
+//! Particle size distributions, sampled by number with one uniform draw (docs/model.md 2).
 //!
 //! A `SizeDistribution` is built by one constructor per kind of the job's `psd`
 //! (`monodisperse`, `uniform`, `normal`, `lognormal`, `percentiles`, `table`, `cumulative`,
@@ -39,7 +39,7 @@ use shape::Shape;
 use std::sync::Arc;
 use table::Table;
 
-/// A size distribution sampled by number with one uniform draw (MODEL.md 2).
+/// A size distribution sampled by number with one uniform draw (docs/model.md 2).
 /// Cheap to clone: the table is shared.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SizeDistribution {

@@ -1,5 +1,5 @@
 //! The shape of each continuous kind: its density on the stated basis, converted to the
-//! number density that sampling needs (`q0(d) ~ q3(d) / d^3`, MODEL.md 2), and the part
+//! number density that sampling needs (`q0(d) ~ q3(d) / d^3`, docs/model.md 2), and the part
 //! of the stated bounds where that density holds any representable mass.
 
 use crate::math::det;

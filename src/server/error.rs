@@ -52,6 +52,15 @@ pub enum ApiError {
     Internal(String),
 }
 
+impl From<crate::spec::SpecError> for ApiError {
+    fn from(e: crate::spec::SpecError) -> Self {
+        match e {
+            e @ crate::spec::SpecError::Malformed { .. } => ApiError::MalformedJson(e.to_string()),
+            crate::spec::SpecError::Invalid(v) => ApiError::Invalid(v.0),
+        }
+    }
+}
+
 impl From<crate::server::store::StoreError> for ApiError {
     fn from(e: crate::server::store::StoreError) -> Self {
         ApiError::StoreUnavailable(e.0)

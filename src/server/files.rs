@@ -4,42 +4,10 @@
 //! `packing.json`). It is written as `jobs/{id}.partial/` and renamed into place, and the
 //! parent directory is fsynced, so a results directory either is complete or does not exist.
 
+pub use crate::export::ResultFile;
 use std::io;
 use std::path::{Path, PathBuf};
 use uuid::Uuid;
-
-/// A stored result file: its name in the run directory and its media type.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ResultFile {
-    PackingCsv,
-    PackingJson,
-    Summary,
-    PorosityJson,
-    PorosityZ,
-    PorosityX,
-}
-
-impl ResultFile {
-    pub fn name(self) -> &'static str {
-        match self {
-            ResultFile::PackingCsv => "packing.csv",
-            ResultFile::PackingJson => "packing.json",
-            ResultFile::Summary => "summary.json",
-            ResultFile::PorosityJson => "porosity.json",
-            ResultFile::PorosityZ => "porosity_z.csv",
-            ResultFile::PorosityX => "porosity_x.csv",
-        }
-    }
-
-    pub fn media_type(self) -> &'static str {
-        match self {
-            ResultFile::PackingCsv | ResultFile::PorosityZ | ResultFile::PorosityX => {
-                "text/csv; charset=utf-8"
-            }
-            _ => "application/json",
-        }
-    }
-}
 
 /// Paths under the data directory.
 #[derive(Clone, Debug)]

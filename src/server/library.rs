@@ -7,40 +7,16 @@
 //! CLI's bytes (plus `packing.json`, which the CLI does not write).
 
 use crate::engine::{EngineError, Observer};
-use crate::export::{write_atomic, write_packing_json, write_run_dir};
+use crate::export::{ResultFile, write_atomic, write_packing_json, write_run_dir};
 use crate::job::JobOutput;
-use crate::spec::{FieldError, JobSpec, Limits, SpecError};
+use crate::spec::{JobSpec, Limits, SpecError};
 use serde_json::Value;
 use std::path::Path;
 
-/// Why a request body is not a job.
-#[derive(Debug)]
-pub enum SpecProblem {
-    /// Not JSON, or JSON of the wrong shape (400).
-    Malformed(String),
-    /// Well-formed, but with values out of range (422); every problem with its pointer.
-    Invalid(Vec<FieldError>),
-}
-
-impl std::fmt::Display for SpecProblem {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            SpecProblem::Malformed(m) => write!(f, "malformed job: {m}"),
-            SpecProblem::Invalid(errs) => {
-                let parts: Vec<String> =
-                    errs.iter().map(|e| format!("{}: {}", e.pointer, e.detail)).collect();
-                write!(f, "invalid job: {}", parts.join("; "))
-            }
-        }
-    }
-}
-
-/// Parses and validates a job from its JSON bytes.
-pub fn parse_job(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecProblem> {
-    JobSpec::from_json(bytes, limits).map_err(|e| match e {
-        e @ SpecError::Malformed { .. } => SpecProblem::Malformed(e.to_string()),
-        SpecError::Invalid(v) => SpecProblem::Invalid(v.0),
-    })
+/// Parses and validates a job from its JSON bytes (`SpecError` converts into the API's
+/// 400 or 422).
+pub fn parse_job(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecError> {
+    JobSpec::from_json(bytes, limits)
 }
 
 /// The number of spheres the job will drop and whether that is an estimate (a layer-height
@@ -67,5 +43,5 @@ pub fn run(
 /// Writes the run directory `dir`: `write_run_dir`'s files plus `packing.json`.
 pub fn write_results(dir: &Path, out: &JobOutput) -> std::io::Result<()> {
     write_run_dir(dir, &out.packing, &out.analysis, &out.summary)?;
-    write_atomic(&dir.join("packing.json"), |w| write_packing_json(&out.packing, w))
+    write_atomic(&dir.join(ResultFile::PackingJson.name()), |w| write_packing_json(&out.packing, w))
 }

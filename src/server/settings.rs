@@ -99,6 +99,11 @@ impl Settings {
             .map_err(Box::new)
     }
 
+    /// The limits every job is validated against.
+    pub fn limits(&self) -> crate::spec::Limits {
+        crate::spec::Limits { max_particles: self.max_particles }
+    }
+
     /// Worker threads to start.
     pub fn worker_count(&self) -> usize {
         if self.workers == 0 {

@@ -76,7 +76,7 @@ impl Application {
             hub: hub.clone(),
             queue: queue.clone(),
             data: data.clone(),
-            limits: crate::spec::Limits { max_particles: settings.max_particles },
+            limits: settings.limits(),
             runner,
             rt: tokio::runtime::Handle::current(),
             alive: AtomicUsize::new(0),

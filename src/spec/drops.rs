@@ -1,11 +1,18 @@
-//! An explicit list of drops (MODEL.md 2) read from CSV: header exactly
+//! An explicit list of drops (docs/model.md 2) read from CSV: header exactly
 //! `diameter_um,x_um,y_um`, one row per sphere in drop order. Every bad row is reported at
 //! once, located as `/drops/ROW/FIELD` with `ROW` the 0-based data row (the header is not a
 //! row), up to `MAX_REPORTED_PROBLEMS` problems.
 
 use super::validate::{FieldError, Limits, Problems, ValidationErrors};
 use super::{Boundary, JobSpec};
-use crate::engine::Drop;
+
+/// One explicit drop (docs/model.md 2): diameter and drop point, micrometres.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Drop {
+    pub diameter_um: f64,
+    pub x_um: f64,
+    pub y_um: f64,
+}
 
 /// The header a drops file must start with.
 pub const DROPS_HEADER: [&str; 3] = ["diameter_um", "x_um", "y_um"];

@@ -19,12 +19,13 @@ mod schema;
 pub(crate) mod tests;
 mod validate;
 
-pub use drops::{DROPS_HEADER, MAX_REPORTED_PROBLEMS, read_drops_csv};
+pub use drops::{DROPS_HEADER, Drop, MAX_REPORTED_PROBLEMS, read_drops_csv};
 pub use error::SpecError;
 pub use request::*;
 pub use schema::job_json_schema;
 pub use validate::{FieldError, Limits, ValidationErrors};
 
+pub use crate::packing::Boundary;
 use crate::psd::SizeDistribution;
 use serde::{Deserialize, Serialize};
 
@@ -43,17 +44,6 @@ pub const DEFAULT_BOND_THRESHOLD: f64 = 1.0;
 /// deposition without friction settles near 0.58 and random close packing is 0.64; the
 /// estimate only sizes limits and progress bars, so a round value between them serves.
 pub const PACKING_FRACTION_ESTIMATE: f64 = 0.6;
-
-/// Lateral boundary of the bed (MODEL.md 1).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Boundary {
-    /// The bed repeats in x and y (minimum image).
-    #[default]
-    Periodic,
-    /// Four frictionless, non-adhesive vertical planes at `x = 0, Lx`, `y = 0, Ly`.
-    Walls,
-}
 
 /// Van der Waals adhesion parameters, SI except where the name says otherwise.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -16,7 +16,7 @@ fn dist_h(a: &powderbed::packing::Sphere, b: &powderbed::packing::Sphere) -> f64
     ((a.center.x - b.center.x).powi(2) + (a.center.y - b.center.y).powi(2)).sqrt()
 }
 
-/// Dropped dead on top of a floor sphere: the slide azimuth is drawn (MODEL.md 2), the
+/// Dropped dead on top of a floor sphere: the slide azimuth is drawn (docs/model.md 2), the
 /// sphere slides off and lands on the floor touching it; another seed, another azimuth.
 #[test]
 fn hit_dead_on_top_slides_off_in_a_drawn_direction() {

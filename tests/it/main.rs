@@ -1,7 +1,7 @@
 //! Black-box tests of the engine, the analysis and the command line, through the public
 //! API. One binary; its modules:
 //! - `support`: building jobs from JSON and running them;
-//! - `validation`: the reference figures of MODEL.md 6 (packing fraction, coordination,
+//! - `validation`: the reference figures of docs/model.md 6 (packing fraction, coordination,
 //!   rest kinds, ballistic deposition) with the invariant checker on every bed;
 //! - `degenerate`: hand-built drops for the event solvers' degenerate cases;
 //! - `determinism`: same seed, same bytes; other seed, other packing;

@@ -1,4 +1,5 @@
-use powderbed::engine::{Drop, NoObserver, validate_packing};
+use powderbed::Drop;
+use powderbed::engine::{NoObserver, validate_packing};
 use powderbed::job::{JobOutput, run_job};
 use powderbed::packing::Packing;
 use powderbed::spec::{JobSpec, Limits};

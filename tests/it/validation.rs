@@ -1,4 +1,4 @@
-//! MODEL.md 6: what a correct implementation reproduces.
+//! docs/model.md 6: what a correct implementation reproduces.
 
 use crate::support::{run, spec};
 use powderbed::packing::RestKind;

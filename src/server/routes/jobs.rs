@@ -1,7 +1,7 @@
 //! `/jobs`: submit, poll, list, dismiss.
 
 use crate::server::error::ApiError;
-use crate::server::library::{self, SpecProblem};
+use crate::server::library;
 use crate::server::model::{JobRecord, JobStatus, Snapshot, now};
 use crate::server::state::{AppState, parse_id};
 use crate::server::store::{Inserted, ListQuery, NewJob};
@@ -86,11 +86,7 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
     {
         return replay(st, rec, &spec, &body).await;
     }
-    let limits = crate::spec::Limits { max_particles: st.settings.max_particles };
-    let spec = library::parse_job(&body, &limits).map_err(|e| match e {
-        SpecProblem::Malformed(m) => ApiError::MalformedJson(m),
-        SpecProblem::Invalid(errs) => ApiError::Invalid(errs),
-    })?;
+    let spec = library::parse_job(&body, &st.settings.limits())?;
     let (total, total_is_estimate) = library::estimated_total(&spec);
     let seed = spec.seed.unwrap_or_else(crate::rng::fresh_seed);
     let Some(slot) = st.queue.reserve() else {
