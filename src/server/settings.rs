@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 pub const DEFAULTS_TOML: &str = include_str!("../../configs/powderbed.toml");
 
 /// Every setting's key (also the environment suffix, in capitals).
-const KEYS: [&str; 9] = [
+const KEYS: [&str; 10] = [
     "bind",
     "data_dir",
     "workers",
@@ -21,6 +21,7 @@ const KEYS: [&str; 9] = [
     "shutdown_deadline_s",
     "auth_tokens",
     "log_format",
+    "worker_exe",
 ];
 
 /// Log output format.
@@ -46,6 +47,11 @@ pub struct Settings {
     #[serde(deserialize_with = "list_or_csv")]
     pub auth_tokens: Vec<String>,
     pub log_format: LogFormat,
+    /// The powderbed executable that runs work in child processes (jobs, figures); empty:
+    /// this executable. Tests point it at the built binary (their own executable is the
+    /// test harness).
+    #[serde(default)]
+    pub worker_exe: PathBuf,
 }
 
 /// Overrides given as flags.
@@ -102,6 +108,15 @@ impl Settings {
     /// The limits every job is validated against.
     pub fn limits(&self) -> crate::spec::Limits {
         crate::spec::Limits { max_particles: self.max_particles }
+    }
+
+    /// The executable child processes run: `worker_exe`, or this executable.
+    pub fn worker_exe(&self) -> std::io::Result<PathBuf> {
+        if self.worker_exe.as_os_str().is_empty() {
+            std::env::current_exe()
+        } else {
+            Ok(self.worker_exe.clone())
+        }
     }
 
     /// Worker threads to start.
