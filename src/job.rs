@@ -5,12 +5,14 @@ use crate::analysis::{Analysis, analyse};
 use crate::engine::{EngineError, Observer, RunStats, deposit_with_stats};
 use crate::export::Summary;
 use crate::packing::Packing;
-use crate::spec::{Drop, JobSpec};
+use crate::spec::{Drop, JobRequest, JobSpec};
 use std::time::Instant;
 
 /// Everything a finished job produces.
 #[derive(Clone, Debug)]
 pub struct JobOutput {
+    /// The job as given, with the seed it ran with (the run directory's `job.json`).
+    pub job: JobRequest,
     pub packing: Packing,
     pub analysis: Analysis,
     pub summary: Summary,
@@ -29,5 +31,5 @@ pub fn run_job(
     let elapsed = start.elapsed().as_secs_f64();
     let analysis = analyse(&packing, &spec.analysis);
     let summary = Summary::new(&analysis, seed, elapsed);
-    Ok(JobOutput { packing, analysis, summary, stats })
+    Ok(JobOutput { job: spec.to_request(seed), packing, analysis, summary, stats })
 }

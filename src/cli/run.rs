@@ -91,7 +91,7 @@ pub fn run(a: RunArgs) -> ExitCode {
         b.finish_and_clear();
     }
     if let Err(e) = std::fs::create_dir_all(&a.out)
-        .and_then(|()| write_run_dir(&a.out, &out.packing, &out.analysis, &out.summary))
+        .and_then(|()| write_run_dir(&a.out, &out.job, &out.packing, &out.analysis, &out.summary))
     {
         eprintln!("powderbed run: cannot write {}: {e}", a.out.display());
         return ExitCode::FAILURE;

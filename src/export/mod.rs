@@ -1,5 +1,7 @@
-//! Writers for a finished job: the packing (CSV, JSON), the porosity profiles (JSON, CSV), the
-//! run summary and a run directory holding them all. The CLI and the HTTP service share them.
+//! Writers for a finished job: the packing (CSV, JSON, and for viewers and simulators VTK
+//! XML PolyData, a LAMMPS dump, extended XYZ), the porosity profiles (JSON, CSV), the run
+//! summary, the job as given, and a run directory holding them all; and the reader that
+//! loads a run directory back. The CLI and the HTTP service share them.
 //!
 //! Every writer takes an `impl std::io::Write` and streams: nothing builds a whole file in one
 //! `String`. The packing writers also come as chunk functions (a header, rows for a range of
@@ -10,26 +12,46 @@
 //! back to the same bits, and never in exponent form (`1e-7` prints as `0.0000001`, `1.0` as
 //! `1`), so every coordinate round-trips exactly through any correct parser.
 //!
-//! Files, one idea each: `packing_csv`, `packing_json`, `porosity` (profiles), `summary`,
-//! `atomic` (write-to-temp, fsync, rename), `run_dir`.
+//! The viewer formats print floats with `ryu` (shortest round trip too, exponent allowed:
+//! every reader of those formats parses it) because `Display` is slow over a million rows.
+//!
+//! Files, one idea each: `packing_csv`, `packing_json`, `vtp`, `lammps`, `xyz` (one writer
+//! per format, each with its grammar and specification in its doc), `porosity` (profiles),
+//! `summary`, `atomic` (write-to-temp, fsync, rename), `run_dir`, `read` (a run directory
+//! back into memory).
 
 mod atomic;
+mod lammps;
 mod packing_csv;
 mod packing_json;
 mod porosity;
+mod read;
 mod run_dir;
 mod summary;
 #[cfg(test)]
 mod tests;
+mod vtp;
+mod xyz;
 
 pub use atomic::write_atomic;
+pub use lammps::write_lammps;
 pub use packing_csv::{packing_csv_header, packing_csv_rows, write_packing_csv};
 pub use packing_json::{
     packing_json_head, packing_json_rows, packing_json_tail, write_packing_json,
 };
 pub use porosity::{Axis, write_porosity_csv, write_porosity_json};
-pub use run_dir::{RUN_DIR_FILES, ResultFile, write_run_dir};
+pub use read::{CsvProblem, ReadError, RunDir, read_packing_csv, read_run_dir};
+pub use run_dir::{PACKING_FORMATS, RUN_DIR_FILES, ResultFile, write_packing_file, write_run_dir};
 pub use summary::Summary;
+pub use vtp::write_vtp;
+pub use xyz::{XYZ_PROPERTIES, write_xyz};
+
+/// Height of the box the viewer formats declare, micrometres: the top of the highest sphere
+/// (`max z + r`); 1 um for an empty bed, so that no reader meets a flat cell.
+pub fn bed_top_um(p: &crate::packing::Packing) -> f64 {
+    let top = p.spheres.iter().map(|s| s.center.z + s.radius).fold(0.0, f64::max);
+    if top > 0.0 { top } else { 1.0 }
+}
 
 /// Rows the whole-file packing writers render per buffer before handing it to the writer:
 /// large enough to amortise the `write_all`, small enough to stay in cache (~0.5 MB).

@@ -1,11 +1,13 @@
-//! A run directory: every result file of one job, each written atomically.
+//! A run directory: every result file of one job, each written atomically. [`ResultFile`] is
+//! the one list of result files, their names and media types (the service serves by it).
 
 use super::{
-    Axis, Summary, write_atomic, write_packing_csv, write_packing_json, write_porosity_csv,
-    write_porosity_json,
+    Axis, Summary, write_atomic, write_lammps, write_packing_csv, write_packing_json,
+    write_porosity_csv, write_porosity_json, write_vtp, write_xyz,
 };
 use crate::analysis::Analysis;
 use crate::packing::Packing;
+use crate::spec::JobRequest;
 use std::io::{self, Write};
 use std::path::Path;
 
@@ -13,21 +15,40 @@ use std::path::Path;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ResultFile {
     PackingCsv,
+    /// The job as given, with the seed it ran with (`JobSpec::to_request`): what makes a run
+    /// directory self-describing for `powderbed export` and `powderbed figures`.
+    Job,
     Summary,
     PorosityJson,
     PorosityZ,
     PorosityX,
     /// The packing as JSON: written by the service (`write_results`), not by `write_run_dir`.
     PackingJson,
+    /// The packing for viewers and simulators (`export::vtp`, `lammps`, `xyz`): written on
+    /// request (`powderbed run --format`, `powderbed export`, the service on first request).
+    PackingVtp,
+    PackingLammps,
+    PackingXyz,
 }
 
 /// The files [`write_run_dir`] writes, in the order it writes them.
-pub const RUN_DIR_FILES: [ResultFile; 5] = [
+pub const RUN_DIR_FILES: [ResultFile; 6] = [
     ResultFile::PackingCsv,
+    ResultFile::Job,
     ResultFile::Summary,
     ResultFile::PorosityJson,
     ResultFile::PorosityZ,
     ResultFile::PorosityX,
+];
+
+/// Every format of the packing, in the order the docs list them; each one's name is
+/// [`ResultFile::format_name`] (`--format`, `?f=`).
+pub const PACKING_FORMATS: [ResultFile; 5] = [
+    ResultFile::PackingCsv,
+    ResultFile::PackingJson,
+    ResultFile::PackingVtp,
+    ResultFile::PackingLammps,
+    ResultFile::PackingXyz,
 ];
 
 impl ResultFile {
@@ -40,7 +61,52 @@ impl ResultFile {
             ResultFile::PorosityJson => "porosity.json",
             ResultFile::PorosityZ => "porosity_z.csv",
             ResultFile::PorosityX => "porosity_x.csv",
+            ResultFile::Job => "job.json",
+            ResultFile::PackingVtp => "packing.vtp",
+            ResultFile::PackingLammps => "packing.dump",
+            ResultFile::PackingXyz => "packing.xyz",
         }
+    }
+
+    /// The packing format's name in `--format` and `?f=`; `None` for files that are not a
+    /// format of the packing.
+    pub fn format_name(self) -> Option<&'static str> {
+        match self {
+            ResultFile::PackingCsv => Some("csv"),
+            ResultFile::PackingJson => Some("json"),
+            ResultFile::PackingVtp => Some("vtp"),
+            ResultFile::PackingLammps => Some("lammps"),
+            ResultFile::PackingXyz => Some("xyz"),
+            _ => None,
+        }
+    }
+
+    /// The packing format named `name` (`csv`, `json`, `vtp`, `lammps`, `xyz`).
+    pub fn packing_format(name: &str) -> Option<ResultFile> {
+        PACKING_FORMATS.into_iter().find(|f| f.format_name() == Some(name))
+    }
+
+    /// The names of every packing format, comma-separated (for messages).
+    pub fn packing_format_names() -> String {
+        PACKING_FORMATS.map(|f| f.format_name().unwrap_or_default()).join(", ")
+    }
+
+    /// The file's extension (after the last dot of its name).
+    pub fn extension(self) -> &'static str {
+        let name = self.name();
+        name.rsplit_once('.').map_or(name, |(_, ext)| ext)
+    }
+
+    /// Writes the packing in this format; `None` when this file is not a packing format.
+    pub fn write_packing(self, packing: &Packing, w: impl Write) -> Option<io::Result<()>> {
+        Some(match self {
+            ResultFile::PackingCsv => write_packing_csv(packing, w),
+            ResultFile::PackingJson => write_packing_json(packing, w),
+            ResultFile::PackingVtp => write_vtp(packing, w),
+            ResultFile::PackingLammps => write_lammps(packing, w),
+            ResultFile::PackingXyz => write_xyz(packing, w),
+            _ => return None,
+        })
     }
 
     /// Its media type.
@@ -49,18 +115,24 @@ impl ResultFile {
             ResultFile::PackingCsv | ResultFile::PorosityZ | ResultFile::PorosityX => {
                 "text/csv; charset=utf-8"
             }
-            ResultFile::PackingJson | ResultFile::Summary | ResultFile::PorosityJson => {
-                "application/json"
-            }
+            ResultFile::PackingJson
+            | ResultFile::Summary
+            | ResultFile::PorosityJson
+            | ResultFile::Job => "application/json",
+            // VTK XML has no registered media type of its own.
+            ResultFile::PackingVtp => "application/xml",
+            ResultFile::PackingLammps | ResultFile::PackingXyz => "text/plain; charset=utf-8",
         }
     }
 }
 
 /// Creates `dir` (and its parents) if needed and writes [`RUN_DIR_FILES`] into it:
-/// the packing CSV, the summary (pretty JSON), the porosity document and the z and x profiles.
-/// Each file is replaced atomically; a failure leaves the files written so far in place.
+/// the packing CSV, the job (`job`, pretty JSON), the summary (pretty JSON), the porosity
+/// document and the z and x profiles. Each file is replaced atomically; a failure leaves the
+/// files written so far in place.
 pub fn write_run_dir(
     dir: &Path,
+    job: &JobRequest,
     packing: &Packing,
     analysis: &Analysis,
     summary: &Summary,
@@ -68,7 +140,10 @@ pub fn write_run_dir(
     std::fs::create_dir_all(dir)?;
     for file in RUN_DIR_FILES {
         write_atomic(&dir.join(file.name()), |w| match file {
-            ResultFile::PackingCsv => write_packing_csv(packing, w),
+            ResultFile::Job => {
+                serde_json::to_writer_pretty(&mut *w, job)?;
+                w.write_all(b"\n")
+            }
             ResultFile::Summary => {
                 serde_json::to_writer_pretty(&mut *w, summary)?;
                 w.write_all(b"\n")
@@ -76,8 +151,19 @@ pub fn write_run_dir(
             ResultFile::PorosityJson => write_porosity_json(analysis, w),
             ResultFile::PorosityZ => write_porosity_csv(analysis, Axis::Z, w),
             ResultFile::PorosityX => write_porosity_csv(analysis, Axis::X, w),
-            ResultFile::PackingJson => write_packing_json(packing, w),
+            packing_file => packing_file
+                .write_packing(packing, w)
+                .unwrap_or_else(|| Err(io::Error::other("not a run directory file"))),
         })?;
     }
     Ok(())
+}
+
+/// Writes the packing in `format` (one of [`PACKING_FORMATS`]) into `dir`, atomically.
+pub fn write_packing_file(dir: &Path, format: ResultFile, packing: &Packing) -> io::Result<()> {
+    write_atomic(&dir.join(format.name()), |w| {
+        format.write_packing(packing, w).unwrap_or_else(|| {
+            Err(io::Error::new(io::ErrorKind::InvalidInput, "not a packing format"))
+        })
+    })
 }

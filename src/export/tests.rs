@@ -195,7 +195,8 @@ fn run_dir_holds_every_file_and_no_temp_file() {
     let p = awkward_packing(120);
     let a = analyse(&p, &AnalysisParams::default());
     let s = Summary::new(&a, 7, 1.5);
-    write_run_dir(&dir, &p, &a, &s).unwrap();
+    let job = job_request(7);
+    write_run_dir(&dir, &job, &p, &a, &s).unwrap();
     for name in RUN_DIR_FILES.map(|f| f.name()) {
         let meta = std::fs::metadata(dir.join(name)).unwrap();
         assert!(meta.len() > 0, "{name} is empty");
@@ -212,8 +213,73 @@ fn run_dir_holds_every_file_and_no_temp_file() {
     write_packing_csv(&p, &mut csv).unwrap();
     assert_eq!(std::fs::read(dir.join("packing.csv")).unwrap(), csv);
     // Writing again replaces the files in place.
-    write_run_dir(&dir, &p, &a, &s).unwrap();
+    write_run_dir(&dir, &job, &p, &a, &s).unwrap();
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), RUN_DIR_FILES.len());
+
+    // The directory reads back: the packing bit for bit (supports aside), the job as given.
+    let back = read_run_dir(&dir).unwrap();
+    assert_eq!(back.summary, s);
+    assert_eq!((back.packing.lx, back.packing.ly), (p.lx, p.ly));
+    assert_eq!(back.packing.spheres.len(), p.spheres.len());
+    for (a, b) in back.packing.spheres.iter().zip(&p.spheres) {
+        assert_eq!(a.center.map(f64::to_bits), b.center.map(f64::to_bits));
+        assert_eq!(a.radius.to_bits(), b.radius.to_bits());
+        assert_eq!((a.rest, a.contacts), (b.rest, b.contacts));
+    }
+    let spec = back.job.expect("job.json is read");
+    assert_eq!(spec.seed, Some(7));
+    assert_eq!(spec.to_request(7), job);
+}
+
+/// The wire form of a small job with every kind of field set, run with `seed`.
+fn job_request(seed: u64) -> crate::spec::JobRequest {
+    let json = r#"{"psd":{"kind":"lognormal","median_um":16,"sigma":0.4,"basis":"volume"},
+        "box":{"x_um":100,"y_um":100,"z_um":40},"boundary":"walls","adhesion":true,
+        "analysis":{"bin_um":2.5}}"#;
+    let spec =
+        crate::spec::JobSpec::from_json(json.as_bytes(), &crate::spec::Limits::default()).unwrap();
+    spec.to_request(seed)
+}
+
+#[test]
+fn a_job_recorded_by_to_request_reads_back_to_the_same_spec() {
+    let req = job_request(11);
+    let text = serde_json::to_string_pretty(&req).unwrap();
+    let spec =
+        crate::spec::JobSpec::from_json(text.as_bytes(), &crate::spec::Limits::default()).unwrap();
+    assert_eq!(spec.seed, Some(11));
+    assert_eq!(spec.to_request(11), req);
+    // The distribution is the stated one, not a reconstruction: its CDF agrees bit for bit.
+    let orig = crate::spec::JobSpec::from_json(
+        br#"{"psd":{"kind":"lognormal","median_um":16,"sigma":0.4,"basis":"volume"},
+        "box":{"x_um":100,"y_um":100,"z_um":40},"boundary":"walls","adhesion":true}"#,
+        &crate::spec::Limits::default(),
+    )
+    .unwrap();
+    assert_eq!(spec.psd, orig.psd);
+    assert_eq!(spec.adhesion, orig.adhesion);
+    assert_eq!(spec.boundary, Boundary::Walls);
+    assert!(text.contains("\"median_um\": 16.0"), "{text}");
+}
+
+#[test]
+fn a_csv_that_is_not_the_packing_is_refused_with_its_line() {
+    let bad = [
+        ("id,x\n", 1),
+        (
+            "id,x_um,y_um,z_um,radius_um,rest,contacts\n0,1,2,3,0.5,floor,0\n2,1,2,3,0.5,floor,0\n",
+            3,
+        ),
+        ("id,x_um,y_um,z_um,radius_um,rest,contacts\n0,1,2,3,0.5,sideways,0\n", 2),
+        ("id,x_um,y_um,z_um,radius_um,rest,contacts\n0,1,2,three,0.5,floor,0\n", 2),
+        ("id,x_um,y_um,z_um,radius_um,rest,contacts\n0,1,2,3,0.5,floor,0,9\n", 2),
+    ];
+    for (text, line) in bad {
+        match read_packing_csv(text.as_bytes()) {
+            Err((l, CsvProblem::Bad(_))) => assert_eq!(l, line, "{text}"),
+            _ => panic!("accepted {text:?}"),
+        }
+    }
 }
 
 #[test]

@@ -41,9 +41,19 @@ use table::Table;
 
 /// A size distribution sampled by number with one uniform draw (docs/model.md 2).
 /// Cheap to clone: the table is shared.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct SizeDistribution {
     repr: Repr,
+    /// The job's `psd` object this distribution was built from, as JSON (`None` when built in
+    /// code): kept so a run directory can record the job as given (`job.json`). Not part of
+    /// equality, which compares what is sampled.
+    stated: Option<Arc<serde_json::Value>>,
+}
+
+impl PartialEq for SizeDistribution {
+    fn eq(&self, other: &Self) -> bool {
+        self.repr == other.repr
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -65,13 +75,16 @@ impl SizeDistribution {
     /// All spheres of diameter `d_um` (micrometres; the caller guarantees `> 0` and finite:
     /// `try_monodisperse` checks).
     pub fn monodisperse(d_um: f64) -> Self {
-        Self { repr: Repr::Mono(d_um) }
+        Self { repr: Repr::Mono(d_um), stated: None }
     }
 
     /// Tabulates a continuous shape; `None` when it holds no mass.
     fn tabulated(shape: Shape, basis: Basis, fit: Option<PercentileFit>) -> Option<Self> {
         let table = Table::build(&shape, basis)?;
-        Some(Self { repr: Repr::Tabulated(Arc::new(Tabulated { shape, basis, table, fit })) })
+        Some(Self {
+            repr: Repr::Tabulated(Arc::new(Tabulated { shape, basis, table, fit })),
+            stated: None,
+        })
     }
 
     /// The diameter (micrometres) at number-CDF value `u` in `[0, 1)`: a pure, deterministic
@@ -87,6 +100,22 @@ impl SizeDistribution {
     /// The number-basis quantile at `p` (the same function as `sample`).
     pub fn quantile(&self, p: f64) -> f64 {
         self.sample(p)
+    }
+
+    /// The same distribution, recording the JSON it was stated in (the job's `psd` object).
+    pub fn with_stated(mut self, json: serde_json::Value) -> Self {
+        self.stated = Some(Arc::new(json));
+        self
+    }
+
+    /// The JSON the distribution was stated in, if it came from a job.
+    pub fn stated(&self) -> Option<&serde_json::Value> {
+        self.stated.as_deref()
+    }
+
+    /// Whether every sphere has the same diameter.
+    pub fn is_monodisperse(&self) -> bool {
+        matches!(self.repr, Repr::Mono(_))
     }
 
     /// Smallest diameter that can be drawn, micrometres.

@@ -42,6 +42,6 @@ pub fn run(
 
 /// Writes the run directory `dir`: `write_run_dir`'s files plus `packing.json`.
 pub fn write_results(dir: &Path, out: &JobOutput) -> std::io::Result<()> {
-    write_run_dir(dir, &out.packing, &out.analysis, &out.summary)?;
+    write_run_dir(dir, &out.job, &out.packing, &out.analysis, &out.summary)?;
     write_atomic(&dir.join(ResultFile::PackingJson.name()), |w| write_packing_json(&out.packing, w))
 }

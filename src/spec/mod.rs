@@ -13,6 +13,7 @@
 
 mod drops;
 mod error;
+mod record;
 mod request;
 mod schema;
 #[cfg(test)]

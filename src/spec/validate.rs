@@ -117,6 +117,11 @@ fn psd(req: &PsdRequest, p: &mut Problems) -> Option<SizeDistribution> {
         }
     })
     .ok()
+    // Kept so the run directory can record the job as given (`JobSpec::to_request`).
+    .map(|d| match serde_json::to_value(req) {
+        Ok(v) => d.with_stated(v),
+        Err(_) => d,
+    })
 }
 
 fn adhesion(req: Option<&AdhesionRequest>, p: &mut Problems) -> Option<Adhesion> {

@@ -7,11 +7,13 @@
 //! - `determinism`: same seed, same bytes; other seed, other packing;
 //! - `observer`: progress reports and cooperative cancellation;
 //! - `robustness`: the rarer paths (strong adhesion, walls, broad distributions);
+//! - `formats`: VTK, LAMMPS dump and extended XYZ read back by independent readers;
 //! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input.
 
 mod cli;
 mod degenerate;
 mod determinism;
+mod formats;
 mod observer;
 mod robustness;
 mod support;

@@ -194,7 +194,13 @@ pub fn reference_run(job: &Value, seed: u64) -> tempfile::TempDir {
     let out = powderbed::job::run_job(&spec, seed, None, &mut powderbed::engine::NoObserver)
         .expect("reference run");
     let dir = tempfile::tempdir().unwrap();
-    powderbed::export::write_run_dir(dir.path(), &out.packing, &out.analysis, &out.summary)
-        .unwrap();
+    powderbed::export::write_run_dir(
+        dir.path(),
+        &out.job,
+        &out.packing,
+        &out.analysis,
+        &out.summary,
+    )
+    .unwrap();
     dir
 }
