@@ -23,7 +23,10 @@
 //! - [`packing`]: the finished bed;
 //! - [`analysis`]: porosity (bulk, apparent, profiles, the paper's cube segments), surface,
 //!   coordination;
-//! - [`export`]: CSV and JSON writers, streamed, and atomic result directories;
+//! - [`export`]: CSV, JSON and viewer-format writers (VTK, LAMMPS dump, extended XYZ),
+//!   streamed, atomic result directories and their reader;
+//! - [`figures`]: the paper's figures (size distribution, 3D view, section, profiles, surface,
+//!   segments) as layouts that tests inspect, drawn to SVG and PNG;
 //! - [`job`]: one job from specification to results.
 
 pub mod adhesion;
@@ -31,6 +34,7 @@ pub mod analysis;
 pub mod cli;
 pub mod engine;
 pub mod export;
+pub mod figures;
 pub mod job;
 pub mod math;
 pub mod packing;

@@ -18,6 +18,10 @@ struct Cli {
 enum Command {
     /// Run one job to files.
     Run(powderbed::cli::RunArgs),
+    /// Write the packing of a finished run directory in other formats.
+    Export(powderbed::cli::ExportArgs),
+    /// Draw the figures of a finished run directory.
+    Figures(powderbed::cli::FiguresArgs),
     /// Measure deposition speed and memory.
     Bench(powderbed::cli::BenchArgs),
     /// Run the HTTP service (the default command).
@@ -29,6 +33,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Run(a)) => powderbed::cli::run(a),
+        Some(Command::Export(a)) => powderbed::cli::export(a),
+        Some(Command::Figures(a)) => powderbed::cli::figures(a),
         Some(Command::Bench(a)) => powderbed::cli::bench(a),
         #[cfg(feature = "server")]
         Some(Command::Serve(a)) => serve(a),

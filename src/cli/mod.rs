@@ -1,8 +1,13 @@
-//! The `run` and `bench` commands. Exit status 0 on success, 2 for a bad job or drops file
-//! (with every problem on stderr), 1 for anything else (an unwritable output directory).
+//! The `run`, `export`, `figures` and `bench` commands. Exit status 0 on success, 2 for a bad
+//! job, drops file, option or run directory (with every problem on stderr), 1 for anything
+//! else (an unwritable output directory).
 
 mod bench;
+mod export;
+mod figures;
 mod run;
 
 pub use bench::{BenchArgs, bench};
+pub use export::{ExportArgs, export, parse_format};
+pub use figures::{FigureArgs, FiguresArgs, figures, figures_dir, write_figures};
 pub use run::{RunArgs, run};

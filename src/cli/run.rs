@@ -1,7 +1,8 @@
-//! `powderbed run JOB.json --out DIR [--drops FILE]`.
+//! `powderbed run JOB.json --out DIR [--drops FILE] [--format csv,vtp,lammps,xyz] [--figures]`.
 
 use crate::engine::{Observer, Progress};
-use crate::export::write_run_dir;
+use crate::export::{ResultFile, write_packing_file, write_run_dir};
+use crate::figures::Figure;
 use crate::job::run_job;
 use crate::rng::fresh_seed;
 use crate::spec::{JobSpec, Limits, read_drops_csv};
@@ -15,13 +16,22 @@ use std::process::ExitCode;
 pub struct RunArgs {
     /// The job specification (JSON).
     pub job: PathBuf,
-    /// Output directory (created if missing): packing.csv, summary.json, porosity.json,
-    /// porosity_z.csv, porosity_x.csv.
+    /// Output directory (created if missing): packing.csv, job.json, summary.json,
+    /// porosity.json, porosity_z.csv, porosity_x.csv.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Explicit drops (CSV header `diameter_um,x_um,y_um`) instead of sampling.
     #[arg(long)]
     pub drops: Option<PathBuf>,
+    /// More formats of the packing (comma-separated: csv, json, vtp, lammps, xyz); CSV is
+    /// always written.
+    #[arg(long, value_delimiter = ',', value_parser = super::parse_format)]
+    pub format: Vec<ResultFile>,
+    /// Also draw every figure into DIR/figures/ (NAME.svg and NAME.png).
+    #[arg(long)]
+    pub figures: bool,
+    #[command(flatten)]
+    pub figure: super::FigureArgs,
     /// Largest number of spheres a job may need.
     #[arg(long, default_value_t = Limits::default().max_particles)]
     pub max_particles: u64,
@@ -95,6 +105,29 @@ pub fn run(a: RunArgs) -> ExitCode {
     {
         eprintln!("powderbed run: cannot write {}: {e}", a.out.display());
         return ExitCode::FAILURE;
+    }
+    for f in &a.format {
+        if let Err(e) = write_packing_file(&a.out, *f, &out.packing) {
+            eprintln!("powderbed run: cannot write {}: {e}", a.out.join(f.name()).display());
+            return ExitCode::FAILURE;
+        }
+    }
+    if a.figures {
+        let opts = a.figure.options();
+        if let Err(e) = opts.validate(&out.packing) {
+            return usage_error(e);
+        }
+        if let Err(e) = super::write_figures(
+            &a.out,
+            &out.packing,
+            &out.analysis,
+            Some(&spec),
+            &Figure::ALL,
+            &opts,
+        ) {
+            eprintln!("powderbed run: {e}");
+            return ExitCode::FAILURE;
+        }
     }
     let s = &out.summary;
     let fmt = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.4}"));

@@ -8,11 +8,14 @@
 //! - `observer`: progress reports and cooperative cancellation;
 //! - `robustness`: the rarer paths (strong adhesion, walls, broad distributions);
 //! - `formats`: VTK, LAMMPS dump and extended XYZ read back by independent readers;
+//! - `figures`: every figure as SVG and PNG, the section's geometry, `figures`/`export` of a
+//!   run directory;
 //! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input.
 
 mod cli;
 mod degenerate;
 mod determinism;
+mod figures;
 mod formats;
 mod observer;
 mod robustness;

@@ -1,0 +1,297 @@
+//! The paper's figures (and three more) for any finished bed, as SVG and PNG.
+//!
+//! Each figure is a pure function from the packing and its analysis (and, for `psd`, the
+//! job) to a *layout*: what is drawn where, in micrometres, a plain value a test can inspect
+//! (the discs of a section, the bins of a profile, the camera of the view). Drawing the
+//! layout is separate: plotters draws charts into SVG (text measured with the embedded font,
+//! `style`), a z-buffer renderer of sphere impostors (`impostor`) draws the 3D view and the
+//! height map as rasters embedded in that SVG, and resvg rasterises the SVG to PNG with the
+//! same embedded font (`raster`). Nothing here depends on the `server` feature.
+//!
+//! | name | what | the paper's figure |
+//! | --- | --- | --- |
+//! | `psd` | requested size distribution, number and volume basis, with the drawn diameters | 3 |
+//! | `view` | oblique 3D view, shaded spheres coloured by diameter, rest kind or height | 4a, 5a, 6a |
+//! | `section` | the bed cut by the plane `y = profile_y`: discs of radius `sqrt(r^2 - dy^2)` | 4b, 5b, 6b |
+//! | `porosity-x` | segment porosity along x in the row at `profile_y`, the exact profile, the mean | 7 |
+//! | `porosity-z` | porosity along z, the bulk slab, `H` and `H +- s_H` | - |
+//! | `surface` | top view of the bed's height, roughness in the title | - |
+//! | `segments` | the cube-segment porosity grid, one panel per layer of cubes | - |
+//!
+//! Files: `style` (canvas, font, colours), `chart` (frame, colour bar, pixel map),
+//! `impostor` (the z-buffer), `raster` (SVG to PNG), `caption` (the job line of every title),
+//! and one file per figure.
+
+mod caption;
+mod chart;
+mod impostor;
+mod porosity_x;
+mod porosity_z;
+mod psd;
+mod raster;
+mod section;
+mod segments;
+mod style;
+mod surface;
+mod view;
+
+pub use caption::caption;
+pub use impostor::{Camera, Viewport};
+pub use porosity_x::{PorosityXLayout, porosity_x_layout};
+pub use porosity_z::{PorosityZLayout, porosity_z_layout};
+pub use psd::{PSD_BINS, PsdLayout, PsdPanel, psd_layout};
+pub use raster::svg_to_png;
+pub use section::{Disc, SectionLayout, section_layout};
+pub use segments::{SegmentsLayout, segments_layout};
+pub use style::{FONT, HEIGHT, WIDTH};
+pub use surface::{SurfaceLayout, surface_layout};
+pub use view::{ViewLayout, view_layout};
+
+use crate::analysis::Analysis;
+use crate::packing::Packing;
+use crate::spec::JobSpec;
+
+/// A figure could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    #[error("drawing failed: {0}")]
+    Draw(String),
+    #[error("rasterising failed: {0}")]
+    Raster(String),
+}
+
+/// Every figure, by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Figure {
+    Psd,
+    View,
+    Section,
+    PorosityX,
+    PorosityZ,
+    Surface,
+    Segments,
+}
+
+impl Figure {
+    /// Every figure, in the order the docs list them.
+    pub const ALL: [Figure; 7] = [
+        Figure::Psd,
+        Figure::View,
+        Figure::Section,
+        Figure::PorosityX,
+        Figure::PorosityZ,
+        Figure::Surface,
+        Figure::Segments,
+    ];
+
+    /// The name in `--only`, file names and URLs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Figure::Psd => "psd",
+            Figure::View => "view",
+            Figure::Section => "section",
+            Figure::PorosityX => "porosity-x",
+            Figure::PorosityZ => "porosity-z",
+            Figure::Surface => "surface",
+            Figure::Segments => "segments",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Figure> {
+        Figure::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// Every name, comma-separated (for messages).
+    pub fn names() -> String {
+        Figure::ALL.map(Figure::name).join(", ")
+    }
+
+    /// One line on what the figure shows.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Figure::Psd => "requested size distribution and the drawn diameters",
+            Figure::View => "3D view of the bed",
+            Figure::Section => "vertical section of the bed",
+            Figure::PorosityX => "segment porosity along x",
+            Figure::PorosityZ => "porosity profile along z",
+            Figure::Surface => "height of the bed's surface",
+            Figure::Segments => "cube-segment porosity, layer by layer",
+        }
+    }
+
+    /// The options that change this figure.
+    pub fn options(self) -> &'static [&'static str] {
+        match self {
+            Figure::View => &["color", "azimuth", "elevation"],
+            Figure::Section => &["y"],
+            _ => &[],
+        }
+    }
+}
+
+/// What colours the spheres of `view`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ViewColor {
+    /// Viridis over `[d_min, d_max]`.
+    #[default]
+    Diameter,
+    /// One colour per rest kind.
+    Rest,
+    /// Viridis over the height of the centre, `[0, top]`.
+    Height,
+}
+
+impl ViewColor {
+    pub const ALL: [ViewColor; 3] = [ViewColor::Diameter, ViewColor::Rest, ViewColor::Height];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ViewColor::Diameter => "diameter",
+            ViewColor::Rest => "rest",
+            ViewColor::Height => "height",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<ViewColor> {
+        ViewColor::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
+/// Default view angles, degrees.
+pub const DEFAULT_AZIMUTH_DEG: f64 = 30.0;
+pub const DEFAULT_ELEVATION_DEG: f64 = 30.0;
+
+/// The options of the figures that take any (`Figure::options`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// `view`: the colouring.
+    pub color: ViewColor,
+    /// `view`: the camera's azimuth about z, degrees (0: looking along +y), any value.
+    pub azimuth_deg: f64,
+    /// `view`: the camera's elevation above the horizon, degrees, in `[0, 90]`.
+    pub elevation_deg: f64,
+    /// `section`: the plane `y`, micrometres; `None` takes the job's `profile_y` (default
+    /// `Ly / 2`), the one the analysis used.
+    pub section_y_um: Option<f64>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            color: ViewColor::Diameter,
+            azimuth_deg: DEFAULT_AZIMUTH_DEG,
+            elevation_deg: DEFAULT_ELEVATION_DEG,
+            section_y_um: None,
+        }
+    }
+}
+
+impl Options {
+    /// Checks the values; the message names the option and its allowed range.
+    pub fn validate(&self, packing: &Packing) -> Result<(), String> {
+        if !self.azimuth_deg.is_finite() {
+            return Err("azimuth must be a finite number of degrees".into());
+        }
+        if !(0.0..=90.0).contains(&self.elevation_deg) {
+            return Err(format!(
+                "elevation must lie in [0, 90] degrees, not {}",
+                self.elevation_deg
+            ));
+        }
+        if let Some(y) = self.section_y_um
+            && !(y >= 0.0 && y <= packing.ly)
+        {
+            return Err(format!("y must lie in [0, Ly = {}] um, not {y}", packing.ly));
+        }
+        Ok(())
+    }
+
+    /// The file stem of `figure` drawn with these options: its name alone when every option
+    /// that applies to it has its default, else the name followed by each such option that
+    /// differs, as `-NAME=VALUE` in `Figure::options` order (e.g. `view-color=rest-azimuth=45`).
+    pub fn file_stem(&self, figure: Figure) -> String {
+        let d = Options::default();
+        let mut stem = figure.name().to_string();
+        for &opt in figure.options() {
+            let v = match opt {
+                "color" if self.color != d.color => Some(self.color.name().to_string()),
+                "azimuth" if self.azimuth_deg != d.azimuth_deg => Some(num(self.azimuth_deg)),
+                "elevation" if self.elevation_deg != d.elevation_deg => {
+                    Some(num(self.elevation_deg))
+                }
+                "y" => self.section_y_um.map(num),
+                _ => None,
+            };
+            if let Some(v) = v {
+                stem.push_str(&format!("-{opt}={v}"));
+            }
+        }
+        stem
+    }
+}
+
+/// A number as a file name may hold it (shortest round trip; `-0` as `0`).
+fn num(v: f64) -> String {
+    if v == 0.0 { "0".into() } else { format!("{v}") }
+}
+
+/// What every figure draws from.
+#[derive(Clone, Copy)]
+pub struct Input<'a> {
+    pub packing: &'a Packing,
+    pub analysis: &'a Analysis,
+    /// The job, when known (a run directory without `job.json` has none): the `psd` figure's
+    /// requested distribution and every title's description of the distribution.
+    pub job: Option<&'a JobSpec>,
+}
+
+/// A drawn figure.
+pub struct Image {
+    pub svg: String,
+    pub png: Vec<u8>,
+}
+
+/// Draws `figure` with `opts` as SVG and PNG.
+pub fn render(figure: Figure, input: &Input<'_>, opts: &Options) -> Result<Image, FigureError> {
+    let svg = render_svg(figure, input, opts)?;
+    let png = svg_to_png(&svg)?;
+    Ok(Image { svg, png })
+}
+
+/// Draws `figure` with `opts` as SVG.
+pub fn render_svg(
+    figure: Figure,
+    input: &Input<'_>,
+    opts: &Options,
+) -> Result<String, FigureError> {
+    let sub = caption(input);
+    match figure {
+        Figure::Psd => psd::draw(&psd_layout(input, &sub)),
+        Figure::View => view::draw(&view_layout(input.packing, opts, &sub), input.packing),
+        Figure::Section => section::draw(&section_layout(input, opts, &sub)),
+        Figure::PorosityX => porosity_x::draw(&porosity_x_layout(input.analysis, &sub)),
+        Figure::PorosityZ => porosity_z::draw(&porosity_z_layout(input.analysis, &sub)),
+        Figure::Surface => surface::draw(&surface_layout(input, &sub), input.packing),
+        Figure::Segments => segments::draw(&segments_layout(input.analysis, &sub)),
+    }
+}
+
+/// An upper bound of the bytes that rendering every figure of a bed of `spheres` spheres
+/// allocates beyond the packing and analysis themselves, for the memory budget of a job.
+///
+/// The terms: the two rasters (`view` and `surface`), each at most `WIDTH x 2 HEIGHT` pixels
+/// at 2 x 2 samples of [`impostor::BYTES_PER_SAMPLE`] bytes, plus their RGBA frame, PNG and
+/// base64 copies; resvg's canvas and the decoded embedded image for the PNG (RGBA, twice);
+/// and per sphere at most 192 bytes: the section's disc (a `Disc` and its `<circle>` text,
+/// every sphere in the worst case of a bed one sphere thick), the psd's diameter list and
+/// the SVG string's growth. Figures are drawn one at a time, so the rasters do not add up.
+pub fn peak_bytes(spheres: u64) -> u64 {
+    let px = u64::from(WIDTH) * 2 * u64::from(HEIGHT);
+    let samples = 4 * px * impostor::BYTES_PER_SAMPLE;
+    let rgba = 4 * px;
+    // RGBA frame, PNG (at most the RGBA plus zlib overhead), base64 (4/3), SVG copy.
+    let embedded = rgba + rgba + rgba * 4 / 3 + rgba * 4 / 3;
+    let resvg = 2 * rgba;
+    let fixed = samples + embedded + resvg + (16 << 20);
+    fixed + 192 * spheres
+}

@@ -1,0 +1,137 @@
+//! `section`: the bed cut by the vertical plane `y = y0` (the paper's figures 4b, 5b, 6b).
+//! Each sphere the plane cuts leaves a disc of radius `sqrt(r^2 - dy^2)` at its `(x, z)`;
+//! everything else, the pore space, stays white.
+
+use super::caption::short;
+use super::chart::{self, BOTTOM_LABELS, Doc, LEFT_LABELS, MARGIN, PixelMap, TITLE_BLOCK};
+use super::style::WIDTH;
+use super::{FigureError, Input, Options};
+use crate::packing::{Boundary, Packing};
+use plotters::prelude::*;
+use std::fmt::Write as _;
+
+/// Fill of the solid.
+const SOLID: &str = "#4d4d4d";
+/// Tallest plot, pixels (a narrow, tall bed).
+const MAX_PLOT_H: u32 = 1400;
+
+/// A sphere's trace in the plane: centre `(x, z)` and radius, micrometres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disc {
+    /// The sphere's id (drop order).
+    pub id: usize,
+    pub x_um: f64,
+    pub z_um: f64,
+    pub r_um: f64,
+}
+
+/// What `section` draws.
+#[derive(Clone, Debug)]
+pub struct SectionLayout {
+    pub title: String,
+    pub subtitle: String,
+    /// The plane, micrometres.
+    pub y_um: f64,
+    /// The plot's extent: `x` over `[0, Lx]`, `z` over `[0, top]`.
+    pub lx_um: f64,
+    pub top_um: f64,
+    /// Every disc, in drop order; in a periodic bed a disc that crosses `x = 0` or `x = Lx`
+    /// appears twice, its image shifted by `Lx` (both clipped to the box when drawn).
+    pub discs: Vec<Disc>,
+}
+
+/// The plane `y` of the section: the option, else the job's `profile_y` (default `Ly / 2`).
+pub fn plane_y(input: &Input<'_>, opts: &Options) -> f64 {
+    opts.section_y_um
+        .or_else(|| input.job.and_then(|j| j.analysis.profile_y_um))
+        .unwrap_or(input.packing.ly / 2.0)
+}
+
+/// The layout of `section`.
+pub fn section_layout(input: &Input<'_>, opts: &Options, subtitle: &str) -> SectionLayout {
+    let p = input.packing;
+    let y0 = plane_y(input, opts);
+    let discs = discs(p, y0);
+    let cut = discs.iter().filter(|d| d.x_um >= 0.0 && d.x_um < p.lx).count();
+    SectionLayout {
+        title: format!("Section y = {} um: {cut} spheres cut; pores white", short(y0)),
+        subtitle: subtitle.to_string(),
+        y_um: y0,
+        lx_um: p.lx,
+        top_um: crate::export::bed_top_um(p),
+        discs,
+    }
+}
+
+/// The discs the plane `y = y0` cuts from the spheres of `p`.
+pub fn discs(p: &Packing, y0: f64) -> Vec<Disc> {
+    let mut out = Vec::new();
+    for (id, s) in p.spheres.iter().enumerate() {
+        let mut dy = s.center.y - y0;
+        if p.boundary == Boundary::Periodic {
+            // Minimum image: the plane also cuts the sphere's copies at y +- Ly.
+            dy -= p.ly * (dy / p.ly).round();
+        }
+        let r2 = s.radius * s.radius - dy * dy;
+        if r2 <= 0.0 {
+            continue;
+        }
+        let r = r2.sqrt();
+        let d = Disc { id, x_um: s.center.x, z_um: s.center.z, r_um: r };
+        out.push(d);
+        if p.boundary == Boundary::Periodic {
+            if d.x_um - r < 0.0 {
+                out.push(Disc { x_um: d.x_um + p.lx, ..d });
+            }
+            if d.x_um + r > p.lx {
+                out.push(Disc { x_um: d.x_um - p.lx, ..d });
+            }
+        }
+    }
+    out
+}
+
+pub fn draw(l: &SectionLayout) -> Result<String, FigureError> {
+    let max_w = WIDTH - 2 * MARGIN - LEFT_LABELS;
+    let (pw, ph) = chart::equal_aspect(l.lx_um, l.top_um, max_w, MAX_PLOT_H);
+    let height = chart::canvas_height(ph);
+    let doc = Doc::new(WIDTH, height);
+    doc.render(|root, doc| {
+        let area = chart::titled(root, &l.title, &l.subtitle)?;
+        let left = (WIDTH - LEFT_LABELS - pw) / 2;
+        let mut c = ChartBuilder::on(&area)
+            .margin_left(left as i32)
+            .margin_right((WIDTH - left - LEFT_LABELS - pw) as i32)
+            .margin_top(MARGIN as i32)
+            .margin_bottom((height - TITLE_BLOCK - MARGIN - ph - BOTTOM_LABELS) as i32)
+            .x_label_area_size(BOTTOM_LABELS)
+            .y_label_area_size(LEFT_LABELS)
+            .build_cartesian_2d(0.0..l.lx_um, 0.0..l.top_um)?;
+        c.configure_mesh()
+            .disable_x_mesh()
+            .disable_y_mesh()
+            .x_desc("x (um)")
+            .y_desc("z (um)")
+            .axis_desc_style(chart::label_font())
+            .label_style(chart::tick_font())
+            .x_label_formatter(&|v| short(*v))
+            .y_label_formatter(&|v| short(*v))
+            .draw()?;
+        let map = PixelMap::of(&c, 0.0..l.lx_um, 0.0..l.top_um).equal();
+        let (x, y, w, h) = map.rect();
+        let s = map.scale_x();
+        let o = &mut doc.over;
+        let _ = write!(
+            o,
+            "<defs><clipPath id=\"plot\"><rect x=\"{x}\" y=\"{y}\" width=\"{w}\" height=\"{h}\"/></clipPath></defs>\n\
+             <rect x=\"{x}\" y=\"{y}\" width=\"{w}\" height=\"{h}\" fill=\"none\" stroke=\"#000000\"/>\n\
+             <g clip-path=\"url(#plot)\" fill=\"{SOLID}\">\n"
+        );
+        for d in &l.discs {
+            let (cx, cy) = map.to_px(d.x_um, d.z_um);
+            let _ = writeln!(o, "<circle cx=\"{cx:.2}\" cy=\"{cy:.2}\" r=\"{:.2}\"/>", d.r_um * s);
+        }
+        o.push_str("</g>\n");
+        Ok(())
+    })
+}

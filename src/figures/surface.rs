@@ -1,0 +1,118 @@
+//! `surface`: the bed seen from straight above, coloured by the height of its surface (the
+//! top of the highest sphere over each pixel), with the mean height `H` and the roughness
+//! `s_H` of the column surface (docs/model.md 5) in the title.
+
+use super::caption::short;
+use super::chart::{
+    self, BOTTOM_LABELS, COLORBAR, Doc, LEFT_LABELS, MARGIN, PixelMap, TITLE_BLOCK,
+};
+use super::impostor::{self, Camera, Viewport};
+use super::style::{self, WIDTH};
+use super::{FigureError, Input};
+use crate::packing::{Boundary, Packing};
+use plotters::prelude::*;
+
+/// Samples per pixel and axis.
+const SUPERSAMPLE: u32 = 2;
+/// Tallest plot, pixels.
+const MAX_PLOT_H: u32 = 1200;
+
+/// What `surface` draws.
+#[derive(Clone, Debug)]
+pub struct SurfaceLayout {
+    pub title: String,
+    pub subtitle: String,
+    pub lx_um: f64,
+    pub ly_um: f64,
+    pub periodic: bool,
+    /// The colour scale: height from 0 to the top of the bed, micrometres.
+    pub top_um: f64,
+    /// Plot size in pixels (the raster's size).
+    pub plot_px: (u32, u32),
+}
+
+pub fn surface_layout(input: &Input<'_>, subtitle: &str) -> SurfaceLayout {
+    let p = input.packing;
+    let s = &input.analysis.surface;
+    let max_w = WIDTH - 2 * MARGIN - LEFT_LABELS - COLORBAR;
+    SurfaceLayout {
+        title: format!(
+            "Surface height from above: H = {} um, roughness s_H = {} um ({} x {} columns)",
+            short(s.height_mean_um),
+            short(s.roughness_um),
+            s.columns_x,
+            s.columns_y
+        ),
+        subtitle: subtitle.to_string(),
+        lx_um: p.lx,
+        ly_um: p.ly,
+        periodic: p.boundary == Boundary::Periodic,
+        top_um: crate::export::bed_top_um(p),
+        plot_px: chart::equal_aspect(p.lx, p.ly, max_w, MAX_PLOT_H),
+    }
+}
+
+/// The height map: RGBA pixels of `plot_px`.
+pub fn raster(l: &SurfaceLayout, p: &Packing) -> Vec<u8> {
+    let (w, h) = l.plot_px;
+    let vp =
+        Viewport { scale: f64::from(w) / l.lx_um, sx0: 0.0, sy1: l.ly_um, width: w, height: h };
+    // In a periodic bed the spheres that cross an edge show on the other side too.
+    let (lx, ly, periodic) = (l.lx_um, l.ly_um, l.periodic);
+    let spheres = p.spheres.iter().enumerate().flat_map(move |(i, s)| {
+        let c = s.center;
+        let r = s.radius;
+        let xs = [0.0, lx, -lx];
+        let ys = [0.0, ly, -ly];
+        let mut out = Vec::new();
+        for dx in xs {
+            for dy in ys {
+                let shifted = dx != 0.0 || dy != 0.0;
+                if shifted && !periodic {
+                    continue;
+                }
+                let (x, y) = (c.x + dx, c.y + dy);
+                if x + r < 0.0 || x - r > lx || y + r < 0.0 || y - r > ly {
+                    continue;
+                }
+                out.push((i as u32, [x, y, c.z], r));
+            }
+        }
+        out
+    });
+    let frame = impostor::render(spheres, &Camera::top(), &vp, SUPERSAMPLE);
+    let top = l.top_um;
+    frame.to_rgba(0.55, |_, z| style::viridis(f64::from(z) / top))
+}
+
+pub fn draw(l: &SurfaceLayout, p: &Packing) -> Result<String, FigureError> {
+    let (pw, ph) = l.plot_px;
+    let png = impostor::encode_png(raster(l, p), pw, ph)?;
+    let height = chart::canvas_height(ph);
+    Doc::new(WIDTH, height).render(|root, doc| {
+        let area = chart::titled(root, &l.title, &l.subtitle)?;
+        let (plot_area, bar) = area.split_horizontally(WIDTH - COLORBAR - MARGIN);
+        let left = (WIDTH - COLORBAR - MARGIN - LEFT_LABELS - pw) / 2;
+        let mut c = ChartBuilder::on(&plot_area)
+            .margin_left(left as i32)
+            .margin_right((WIDTH - COLORBAR - MARGIN - left - LEFT_LABELS - pw) as i32)
+            .margin_top(MARGIN as i32)
+            .margin_bottom((height - TITLE_BLOCK - MARGIN - ph - BOTTOM_LABELS) as i32)
+            .x_label_area_size(BOTTOM_LABELS)
+            .y_label_area_size(LEFT_LABELS)
+            .build_cartesian_2d(0.0..l.lx_um, 0.0..l.ly_um)?;
+        c.configure_mesh()
+            .disable_x_mesh()
+            .disable_y_mesh()
+            .x_desc("x (um)")
+            .y_desc("y (um)")
+            .axis_desc_style(chart::label_font())
+            .label_style(chart::tick_font())
+            .x_label_formatter(&|v| short(*v))
+            .y_label_formatter(&|v| short(*v))
+            .draw()?;
+        // The raster goes under the axes, exactly over the plotting area the chart chose.
+        doc.under = chart::image_element(&png, PixelMap::of(&c, 0.0..l.lx_um, 0.0..l.ly_um).rect());
+        chart::colorbar(&bar, 0.0, l.top_um, "surface height (um)", style::viridis)
+    })
+}
