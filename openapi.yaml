@@ -238,27 +238,43 @@ paths:
     get:
       tags: [results]
       operationId: getPacking
-      summary: Every sphere, as CSV (default) or JSON
+      summary: Every sphere, as CSV (default), JSON, VTK XML PolyData, LAMMPS dump or extended XYZ
       description: |
-        Chosen by `?f=csv|json`, else by `Accept` (`text/csv` or `application/json`).
+        Chosen by `?f=csv|json|vtp|lammps|xyz`, else by `Accept` (`text/csv` or
+        `application/json`). Every format lists the spheres in drop order with id, radius,
+        rest kind and contact count (docs/figures.md): `vtp` is VTK XML PolyData (binary
+        base64 arrays, one vertex cell per sphere; micrometres) for ParaView; `lammps` one
+        LAMMPS/LIGGGHTS dump snapshot in SI metres (`units si`), box flags `pp pp fm`
+        (walls `ff ff fm`); `xyz` extended XYZ in micrometres with `Lattice`, `Properties`
+        and `pbc`. CSV and JSON are written with the job; the other three are made on the
+        first request (from the stored CSV, by a child `powderbed export`) and then stored,
+        and come as `Content-Disposition: attachment; filename="<jobID>.vtp|dump|xyz"`.
         Streamed from the stored file, with `Content-Length` and a strong ETag (weak when
         the client accepts gzip, since the body may then be compressed on the fly).
       parameters:
-        - $ref: "#/components/parameters/Format"
+        - name: f
+          in: query
+          description: Output format; overrides `Accept`. Any other value is a 400 naming these.
+          schema: {type: string, enum: [csv, json, vtp, lammps, xyz]}
         - name: If-None-Match
           in: header
           schema: {type: string}
       responses:
         "200":
-          description: The packing (the CSV is byte for byte the CLI's packing.csv).
+          description: The packing (the CSV is byte for byte the CLI's packing.csv; the others are `powderbed export`'s files).
           headers:
             ETag: {$ref: "#/components/headers/StrongETag"}
             Content-Length: {schema: {type: integer}}
+            Content-Disposition: {schema: {type: string}}
           content:
             text/csv:
               schema: {type: string}
             application/json:
               schema: {$ref: "#/components/schemas/PackingJson"}
+            application/xml:
+              schema: {type: string, description: "VTK XML PolyData (`f=vtp`)"}
+            text/plain:
+              schema: {type: string, description: "LAMMPS dump (`f=lammps`) or extended XYZ (`f=xyz`)"}
         "304": {description: Unchanged.}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
@@ -266,6 +282,7 @@ paths:
         "406": {$ref: "#/components/responses/NotAcceptable"}
         "409": {$ref: "#/components/responses/JobFailed"}
         "410": {$ref: "#/components/responses/JobDismissed"}
+        "503": {$ref: "#/components/responses/RenderFailed"}
   /jobs/{jobId}/results/porosity:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -300,6 +317,86 @@ paths:
         "406": {$ref: "#/components/responses/NotAcceptable"}
         "409": {$ref: "#/components/responses/JobFailed"}
         "410": {$ref: "#/components/responses/JobDismissed"}
+  /jobs/{jobId}/results/figures:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [results]
+      operationId: listFigures
+      summary: The figures of a finished job, each with its options and links
+      responses:
+        "200":
+          description: Every figure (psd, view, section, porosity-x, porosity-z, surface, segments).
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/FigureList"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotReady"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
+  /jobs/{jobId}/results/figures/{file}:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+      - name: file
+        in: path
+        required: true
+        description: "`NAME.svg` or `NAME.png`, NAME one of the figures (see docs/figures.md)."
+        schema:
+          type: string
+          pattern: "^(psd|view|section|porosity-x|porosity-z|surface|segments)\\.(svg|png)$"
+    get:
+      tags: [results]
+      operationId: getFigure
+      summary: One figure as SVG or PNG (1600 px wide), drawn on first request and stored
+      description: |
+        Drawn by a child `powderbed figures DIR --only NAME` on the first request for these
+        options, stored in the job's directory (a restart keeps it), then served like the
+        other result files (ETag, gzip). With default options the bytes are those
+        `powderbed figures DIR` writes. Options that do not apply to the figure are ignored.
+      parameters:
+        - name: color
+          in: query
+          description: "`view`: colouring of the spheres."
+          schema: {type: string, enum: [diameter, rest, height], default: diameter}
+        - name: azimuth
+          in: query
+          description: "`view`: azimuth of the camera about z, degrees (0: looking along +y)."
+          schema: {type: number, default: 30}
+        - name: elevation
+          in: query
+          description: "`view`: elevation of the camera above the horizon, degrees."
+          schema: {type: number, minimum: 0, maximum: 90, default: 30}
+        - name: y
+          in: query
+          description: "`section`: the plane y, micrometres, in [0, Ly] (default the job's profile_y, else Ly/2)."
+          schema: {type: number}
+        - name: If-None-Match
+          in: header
+          schema: {type: string}
+      responses:
+        "200":
+          description: The figure.
+          headers:
+            ETag: {$ref: "#/components/headers/StrongETag"}
+            Content-Length: {schema: {type: integer}}
+          content:
+            image/svg+xml:
+              schema: {type: string}
+            image/png:
+              schema: {type: string, format: binary}
+        "304": {description: Unchanged.}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404":
+          description: |
+            No such figure (type `urn:powderbed:problem:no-such-figure`, `detail` names every
+            figure), the job has not finished (`result-not-ready`), or no such job.
+          content:
+            application/problem+json:
+              schema: {$ref: "#/components/schemas/Problem"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
+        "503": {$ref: "#/components/responses/RenderFailed"}
   /health:
     get:
       tags: [operations]
@@ -467,6 +564,16 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
 
+    RenderFailed:
+      description: |
+        A viewer format or figure could not be made (type `urn:powderbed:problem:render-failed`;
+        `detail` says why, e.g. the renderer's exit status and message). Retry later.
+      headers:
+        Retry-After: {$ref: "#/components/headers/RetryAfter"}
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+
   schemas:
     Link:
       type: object
@@ -568,6 +675,25 @@ components:
           items: {$ref: "#/components/schemas/StatusInfo"}
         links: {$ref: "#/components/schemas/Links"}
 
+    FigureList:
+      type: object
+      required: [jobID, figures, links]
+      properties:
+        jobID: {type: string, format: uuid}
+        figures:
+          type: array
+          items:
+            type: object
+            required: [name, title, options, links]
+            properties:
+              name: {type: string, enum: [psd, view, section, porosity-x, porosity-z, surface, segments]}
+              title: {type: string}
+              options:
+                description: The query options that change this figure.
+                type: array
+                items: {type: string, enum: [color, azimuth, elevation, y]}
+              links: {$ref: "#/components/schemas/Links"}
+        links: {$ref: "#/components/schemas/Links"}
     Results:
       type: object
       required: [jobID, summary, links]

@@ -14,6 +14,8 @@
 //! - `binary`: the real binary: start, SIGTERM, kill -9 mid-job and restart; served files
 //!   equal `powderbed run`'s.
 //! - `load`: 50 concurrent clients polling while jobs run.
+//! - `figures`: viewer formats and figures made on first request, equal to the CLI's,
+//!   cached across a restart; their problem documents.
 
 mod support;
 
@@ -29,6 +31,8 @@ mod cancel;
 mod errors;
 #[path = "server/events.rs"]
 mod events;
+#[path = "server/figures.rs"]
+mod figures;
 #[path = "server/lifecycle.rs"]
 mod lifecycle;
 #[path = "server/load.rs"]

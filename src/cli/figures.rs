@@ -117,7 +117,7 @@ pub fn figures(a: FiguresArgs) -> ExitCode {
         }
     };
     let opts = a.figure.options();
-    if let Err(e) = opts.validate(&run.packing) {
+    if let Err(e) = opts.validate(run.packing.ly) {
         eprintln!("powderbed figures: {e}");
         return ExitCode::from(2);
     }

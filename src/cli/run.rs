@@ -114,7 +114,7 @@ pub fn run(a: RunArgs) -> ExitCode {
     }
     if a.figures {
         let opts = a.figure.options();
-        if let Err(e) = opts.validate(&out.packing) {
+        if let Err(e) = opts.validate(out.packing.ly) {
             return usage_error(e);
         }
         if let Err(e) = super::write_figures(

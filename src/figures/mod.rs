@@ -187,8 +187,9 @@ impl Default for Options {
 }
 
 impl Options {
-    /// Checks the values; the message names the option and its allowed range.
-    pub fn validate(&self, packing: &Packing) -> Result<(), String> {
+    /// Checks the values for a bed `ly_um` deep in y; the message names the option and its
+    /// allowed range.
+    pub fn validate(&self, ly_um: f64) -> Result<(), String> {
         if !self.azimuth_deg.is_finite() {
             return Err("azimuth must be a finite number of degrees".into());
         }
@@ -199,9 +200,9 @@ impl Options {
             ));
         }
         if let Some(y) = self.section_y_um
-            && !(y >= 0.0 && y <= packing.ly)
+            && !(y >= 0.0 && y <= ly_um)
         {
-            return Err(format!("y must lie in [0, Ly = {}] um, not {y}", packing.ly));
+            return Err(format!("y must lie in [0, Ly = {ly_um}] um, not {y}"));
         }
         Ok(())
     }

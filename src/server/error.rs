@@ -22,6 +22,12 @@ pub enum ApiError {
     NoSuchJob,
     #[error("no such resource")]
     NotFound,
+    /// A figure name in the path that names no figure; the detail lists the names there are.
+    #[error("no such figure: {0}")]
+    NoSuchFigure(String),
+    /// A viewer format or figure could not be made.
+    #[error("render failed: {0}")]
+    RenderFailed(String),
     #[error("method not allowed")]
     MethodNotAllowed,
     #[error("not acceptable")]
@@ -112,6 +118,25 @@ impl IntoResponse for ApiError {
                 None,
                 None,
             ),
+            NoSuchFigure(m) => (
+                StatusCode::NOT_FOUND,
+                format!("{OURS}no-such-figure"),
+                "No such figure",
+                m.clone(),
+                None,
+                None,
+            ),
+            RenderFailed(m) => {
+                tracing::warn!(cause = %m, "render failed");
+                (
+                    StatusCode::SERVICE_UNAVAILABLE,
+                    format!("{OURS}render-failed"),
+                    "Rendering failed",
+                    m.clone(),
+                    None,
+                    Some(10),
+                )
+            }
             MethodNotAllowed => (
                 StatusCode::METHOD_NOT_ALLOWED,
                 format!("{OURS}method-not-allowed"),

@@ -7,7 +7,7 @@
 //! - `worker`: a fixed pool of threads runs the engine, reports progress to the `hub`
 //!   (one `watch` channel per live job) and writes the results directory (`files`).
 //! - `routes::events` streams the hub as Server-Sent Events; the result routes stream the
-//!   stored files.
+//!   stored files, and `render` makes the viewer formats and figures on first request.
 //! - [`Application`] wires it all and runs it until a shutdown signal.
 //!
 //! Errors are one enum, `error::ApiError`, rendered as RFC 9457 problem documents.
@@ -18,6 +18,7 @@ mod hub;
 mod library;
 mod model;
 mod queue;
+mod render;
 mod routes;
 pub mod settings;
 mod startup;

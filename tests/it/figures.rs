@@ -229,9 +229,9 @@ fn option_file_names_and_the_memory_bound() {
     assert_eq!(o.file_stem(Figure::Section), "section-y=2.5");
     assert_eq!(o.file_stem(Figure::Psd), "psd");
     let (p, _) = hand_made();
-    assert!(Options { elevation_deg: 91.0, ..d }.validate(&p).is_err());
-    assert!(Options { section_y_um: Some(11.0), ..d }.validate(&p).is_err());
-    assert!(o.validate(&p).is_ok());
+    assert!(Options { elevation_deg: 91.0, ..d }.validate(p.ly).is_err());
+    assert!(Options { section_y_um: Some(11.0), ..d }.validate(p.ly).is_err());
+    assert!(o.validate(p.ly).is_ok());
     // The bound grows with the bed and covers at least the z-buffer of the largest raster.
     assert!(figures::peak_bytes(1_000_000) > figures::peak_bytes(1000));
     let zbuf = 4 * u64::from(figures::WIDTH) * 2 * u64::from(figures::HEIGHT) * 9;

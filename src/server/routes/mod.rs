@@ -36,6 +36,8 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("get", "/jobs/{jobId}/results"),
     ("get", "/jobs/{jobId}/results/packing"),
     ("get", "/jobs/{jobId}/results/porosity"),
+    ("get", "/jobs/{jobId}/results/figures"),
+    ("get", "/jobs/{jobId}/results/figures/{file}"),
     ("get", "/health"),
     ("get", "/ready"),
     ("get", "/metrics"),
@@ -57,6 +59,8 @@ pub fn router(st: AppState) -> Router {
         .route("/jobs/{id}/results", get(results::index))
         .route("/jobs/{id}/results/packing", get(results::packing))
         .route("/jobs/{id}/results/porosity", get(results::porosity))
+        .route("/jobs/{id}/results/figures", get(results::figures))
+        .route("/jobs/{id}/results/figures/{file}", get(results::figure))
         .route("/health", get(ops::health))
         .route("/ready", get(ops::ready))
         .route("/metrics", get(ops::metrics))

@@ -4,10 +4,17 @@
 //! strong `ETag` (job id, file name, size, modification time: the files never change once
 //! published). When the client accepts gzip the body may be compressed on the fly, so the tag
 //! is sent weak: a strong tag must not label two different byte streams.
+//!
+//! The viewer formats of the packing (`?f=vtp|lammps|xyz`) and the figures
+//! (`/results/figures/NAME.svg|png`) are made on first request by `render` (a child
+//! `powderbed export` or `powderbed figures`) and cached in the job's directory; from then on
+//! they are stored files like the others.
 
+use crate::figures::{Figure, Options, ViewColor};
 use crate::server::error::ApiError;
 use crate::server::files::ResultFile;
 use crate::server::model::JobStatus;
+use crate::server::render;
 use crate::server::routes::jobs::none_match;
 use crate::server::state::{AppState, parse_id};
 use axum::body::Body;
@@ -26,7 +33,7 @@ const CHUNK: usize = 64 * 1024;
 /// Query of the result endpoints.
 #[derive(Debug, Default, Deserialize)]
 pub struct ResultQuery {
-    /// `csv` or `json`; overrides `Accept`.
+    /// `csv` or `json` (packing also `vtp`, `lammps`, `xyz`); overrides `Accept`.
     f: Option<String>,
     /// `z` or `x` (porosity CSV only).
     axis: Option<String>,
@@ -87,20 +94,47 @@ pub async fn index(
         .map_err(|e| ApiError::Internal(format!("summary.json of {id}: {e}")))?;
     let base = format!("/jobs/{id}/results");
     let link = |href: String, ty: &str, title: &str| json!({"href": href, "rel": "item", "type": ty, "title": title});
-    let links = vec![
+    let mut links = vec![
         json!({"href": base, "rel": "self", "type": "application/json"}),
         json!({"href": format!("/jobs/{id}"), "rel": "up", "type": "application/json"}),
         link(format!("{base}/packing?f=csv"), "text/csv", "packing (CSV)"),
         link(format!("{base}/packing?f=json"), "application/json", "packing (JSON)"),
+        link(
+            format!("{base}/packing?f=vtp"),
+            media(ResultFile::PackingVtp),
+            "packing (VTK XML PolyData, for ParaView)",
+        ),
+        link(
+            format!("{base}/packing?f=lammps"),
+            media(ResultFile::PackingLammps),
+            "packing (LAMMPS dump, SI units, for OVITO and LIGGGHTS)",
+        ),
+        link(
+            format!("{base}/packing?f=xyz"),
+            media(ResultFile::PackingXyz),
+            "packing (extended XYZ, micrometres, for OVITO and ASE)",
+        ),
         link(format!("{base}/porosity"), "application/json", "porosity profiles (JSON)"),
         link(format!("{base}/porosity?f=csv&axis=z"), "text/csv", "porosity along z (CSV)"),
         link(format!("{base}/porosity?f=csv&axis=x"), "text/csv", "porosity along x (CSV)"),
+        link(format!("{base}/figures"), "application/json", "figures (list)"),
     ];
+    links.extend(figure_links(&base));
     Ok(axum::Json(json!({"jobID": id.to_string(), "summary": summary, "links": links}))
         .into_response())
 }
 
-/// `GET /jobs/{id}/results/packing` (CSV or JSON).
+/// The media type of a result file (without parameters, for links).
+fn media(f: ResultFile) -> &'static str {
+    f.media_type().split(';').next().unwrap_or("")
+}
+
+/// Whether `f` is made on first request rather than with the job.
+fn on_request(f: ResultFile) -> bool {
+    matches!(f, ResultFile::PackingVtp | ResultFile::PackingLammps | ResultFile::PackingXyz)
+}
+
+/// `GET /jobs/{id}/results/packing` (CSV, JSON, VTK XML, LAMMPS dump or extended XYZ).
 pub async fn packing(
     State(st): State<AppState>,
     Path(id): Path<String>,
@@ -108,12 +142,175 @@ pub async fn packing(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let id = parse_id(&id)?;
-    let file = match negotiate(&q, &headers, Format::Csv)? {
-        Format::Csv => ResultFile::PackingCsv,
-        Format::Json => ResultFile::PackingJson,
+    let file = match q.f.as_deref() {
+        Some(f) => ResultFile::packing_format(f).ok_or_else(|| {
+            ApiError::BadRequest(format!(
+                "f must be one of {}, not `{f}`",
+                ResultFile::packing_format_names()
+            ))
+        })?,
+        None => match negotiate(&q, &headers, Format::Csv)? {
+            Format::Csv => ResultFile::PackingCsv,
+            Format::Json => ResultFile::PackingJson,
+        },
     };
     ready(&st, id).await?;
+    if on_request(file) {
+        let dir = st.data.job_dir(id);
+        let target = st.data.file(id, file);
+        let args = vec![
+            "export".to_string(),
+            dir.to_string_lossy().into_owned(),
+            "--format".to_string(),
+            file.format_name().unwrap_or_default().to_string(),
+        ];
+        render::ensure(&worker_exe(&st)?, &target, &target, &args).await?;
+    }
     serve_file(&st, id, file, &headers).await
+}
+
+fn worker_exe(st: &AppState) -> Result<std::path::PathBuf, ApiError> {
+    st.settings
+        .worker_exe()
+        .map_err(|e| ApiError::Internal(format!("no executable to render with: {e}")))
+}
+
+/// The SVG and PNG links of every figure under `base` (`/jobs/{id}/results`).
+fn figure_links(base: &str) -> Vec<Value> {
+    Figure::ALL
+        .iter()
+        .flat_map(|f| {
+            [("svg", "image/svg+xml"), ("png", "image/png")].map(|(ext, ty)| {
+                json!({"href": format!("{base}/figures/{}.{ext}", f.name()), "rel": "item",
+                       "type": ty, "title": format!("{} ({})", f.describe(), ext.to_uppercase())})
+            })
+        })
+        .collect()
+}
+
+/// `GET /jobs/{id}/results/figures`: every figure, its options and links.
+pub async fn figures(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let id = parse_id(&id)?;
+    ready(&st, id).await?;
+    let base = format!("/jobs/{id}/results");
+    let list: Vec<Value> = Figure::ALL
+        .iter()
+        .map(|f| {
+            let links: Vec<Value> = figure_links(&base)
+                .into_iter()
+                .filter(|l| {
+                    l["href"].as_str().is_some_and(|h| {
+                        h.rsplit('/').next().and_then(|n| n.rsplit_once('.')).map(|(s, _)| s)
+                            == Some(f.name())
+                    })
+                })
+                .collect();
+            json!({"name": f.name(), "title": f.describe(), "options": f.options(), "links": links})
+        })
+        .collect();
+    let links = vec![
+        json!({"href": format!("{base}/figures"), "rel": "self", "type": "application/json"}),
+        json!({"href": base, "rel": "up", "type": "application/json"}),
+    ];
+    Ok(axum::Json(json!({"jobID": id.to_string(), "figures": list, "links": links}))
+        .into_response())
+}
+
+/// Query of a figure: the options of `view` and `section` (ignored by the others).
+#[derive(Debug, Default, Deserialize)]
+pub struct FigureQuery {
+    color: Option<String>,
+    azimuth: Option<String>,
+    elevation: Option<String>,
+    y: Option<String>,
+}
+
+fn number(name: &str, v: &Option<String>) -> Result<Option<f64>, ApiError> {
+    v.as_deref()
+        .map(|t| {
+            t.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| ApiError::BadRequest(format!("{name} must be a number, not `{t}`")))
+        })
+        .transpose()
+}
+
+/// `GET /jobs/{id}/results/figures/{NAME}.{svg|png}`: one figure, drawn on first request.
+pub async fn figure(
+    State(st): State<AppState>,
+    Path((id, file)): Path<(String, String)>,
+    Query(q): Query<FigureQuery>,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
+    let id = parse_id(&id)?;
+    let unknown = || {
+        ApiError::NoSuchFigure(format!(
+            "no figure `{file}`: figures are NAME.svg or NAME.png, NAME one of {}",
+            Figure::names()
+        ))
+    };
+    let (name, ext) = file.rsplit_once('.').ok_or_else(unknown)?;
+    let fig = Figure::from_name(name).ok_or_else(unknown)?;
+    let media_type = match ext {
+        "svg" => "image/svg+xml",
+        "png" => "image/png",
+        _ => return Err(unknown()),
+    };
+    let d = Options::default();
+    let color = match q.color.as_deref() {
+        None => d.color,
+        Some(c) => ViewColor::from_name(c).ok_or_else(|| {
+            ApiError::BadRequest(format!("color must be diameter, rest or height, not `{c}`"))
+        })?,
+    };
+    let opts = Options {
+        color,
+        azimuth_deg: number("azimuth", &q.azimuth)?.unwrap_or(d.azimuth_deg),
+        elevation_deg: number("elevation", &q.elevation)?.unwrap_or(d.elevation_deg),
+        section_y_um: number("y", &q.y)?,
+    };
+    // Everything but the plane can be checked before the job is known to have finished.
+    opts.validate(f64::INFINITY).map_err(ApiError::BadRequest)?;
+    ready(&st, id).await?;
+    let ly = if opts.section_y_um.is_some() {
+        let bytes = tokio::fs::read(st.data.file(id, ResultFile::Summary))
+            .await
+            .map_err(|e| missing(id, e))?;
+        let s: crate::export::Summary = serde_json::from_slice(&bytes)
+            .map_err(|e| ApiError::Internal(format!("summary.json of {id}: {e}")))?;
+        s.box_um.y
+    } else {
+        f64::INFINITY
+    };
+    opts.validate(ly).map_err(ApiError::BadRequest)?;
+    let dir = st.data.job_dir(id);
+    let stem = opts.file_stem(fig);
+    let key = dir.join("figures").join(&stem);
+    let target = dir.join("figures").join(format!("{stem}.{ext}"));
+    let mut args = vec![
+        "figures".to_string(),
+        dir.to_string_lossy().into_owned(),
+        "--only".to_string(),
+        fig.name().to_string(),
+        format!("--color={}", opts.color.name()),
+        format!("--azimuth={}", opts.azimuth_deg),
+        format!("--elevation={}", opts.elevation_deg),
+    ];
+    if let Some(y) = opts.section_y_um {
+        args.push(format!("--section-y={y}"));
+    }
+    render::ensure(&worker_exe(&st)?, &key, &target, &args).await?;
+    let served = Served {
+        tag_name: format!("figures/{stem}.{ext}"),
+        media_type,
+        disposition: format!("inline; filename=\"{id}-{stem}.{ext}\""),
+        path: target,
+    };
+    serve_path(id, served, &headers).await
 }
 
 /// `GET /jobs/{id}/results/porosity` (JSON, or CSV along `axis`).
@@ -143,15 +340,41 @@ fn missing(id: Uuid, e: std::io::Error) -> ApiError {
     ApiError::Internal(format!("results of {id} unreadable: {e}"))
 }
 
-/// Streams one stored file with `Content-Length` and an `ETag`, answering `If-None-Match`.
+/// A stored file to serve: where it is, the name its tag hashes, its media type and
+/// `Content-Disposition`.
+struct Served {
+    path: std::path::PathBuf,
+    tag_name: String,
+    media_type: &'static str,
+    disposition: String,
+}
+
+/// Streams one result file: the viewer formats as attachments named `<jobID>.<ext>`, the
+/// others inline under their own name.
 async fn serve_file(
     st: &AppState,
     id: Uuid,
     file: ResultFile,
     headers: &HeaderMap,
 ) -> Result<Response, ApiError> {
-    let path = st.data.file(id, file);
-    let f = tokio::fs::File::open(&path).await.map_err(|e| missing(id, e))?;
+    let disposition = if on_request(file) {
+        format!("attachment; filename=\"{id}.{}\"", file.extension())
+    } else {
+        format!("inline; filename=\"{}\"", file.name())
+    };
+    let served = Served {
+        path: st.data.file(id, file),
+        tag_name: file.name().to_string(),
+        media_type: file.media_type(),
+        disposition,
+    };
+    serve_path(id, served, headers).await
+}
+
+/// Streams one stored file with `Content-Length` and an `ETag`, answering `If-None-Match`.
+async fn serve_path(id: Uuid, served: Served, headers: &HeaderMap) -> Result<Response, ApiError> {
+    let path = &served.path;
+    let f = tokio::fs::File::open(path).await.map_err(|e| missing(id, e))?;
     let meta = f.metadata().await.map_err(|e| missing(id, e))?;
     let mtime = meta
         .modified()
@@ -160,7 +383,7 @@ async fn serve_file(
         .map(|d| d.as_nanos())
         .unwrap_or(0);
     let mut h = std::collections::hash_map::DefaultHasher::new();
-    (id, file.name(), meta.len(), mtime).hash(&mut h);
+    (id, &served.tag_name, meta.len(), mtime).hash(&mut h);
     let gzip_ok = headers
         .get(header::ACCEPT_ENCODING)
         .and_then(|v| v.to_str().ok())
@@ -172,14 +395,14 @@ async fn serve_file(
         let body = Body::from_stream(ReaderStream::with_capacity(f, CHUNK));
         let mut r = Response::new(body);
         r.headers_mut().insert(header::CONTENT_LENGTH, HeaderValue::from(meta.len()));
-        r.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static(file.media_type()));
+        r.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static(served.media_type));
         r
     };
     let h = resp.headers_mut();
     if let Ok(v) = HeaderValue::from_str(&tag) {
         h.insert(header::ETAG, v);
     }
-    if let Ok(v) = HeaderValue::from_str(&format!("inline; filename=\"{}\"", file.name())) {
+    if let Ok(v) = HeaderValue::from_str(&served.disposition) {
         h.insert(header::CONTENT_DISPOSITION, v);
     }
     h.insert(header::VARY, HeaderValue::from_static("accept, accept-encoding"));
