@@ -32,6 +32,12 @@ pub struct BenchArgs {
     /// Repetitions of each case; the fastest is reported.
     #[arg(long, default_value_t = 1)]
     pub repeat: u32,
+    /// Instead of the cases: time each export and figure of a bed (`bench_figures`).
+    #[arg(long)]
+    pub figures: bool,
+    /// Spheres of the `--figures` bed.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub spheres: u64,
 }
 
 fn case_spec(name: &str) -> Option<JobSpec> {
@@ -78,7 +84,7 @@ fn case_spec(name: &str) -> Option<JobSpec> {
     }
 }
 
-fn peak_rss_bytes() -> Option<u64> {
+pub(super) fn peak_rss_bytes() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
@@ -115,6 +121,9 @@ fn run_case(name: &str) -> ExitCode {
 
 /// Runs the benchmark; prints a Markdown table on stdout.
 pub fn bench(a: BenchArgs) -> ExitCode {
+    if a.figures {
+        return super::bench_figures::bench_figures(a.spheres);
+    }
     if let Some(c) = &a.case {
         return run_case(c);
     }

@@ -3,6 +3,7 @@
 //! else (an unwritable output directory).
 
 mod bench;
+mod bench_figures;
 mod export;
 mod figures;
 mod run;

@@ -3,7 +3,7 @@
 //! normal of the sphere's visible cap, and the nearest surface wins. Hiding is exact per
 //! pixel (two spheres that interpenetrate on screen meet along their true intersection),
 //! the cost is one pass over the spheres and `O(pixels per sphere)` each, and the memory
-//! is the frame alone: [`BYTES_PER_SAMPLE`] per sample, whatever the number of spheres.
+//! is the frame ([`BYTES_PER_SAMPLE`] per sample) and [`BYTES_PER_SPHERE`] per sphere.
 //!
 //! The frame is rendered at `ss` x `ss` samples per output pixel and box-filtered down
 //! (anti-aliasing). The camera's sines and cosines come from `libm`, so a figure is the same
@@ -13,8 +13,14 @@ use crate::math::det;
 
 /// Bytes of one sample: depth (`f32`), sphere id (`u32`), shade (`u8`).
 pub const BYTES_PER_SAMPLE: u64 = 9;
+/// Bytes per sphere of the renderer's own list (projected, sorted by tile).
+pub const BYTES_PER_SPHERE: u64 = 32;
 /// No sphere at this sample.
 pub const EMPTY: u32 = u32::MAX;
+/// Side of the screen tiles the spheres are sorted by, samples: splatting in tile order keeps
+/// the frame's working set in cache (in drop order every sphere lands somewhere new, and a
+/// million-sphere frame spends most of its time waiting for memory).
+const TILE: f64 = 32.0;
 
 /// An orthographic camera: screen right, screen up, and the direction toward the viewer.
 #[derive(Clone, Copy, Debug)]
@@ -78,15 +84,38 @@ pub struct Frame {
     pub ss: u32,
     pub w: usize,
     pub h: usize,
-    /// Depth in micrometres toward the viewer (`-inf`: empty).
-    pub depth: Vec<f32>,
-    pub sphere: Vec<u32>,
+    /// Depth in micrometres toward the viewer (`-inf`: empty) and the sphere there.
+    pub samples: Vec<(f32, u32)>,
     /// Lambert shade of the sample, 0 to 255.
     pub shade: Vec<u8>,
 }
 
 /// Light direction in camera coordinates (right, up, toward): from the upper left, in front.
 const LIGHT: [f64; 3] = [-0.42, 0.55, 0.72];
+
+/// A sphere on screen: its tile, centre in samples, depth, radius in samples.
+struct Splat {
+    key: u64,
+    cx: f32,
+    cy: f32,
+    depth: f32,
+    rp: f32,
+    id: u32,
+}
+
+/// Most samples the discs of a frame may cover in total (the sum of `pi r^2` over the
+/// spheres, in samples) at 2 x 2 supersampling: beyond it a frame is drawn at one sample per
+/// pixel. A million-sphere bed's spheres are a few pixels across, where supersampling
+/// quadruples the time for an edge no one sees; smaller beds keep their smooth edges.
+pub const SUPERSAMPLED_COVER: f64 = 3.0e7;
+
+/// The samples per pixel and axis for `spheres` (centre, radius in micrometres) drawn at
+/// `scale` pixels per micrometre: 2, or 1 past [`SUPERSAMPLED_COVER`].
+pub fn supersampling(radii: impl Iterator<Item = f64>, scale: f64) -> u32 {
+    let s2 = (2.0 * scale) * (2.0 * scale);
+    let cover: f64 = radii.map(|r| std::f64::consts::PI * r * r * s2).sum();
+    if cover <= SUPERSAMPLED_COVER { 2 } else { 1 }
+}
 
 /// Renders spheres `(id, centre, radius)` (micrometres) at `ss` samples per pixel and axis.
 pub fn render(
@@ -97,44 +126,69 @@ pub fn render(
 ) -> Frame {
     let ss = ss.max(1);
     let (w, h) = ((vp.width * ss) as usize, (vp.height * ss) as usize);
-    let mut f = Frame {
-        ss,
-        w,
-        h,
-        depth: vec![f32::NEG_INFINITY; w * h],
-        sphere: vec![EMPTY; w * h],
-        shade: vec![0; w * h],
-    };
+    let mut f =
+        Frame { ss, w, h, samples: vec![(f32::NEG_INFINITY, EMPTY); w * h], shade: vec![0; w * h] };
     let l = {
         let n = dot(LIGHT, LIGHT).sqrt();
         [LIGHT[0] / n, LIGHT[1] / n, LIGHT[2] / n]
     };
     let s = vp.scale * f64::from(ss);
-    for (id, c, r) in spheres {
-        let (sx, sy, depth) = cam.project(c);
-        let (cx, cy) = ((sx - vp.sx0) * s, (vp.sy1 - sy) * s);
-        // A sphere smaller than a sample still covers the sample of its centre.
-        let rp = (r * s).max(0.5);
+    let tiles_x = (w as f64 / TILE).ceil() as u64 + 1;
+    let mut splats: Vec<Splat> = spheres
+        .map(|(id, c, r)| {
+            let (sx, sy, depth) = cam.project(c);
+            let (cx, cy) = ((sx - vp.sx0) * s, (vp.sy1 - sy) * s);
+            let tx = (cx / TILE).clamp(0.0, (tiles_x - 1) as f64) as u64;
+            let ty = (cy / TILE).clamp(0.0, 1e9) as u64;
+            Splat {
+                key: ty * tiles_x + tx,
+                cx: cx as f32,
+                cy: cy as f32,
+                depth: depth as f32,
+                // A sphere smaller than a sample still covers the sample of its centre.
+                rp: (r * s).max(0.5) as f32,
+                id,
+            }
+        })
+        .collect();
+    // Tile by tile; within a tile nearest first, so that most samples of a buried sphere are
+    // rejected by one comparison (its nearest possible depth is behind what is there)
+    // before any square root; ties by id, so the order, and the image, is fully defined.
+    splats.sort_unstable_by(|a, b| {
+        a.key.cmp(&b.key).then(b.depth.total_cmp(&a.depth)).then(a.id.cmp(&b.id))
+    });
+    for p in &splats {
+        let (cx, cy, rp) = (f64::from(p.cx), f64::from(p.cy), f64::from(p.rp));
         let rp2 = rp * rp;
-        let x0 = ((cx - rp).floor().max(0.0)) as usize;
-        let y0 = ((cy - rp).floor().max(0.0)) as usize;
-        let x1 = ((cx + rp).ceil().min(w as f64)).max(0.0) as usize;
-        let y1 = ((cy + rp).ceil().min(h as f64)).max(0.0) as usize;
+        // The nearest any sample of this sphere can be.
+        let front = p.depth + (rp / s) as f32;
+        let y0 = (cy - rp).floor().max(0.0) as usize;
+        let y1 = (cy + rp).ceil().min(h as f64).max(0.0) as usize;
         for j in y0..y1 {
             let dy = j as f64 + 0.5 - cy;
+            let span2 = rp2 - dy * dy;
+            if span2 <= 0.0 {
+                continue;
+            }
+            // The samples of this row inside the disc: centres within `half` of `cx`.
+            let half = span2.sqrt();
+            let x0 = (cx - half - 0.5).ceil().max(0.0) as usize;
+            let x1 = ((cx + half - 0.5).floor() + 1.0).clamp(0.0, w as f64) as usize;
             let row = j * w;
             for i in x0..x1 {
+                let k = row + i;
+                if f.samples[k].0 >= front {
+                    continue;
+                }
                 let dx = i as f64 + 0.5 - cx;
                 let q = dx * dx + dy * dy;
                 if q >= rp2 {
                     continue;
                 }
                 let hz = (rp2 - q).sqrt();
-                let d = (depth + hz / s) as f32;
-                let k = row + i;
-                if d > f.depth[k] {
-                    f.depth[k] = d;
-                    f.sphere[k] = id;
+                let d = p.depth + (hz / s) as f32;
+                if d > f.samples[k].0 {
+                    f.samples[k] = (d, p.id);
                     let lam = (dx * l[0] - dy * l[1] + hz * l[2]) / rp;
                     f.shade[k] = (255.0 * lam.clamp(0.0, 1.0)).round() as u8;
                 }
@@ -145,13 +199,13 @@ pub fn render(
 }
 
 impl Frame {
-    /// RGBA pixels of the output frame: each sample coloured by `color(sphere, depth_um)`,
+    /// RGB pixels of the output frame: each sample coloured by `color(sphere, depth_um)`,
     /// lit by `ambient + (1 - ambient) shade`, averaged over the `ss` x `ss` samples of a
-    /// pixel; empty samples are transparent white.
-    pub fn to_rgba(&self, ambient: f64, color: impl Fn(u32, f32) -> [u8; 3]) -> Vec<u8> {
+    /// pixel; empty samples are white.
+    pub fn to_rgb(&self, ambient: f64, color: impl Fn(u32, f32) -> [u8; 3]) -> Vec<u8> {
         let ss = self.ss as usize;
         let (ow, oh) = (self.w / ss, self.h / ss);
-        let mut out = vec![0u8; ow * oh * 4];
+        let mut out = vec![0u8; ow * oh * 3];
         let n = (ss * ss) as f64;
         for oy in 0..oh {
             for ox in 0..ow {
@@ -159,11 +213,11 @@ impl Frame {
                 for j in 0..ss {
                     for i in 0..ss {
                         let k = (oy * ss + j) * self.w + ox * ss + i;
-                        let id = self.sphere[k];
+                        let (depth, id) = self.samples[k];
                         if id == EMPTY {
                             continue;
                         }
-                        let c = color(id, self.depth[k]);
+                        let c = color(id, depth);
                         let lit = ambient + (1.0 - ambient) * f64::from(self.shade[k]) / 255.0;
                         for ch in 0..3 {
                             acc[ch] += f64::from(c[ch]) * lit;
@@ -171,7 +225,7 @@ impl Frame {
                         acc[3] += 1.0;
                     }
                 }
-                let o = (oy * ow + ox) * 4;
+                let o = (oy * ow + ox) * 3;
                 // Premultiplied by coverage over white.
                 let cover = acc[3] / n;
                 for ch in 0..3 {
@@ -179,20 +233,28 @@ impl Frame {
                     out[o + ch] =
                         (v * cover + 255.0 * (1.0 - cover)).round().clamp(0.0, 255.0) as u8;
                 }
-                out[o + 3] = 255;
             }
         }
         out
     }
 }
 
-/// A PNG of RGBA pixels (`width` x `height`).
-pub fn encode_png(rgba: Vec<u8>, width: u32, height: u32) -> Result<Vec<u8>, super::FigureError> {
-    let size = resvg::tiny_skia::IntSize::from_wh(width.max(1), height.max(1))
-        .ok_or_else(|| super::FigureError::Draw("empty raster".into()))?;
-    let pix = resvg::tiny_skia::Pixmap::from_vec(rgba, size)
-        .ok_or_else(|| super::FigureError::Draw("raster of the wrong size".into()))?;
-    pix.encode_png().map_err(|e| super::FigureError::Draw(e.to_string()))
+/// A PNG of 8-bit pixels (`channels` 3: RGB, 4: RGBA), `width` x `height`, at the `png`
+/// crate's fast level (a million-sphere raster compresses in a fraction of the default's time).
+pub fn encode_png(
+    pixels: &[u8],
+    width: u32,
+    height: u32,
+    channels: u8,
+) -> Result<Vec<u8>, super::FigureError> {
+    let err = |e: png::EncodingError| super::FigureError::Draw(e.to_string());
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, width.max(1), height.max(1));
+    enc.set_color(if channels == 4 { png::ColorType::Rgba } else { png::ColorType::Rgb });
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Fast);
+    enc.write_header().map_err(err)?.write_image_data(pixels).map_err(err)?;
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -213,17 +275,17 @@ mod tests {
             let f = render(it, &Camera::top(), &vp(100, 100), 1);
             let at = |x: f64, y: f64| (f.h - 1 - (y * 10.0) as usize) * f.w + (x * 10.0) as usize;
             let k = at(5.0, 5.0);
-            assert_eq!(f.sphere[k], 1);
+            assert_eq!(f.samples[k].1, 1);
             // The depth is the top of the cap: centre z + r (to the sample's offset).
-            assert!((f64::from(f.depth[k]) - 4.5).abs() < 0.01);
-            assert_eq!(f.sphere[at(8.0, 5.0)], 2);
-            assert_eq!(f.sphere[at(1.0, 1.0)], EMPTY);
+            assert!((f64::from(f.samples[k].0) - 4.5).abs() < 0.01);
+            assert_eq!(f.samples[at(8.0, 5.0)].1, 2);
+            assert_eq!(f.samples[at(1.0, 1.0)].1, EMPTY);
         }
         // Two equal spheres that interpenetrate meet half way between their centres.
         let pair = [(0u32, [4.0, 5.0, 1.0], 1.0), (1, [5.0, 5.0, 1.5], 1.0)];
         let f = render(pair.into_iter(), &Camera::oblique(0.0, 0.0), &vp(100, 100), 1);
         // Seen from -y at elevation 0, sphere 1 is no nearer; the split follows the geometry.
-        assert!(f.sphere.contains(&0) && f.sphere.contains(&1));
+        assert!(f.samples.iter().any(|s| s.1 == 0) && f.samples.iter().any(|s| s.1 == 1));
     }
 
     #[test]

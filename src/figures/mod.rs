@@ -283,9 +283,10 @@ pub fn render_svg(
 /// The terms: the two rasters (`view` and `surface`), each at most `WIDTH x 2 HEIGHT` pixels
 /// at 2 x 2 samples of [`impostor::BYTES_PER_SAMPLE`] bytes, plus their RGBA frame, PNG and
 /// base64 copies; resvg's canvas and the decoded embedded image for the PNG (RGBA, twice);
-/// and per sphere at most 192 bytes: the section's disc (a `Disc` and its `<circle>` text,
-/// every sphere in the worst case of a bed one sphere thick), the psd's diameter list and
-/// the SVG string's growth. Figures are drawn one at a time, so the rasters do not add up.
+/// and per sphere the renderer's sorted list (`impostor::BYTES_PER_SPHERE`, counted twice:
+/// periodic images) and at most 192 bytes more: the section's disc (a `Disc` and its
+/// `<circle>` text, every sphere in the worst case of a bed one sphere thick) and the SVG
+/// string's growth. Figures are drawn one at a time, so these do not add up.
 pub fn peak_bytes(spheres: u64) -> u64 {
     let px = u64::from(WIDTH) * 2 * u64::from(HEIGHT);
     let samples = 4 * px * impostor::BYTES_PER_SAMPLE;
@@ -294,5 +295,5 @@ pub fn peak_bytes(spheres: u64) -> u64 {
     let embedded = rgba + rgba + rgba * 4 / 3 + rgba * 4 / 3;
     let resvg = 2 * rgba;
     let fixed = samples + embedded + resvg + (16 << 20);
-    fixed + 192 * spheres
+    fixed + (192 + 2 * impostor::BYTES_PER_SPHERE) * spheres
 }

@@ -18,5 +18,6 @@ pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, FigureError> {
         .ok_or_else(|| FigureError::Raster("empty canvas".into()))?;
     pix.fill(resvg::tiny_skia::Color::WHITE);
     resvg::render(&tree, resvg::tiny_skia::Transform::identity(), &mut pix.as_mut());
-    pix.encode_png().map_err(|e| FigureError::Raster(e.to_string()))
+    // The canvas is opaque (white under everything): unpremultiplied RGBA is its bytes.
+    super::impostor::encode_png(pix.data(), pix.width(), pix.height(), 4)
 }

@@ -12,8 +12,6 @@ use super::{FigureError, Input};
 use crate::packing::{Boundary, Packing};
 use plotters::prelude::*;
 
-/// Samples per pixel and axis.
-const SUPERSAMPLE: u32 = 2;
 /// Tallest plot, pixels.
 const MAX_PLOT_H: u32 = 1200;
 
@@ -52,42 +50,33 @@ pub fn surface_layout(input: &Input<'_>, subtitle: &str) -> SurfaceLayout {
     }
 }
 
-/// The height map: RGBA pixels of `plot_px`.
+/// The height map: RGB pixels of `plot_px`.
 pub fn raster(l: &SurfaceLayout, p: &Packing) -> Vec<u8> {
     let (w, h) = l.plot_px;
     let vp =
         Viewport { scale: f64::from(w) / l.lx_um, sx0: 0.0, sy1: l.ly_um, width: w, height: h };
     // In a periodic bed the spheres that cross an edge show on the other side too.
     let (lx, ly, periodic) = (l.lx_um, l.ly_um, l.periodic);
+    let shifts: &[f64] = if periodic { &[0.0, 1.0, -1.0] } else { &[0.0] };
     let spheres = p.spheres.iter().enumerate().flat_map(move |(i, s)| {
-        let c = s.center;
-        let r = s.radius;
-        let xs = [0.0, lx, -lx];
-        let ys = [0.0, ly, -ly];
-        let mut out = Vec::new();
-        for dx in xs {
-            for dy in ys {
-                let shifted = dx != 0.0 || dy != 0.0;
-                if shifted && !periodic {
-                    continue;
-                }
-                let (x, y) = (c.x + dx, c.y + dy);
-                if x + r < 0.0 || x - r > lx || y + r < 0.0 || y - r > ly {
-                    continue;
-                }
-                out.push((i as u32, [x, y, c.z], r));
-            }
-        }
-        out
+        let (c, r) = (s.center, s.radius);
+        shifts.iter().flat_map(move |&kx| {
+            shifts.iter().filter_map(move |&ky| {
+                let (x, y) = (c.x + kx * lx, c.y + ky * ly);
+                let inside = x + r >= 0.0 && x - r <= lx && y + r >= 0.0 && y - r <= ly;
+                inside.then_some((i as u32, [x, y, c.z], r))
+            })
+        })
     });
-    let frame = impostor::render(spheres, &Camera::top(), &vp, SUPERSAMPLE);
+    let ss = impostor::supersampling(p.spheres.iter().map(|s| s.radius), vp.scale);
+    let frame = impostor::render(spheres, &Camera::top(), &vp, ss);
     let top = l.top_um;
-    frame.to_rgba(0.55, |_, z| style::viridis(f64::from(z) / top))
+    frame.to_rgb(0.55, |_, z| style::viridis(f64::from(z) / top))
 }
 
 pub fn draw(l: &SurfaceLayout, p: &Packing) -> Result<String, FigureError> {
     let (pw, ph) = l.plot_px;
-    let png = impostor::encode_png(raster(l, p), pw, ph)?;
+    let png = impostor::encode_png(&raster(l, p), pw, ph, 3)?;
     let height = chart::canvas_height(ph);
     Doc::new(WIDTH, height).render(|root, doc| {
         let area = chart::titled(root, &l.title, &l.subtitle)?;

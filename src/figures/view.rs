@@ -11,8 +11,6 @@ use crate::packing::{Packing, RestKind};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// Samples per pixel and axis.
-const SUPERSAMPLE: u32 = 2;
 /// Room around the bed's image for tick labels, pixels.
 const PAD: f64 = 80.0;
 /// Length of a tick mark, and the distance of its label, pixels.
@@ -157,19 +155,20 @@ fn sphere_color(l: &ViewLayout, p: &Packing, id: u32) -> [u8; 3] {
     }
 }
 
-/// The raster of the view: RGBA pixels of `layout.viewport`'s size.
+/// The raster of the view: RGB pixels of `layout.viewport`'s size.
 pub fn raster(l: &ViewLayout, p: &Packing) -> Vec<u8> {
     let spheres = p
         .spheres
         .iter()
         .enumerate()
         .map(|(i, s)| (i as u32, [s.center.x, s.center.y, s.center.z], s.radius));
-    let frame = impostor::render(spheres, &l.camera, &l.viewport, SUPERSAMPLE);
-    frame.to_rgba(0.35, |id, _| sphere_color(l, p, id))
+    let ss = impostor::supersampling(p.spheres.iter().map(|s| s.radius), l.viewport.scale);
+    let frame = impostor::render(spheres, &l.camera, &l.viewport, ss);
+    frame.to_rgb(0.35, |id, _| sphere_color(l, p, id))
 }
 
 pub fn draw(l: &ViewLayout, p: &Packing) -> Result<String, FigureError> {
-    let png = impostor::encode_png(raster(l, p), l.viewport.width, l.viewport.height)?;
+    let png = impostor::encode_png(&raster(l, p), l.viewport.width, l.viewport.height, 3)?;
     let mut doc = Doc::new(WIDTH, HEIGHT);
     doc.under = chart::image_element(&png, l.image_rect);
     doc.render(|root, _| {
