@@ -239,20 +239,20 @@ impl Frame {
     }
 }
 
-/// A PNG of 8-bit pixels (`channels` 3: RGB, 4: RGBA), `width` x `height`, at the `png`
-/// crate's fast level (a million-sphere raster compresses in a fraction of the default's time).
+/// A PNG of 8-bit pixels (`channels` 3: RGB, 4: RGBA), `width` x `height`, at `level`.
 pub fn encode_png(
     pixels: &[u8],
     width: u32,
     height: u32,
     channels: u8,
+    level: png::Compression,
 ) -> Result<Vec<u8>, super::FigureError> {
     let err = |e: png::EncodingError| super::FigureError::Draw(e.to_string());
     let mut out = Vec::new();
     let mut enc = png::Encoder::new(&mut out, width.max(1), height.max(1));
     enc.set_color(if channels == 4 { png::ColorType::Rgba } else { png::ColorType::Rgb });
     enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::Fast);
+    enc.set_compression(level);
     enc.write_header().map_err(err)?.write_image_data(pixels).map_err(err)?;
     Ok(out)
 }

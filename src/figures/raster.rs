@@ -18,6 +18,14 @@ pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, FigureError> {
         .ok_or_else(|| FigureError::Raster("empty canvas".into()))?;
     pix.fill(resvg::tiny_skia::Color::WHITE);
     resvg::render(&tree, resvg::tiny_skia::Transform::identity(), &mut pix.as_mut());
-    // The canvas is opaque (white under everything): unpremultiplied RGBA is its bytes.
-    super::impostor::encode_png(pix.data(), pix.width(), pix.height(), 4)
+    // The canvas is opaque (white under everything): unpremultiplied RGBA is its bytes. The
+    // embedded rasters are encoded at the fast level (they are decoded again at once); the
+    // PNG a reader keeps at the balanced one, which halves a raster figure's file.
+    super::impostor::encode_png(
+        pix.data(),
+        pix.width(),
+        pix.height(),
+        4,
+        png::Compression::Balanced,
+    )
 }

@@ -76,7 +76,7 @@ pub fn raster(l: &SurfaceLayout, p: &Packing) -> Vec<u8> {
 
 pub fn draw(l: &SurfaceLayout, p: &Packing) -> Result<String, FigureError> {
     let (pw, ph) = l.plot_px;
-    let png = impostor::encode_png(&raster(l, p), pw, ph, 3)?;
+    let png = impostor::encode_png(&raster(l, p), pw, ph, 3, png::Compression::Fast)?;
     let height = chart::canvas_height(ph);
     Doc::new(WIDTH, height).render(|root, doc| {
         let area = chart::titled(root, &l.title, &l.subtitle)?;

@@ -168,7 +168,13 @@ pub fn raster(l: &ViewLayout, p: &Packing) -> Vec<u8> {
 }
 
 pub fn draw(l: &ViewLayout, p: &Packing) -> Result<String, FigureError> {
-    let png = impostor::encode_png(&raster(l, p), l.viewport.width, l.viewport.height, 3)?;
+    let png = impostor::encode_png(
+        &raster(l, p),
+        l.viewport.width,
+        l.viewport.height,
+        3,
+        png::Compression::Fast,
+    )?;
     let mut doc = Doc::new(WIDTH, HEIGHT);
     doc.under = chart::image_element(&png, l.image_rect);
     doc.render(|root, _| {
@@ -190,7 +196,9 @@ pub fn draw(l: &ViewLayout, p: &Packing) -> Result<String, FigureError> {
             // The axis title beyond the middle tick labels.
             let mid = ((ax.from.0 + ax.to.0) / 2.0, (ax.from.1 + ax.to.1) / 2.0);
             let d = ax.ticks.first().map_or((0.0, 1.0), |t| t.1);
-            let at = (mid.0 + 2.4 * TICK_LABEL * d.0, mid.1 + 2.4 * TICK_LABEL * d.1);
+            // Sideways, the tick labels' width is in the way too.
+            let off = 2.4 * TICK_LABEL + if d.1.abs() < 0.3 { 28.0 } else { 0.0 };
+            let at = (mid.0 + off * d.0, mid.1 + off * d.1);
             root.draw(&Text::new(
                 ax.title.clone(),
                 px(at),
