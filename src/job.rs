@@ -2,10 +2,11 @@
 //! service both run jobs through [`run_job`], so their outputs are the same bytes.
 
 use crate::analysis::{Analysis, analyse};
+use crate::budget::Footprint;
 use crate::engine::{EngineError, Observer, RunStats, deposit_with_stats};
 use crate::export::Summary;
 use crate::packing::Packing;
-use crate::spec::{Drop, JobSpec};
+use crate::spec::{Drop, JobSpec, Limits, SpecError};
 use std::time::Instant;
 
 /// Everything a finished job produces.
@@ -15,6 +16,15 @@ pub struct JobOutput {
     pub analysis: Analysis,
     pub summary: Summary,
     pub stats: RunStats,
+}
+
+/// Reads a job from its JSON and admits it: valid (`JobSpec::from_json`), and within the
+/// limits' memory and work (`budget::Footprint::check`). The command line and the service
+/// (on submission, and again when a stored job starts) admit jobs through here alone.
+pub fn admit_job(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecError> {
+    let spec = JobSpec::from_json(bytes, limits)?;
+    Footprint::of(&spec, None).check(limits).map_err(SpecError::Invalid)?;
+    Ok(spec)
 }
 
 /// Runs `spec` with `seed` (and the explicit `drops`, if any) to its results.

@@ -24,14 +24,19 @@
 //! - [`analysis`]: porosity (bulk, apparent, profiles, the paper's cube segments), surface,
 //!   coordination;
 //! - [`export`]: CSV and JSON writers, streamed, and atomic result directories;
+//! - [`budget`]: a job's peak memory and work, estimated from the job alone, against the
+//!   deployment's limits;
+//! - [`machine`]: the memory the machine offers;
 //! - [`job`]: one job from specification to results.
 
 pub mod adhesion;
 pub mod analysis;
+pub mod budget;
 pub mod cli;
 pub mod engine;
 pub mod export;
 pub mod job;
+pub mod machine;
 pub mod math;
 pub mod packing;
 pub mod psd;

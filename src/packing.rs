@@ -82,6 +82,23 @@ pub fn surface_columns(l: Real, d_max: Real) -> usize {
     if d_max > 0.0 && l.is_finite() { ((l / d_max).floor() as usize).max(1) } else { 1 }
 }
 
+/// The size of a bed before it is built, from the job alone: what the memory budget
+/// (`crate::budget`) sizes the engine's and the analysis's structures by.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BedGeometry {
+    /// Domain size along x and y, micrometres.
+    pub lx: Real,
+    pub ly: Real,
+    /// Smallest and largest diameter that can be dropped, micrometres (`0 < d_min <= d_max`).
+    pub d_min: Real,
+    pub d_max: Real,
+    pub boundary: Boundary,
+    /// An upper bound of the spheres the job will place.
+    pub spheres: u64,
+    /// An upper bound of the bed's height (the top of its highest sphere), micrometres.
+    pub height_um: Real,
+}
+
 /// A finished bed.
 #[derive(Clone, Debug)]
 pub struct Packing {

@@ -7,7 +7,8 @@
 //!
 //! Files, one idea each: `slab_volume` (a ball between two parallel planes, the exact kernel),
 //! `ball_cut` (a ball cut by an x slab and a z plane, for the x profile), `surface`, `bulk`,
-//! `bins` (profile bin edges), `profile_z`, `profile_x`, `segments`, `contacts`, `sizes`.
+//! `bins` (profile bin edges), `profile_z`, `profile_x`, `segments`, `contacts`, `sizes`, and
+//! `footprint` (the memory and work of an analysis, estimated before the bed exists).
 //!
 //! Degenerate beds never panic: an empty bed has `H = 0`, no bulk, empty profiles and grid.
 
@@ -15,6 +16,7 @@ mod ball_cut;
 mod bins;
 mod bulk;
 mod contacts;
+mod footprint;
 mod profile_x;
 mod profile_z;
 mod segments;
@@ -27,6 +29,7 @@ mod tests;
 pub use ball_cut::sphere_slab_below_volume;
 pub use bins::{XBin, ZBin};
 pub use contacts::Coordination;
+pub use footprint::{AnalysisFootprint, footprint};
 pub use segments::Segments;
 pub use sizes::Sizes;
 pub use slab_volume::{ball_volume, cap_volume, sphere_slab_volume};

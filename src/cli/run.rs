@@ -1,10 +1,11 @@
 //! `powderbed run JOB.json --out DIR [--drops FILE]`.
 
+use crate::budget::Footprint;
 use crate::engine::{Observer, Progress};
 use crate::export::write_run_dir;
-use crate::job::run_job;
+use crate::job::{admit_job, run_job};
 use crate::rng::fresh_seed;
-use crate::spec::{JobSpec, Limits, read_drops_csv};
+use crate::spec::{Limits, read_drops_csv};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -25,6 +26,22 @@ pub struct RunArgs {
     /// Largest number of spheres a job may need.
     #[arg(long, default_value_t = Limits::default().max_particles)]
     pub max_particles: u64,
+    /// Largest estimated peak memory of the job, megabytes (10^6 bytes); default: three
+    /// quarters of the machine's memory. A job over it is refused before it runs.
+    #[arg(long, value_name = "MB")]
+    pub max_memory_mb: Option<u64>,
+}
+
+impl RunArgs {
+    /// The limits this run admits its job against.
+    pub fn limits(&self) -> Limits {
+        let d = Limits::default();
+        Limits {
+            max_particles: self.max_particles,
+            max_memory_bytes: self.max_memory_mb.map_or(d.max_memory_bytes, |mb| mb * 1_000_000),
+            memory_setting: "--max-memory-mb",
+        }
+    }
 }
 
 struct Bar(Option<ProgressBar>);
@@ -46,12 +63,12 @@ fn usage_error(msg: impl std::fmt::Display) -> ExitCode {
 
 /// Runs the command; see the module doc for exit statuses.
 pub fn run(a: RunArgs) -> ExitCode {
-    let limits = Limits { max_particles: a.max_particles };
+    let limits = a.limits();
     let bytes = match std::fs::read(&a.job) {
         Ok(b) => b,
         Err(e) => return usage_error(format_args!("cannot read {}: {e}", a.job.display())),
     };
-    let spec = match JobSpec::from_json(&bytes, &limits) {
+    let spec = match admit_job(&bytes, &limits) {
         Ok(s) => s,
         Err(e) => return usage_error(format_args!("{}:\n{e}", a.job.display())),
     };
@@ -62,7 +79,10 @@ pub fn run(a: RunArgs) -> ExitCode {
                 Ok(f) => f,
                 Err(e) => return usage_error(format_args!("cannot read {}: {e}", path.display())),
             };
-            match read_drops_csv(file, &spec, &limits) {
+            match read_drops_csv(file, &spec, &limits).and_then(|d| {
+                Footprint::of(&spec, Some(&d)).check(&limits)?;
+                Ok(d)
+            }) {
                 Ok(d) => Some(d),
                 Err(e) => return usage_error(format_args!("{}:\n{e}", path.display())),
             }

@@ -6,6 +6,7 @@
 //! - `path`: arcs, free fall and their event functions (docs/model.md 3.2);
 //! - `descent`: one sphere's descent, event to event;
 //! - `surface`: the running mean surface height (the layer-height stop);
+//! - `footprint`: the peak memory of these structures, estimated from the job alone;
 //! - `validate`: the invariant checker; every test deposition and every deposition of a
 //!   debug build (`debug_assertions`) runs it;
 //! - `rk4_check` (tests only): the closed-form paths against RK4 integration of the paper's
@@ -13,6 +14,7 @@
 
 mod contact;
 mod descent;
+mod footprint;
 mod grid;
 mod path;
 #[cfg(test)]
@@ -20,6 +22,7 @@ mod rk4_check;
 mod surface;
 mod validate;
 
+pub use footprint::{EngineFootprint, footprint};
 pub use validate::validate_packing;
 
 use crate::adhesion::BondModel;

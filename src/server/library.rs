@@ -13,10 +13,10 @@ use crate::spec::{JobSpec, Limits, SpecError};
 use serde_json::Value;
 use std::path::Path;
 
-/// Parses and validates a job from its JSON bytes (`SpecError` converts into the API's
-/// 400 or 422).
+/// Parses, validates and admits a job from its JSON bytes (`SpecError` converts into the
+/// API's 400 or 422).
 pub fn parse_job(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecError> {
-    JobSpec::from_json(bytes, limits)
+    crate::job::admit_job(bytes, limits)
 }
 
 /// The number of spheres the job will drop and whether that is an estimate (a layer-height

@@ -77,6 +77,8 @@ pub struct JobRecord {
     pub updated: OffsetDateTime,
     /// Bumped on every change of the status document; the weak ETag and the SSE `id:`.
     pub version: u64,
+    /// Times the job was started (each start is recorded before the job runs).
+    pub attempts: u32,
 }
 
 /// A record plus what only the running worker knows.
@@ -133,6 +135,7 @@ impl Snapshot {
             "updated": rfc3339(r.updated),
             "eta_s": self.eta_s(),
             "seed": r.seed,
+            "attempts": r.attempts,
             "links": [
                 {"href": base, "rel": "self", "type": "application/json", "title": "this job"},
                 {"href": format!("{base}/events"), "rel": "events",

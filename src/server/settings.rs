@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 pub const DEFAULTS_TOML: &str = include_str!("../../configs/powderbed.toml");
 
 /// Every setting's key (also the environment suffix, in capitals).
-const KEYS: [&str; 10] = [
+const KEYS: [&str; 14] = [
     "bind",
     "data_dir",
     "workers",
@@ -22,7 +22,15 @@ const KEYS: [&str; 10] = [
     "auth_tokens",
     "log_format",
     "worker_exe",
+    "max_job_memory_mb",
+    "max_job_seconds",
+    "max_attempts",
+    "job_address_space_mb",
 ];
+
+/// Address space a job's process maps beyond the heap its job needs: the executable and
+/// its libraries, thread stacks, and glibc's per-thread malloc arenas (64 MB reserved each).
+pub const ADDRESS_SPACE_HEADROOM_BYTES: u64 = 512 << 20;
 
 /// Log output format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -43,6 +51,16 @@ pub struct Settings {
     pub max_queued: usize,
     pub body_limit_bytes: usize,
     pub max_particles: u64,
+    /// Largest estimated peak memory of one job, MB (10^6 bytes); 0: three quarters of the
+    /// machine's memory divided by the workers.
+    pub max_job_memory_mb: u64,
+    /// Longest a job may run, seconds; 0: no limit.
+    pub max_job_seconds: u64,
+    /// Starts of a job whose process keeps ending before it finishes, before it is failed.
+    pub max_attempts: u32,
+    /// Address-space limit of each job's process, MB; 0: from `max_job_memory_mb` with
+    /// headroom. Set lower only to exercise the containment.
+    pub job_address_space_mb: u64,
     pub shutdown_deadline_s: u64,
     #[serde(deserialize_with = "list_or_csv")]
     pub auth_tokens: Vec<String>,
@@ -107,7 +125,31 @@ impl Settings {
 
     /// The limits every job is validated against.
     pub fn limits(&self) -> crate::spec::Limits {
-        crate::spec::Limits { max_particles: self.max_particles }
+        crate::spec::Limits {
+            max_particles: self.max_particles,
+            max_memory_bytes: self.max_job_memory_bytes(),
+            memory_setting: "max_job_memory_mb",
+        }
+    }
+
+    /// `max_job_memory_mb` in bytes, its default resolved.
+    pub fn max_job_memory_bytes(&self) -> u64 {
+        if self.max_job_memory_mb == 0 {
+            crate::machine::default_job_memory_bytes(self.worker_count())
+        } else {
+            self.max_job_memory_mb.saturating_mul(1_000_000)
+        }
+    }
+
+    /// The address-space limit of a job's process, bytes: `job_address_space_mb`, or the
+    /// job's memory limit plus [`ADDRESS_SPACE_HEADROOM_BYTES`] (the binary's mappings,
+    /// thread stacks and the allocator's reserved arenas count against an address space).
+    pub fn job_address_space_bytes(&self) -> u64 {
+        if self.job_address_space_mb == 0 {
+            self.max_job_memory_bytes().saturating_add(ADDRESS_SPACE_HEADROOM_BYTES)
+        } else {
+            self.job_address_space_mb.saturating_mul(1_000_000)
+        }
     }
 
     /// The executable child processes run: `worker_exe`, or this executable.

@@ -58,8 +58,10 @@ impl Application {
                     .with_context(|| format!("opening {}", data.database().display()))?,
             ),
         };
-        // Crash recovery: whatever was running reruns from the start (deterministic engine).
-        let requeued = store.requeue(None, VERSION_GAP).await?;
+        // Crash recovery: whatever was running reruns from the start (deterministic engine),
+        // unless it has used up its attempts (a job that keeps killing its process).
+        let recovered =
+            store.recover(settings.max_attempts, VERSION_GAP, crate::server::model::now()).await?;
         let hub = Arc::new(Hub::default());
         let queue = Arc::new(JobQueue::new(settings.max_queued));
         let pending = store.pending().await?;
@@ -67,8 +69,14 @@ impl Application {
             hub.insert(rec.clone());
             queue.push_recovered(rec.id);
         }
-        if requeued > 0 || !pending.is_empty() || swept > 0 {
-            tracing::info!(requeued, pending = pending.len(), swept, "recovered jobs");
+        if recovered.requeued > 0 || recovered.failed > 0 || !pending.is_empty() || swept > 0 {
+            tracing::info!(
+                requeued = recovered.requeued,
+                failed = recovered.failed,
+                pending = pending.len(),
+                swept,
+                "recovered jobs"
+            );
         }
         let worker_count = settings.worker_count();
         let workers = Arc::new(WorkerCtx {

@@ -169,7 +169,7 @@ fn run_job(ctx: &WorkerCtx, id: Uuid) {
             let _ = ctx.data.remove(id);
             if live.stop_reason() == StopReason::Shutdown {
                 // Back to the queue: the engine is deterministic, the rerun ends the same.
-                if let Err(e) = ctx.rt.block_on(ctx.store.requeue(Some(id), VERSION_GAP)) {
+                if let Err(e) = ctx.rt.block_on(ctx.store.requeue(id, VERSION_GAP)) {
                     tracing::error!(job = %id, error = %e, "could not requeue job");
                 }
                 tracing::info!(job = %id, "job interrupted by shutdown, requeued");

@@ -216,7 +216,7 @@ mod tests {
         assert_eq!(read("", "periodic").unwrap_err().pointers(), ["/drops"]);
         assert_eq!(read("diameter_um,x_um,y_um\n", "periodic").unwrap_err().pointers(), ["/drops"]);
         assert_eq!(read("d,x,y\n10,1,1\n", "periodic").unwrap_err().pointers(), ["/drops"]);
-        let few = Limits { max_particles: 2 };
+        let few = Limits { max_particles: 2, ..Limits::default() };
         let e = read_drops_csv(
             "diameter_um,x_um,y_um\n5,1,1\n5,1,1\n5,1,1\n".as_bytes(),
             &spec("periodic"),

@@ -26,8 +26,11 @@ impl SpecError {
     pub(crate) fn malformed(err: serde_path_to_error::Error<serde_json::Error>) -> SpecError {
         let mut pointer = to_pointer(err.path());
         let message = err.inner().to_string();
-        // serde reports an unknown field at its parent object; point at the field itself.
-        if let Some(rest) = message.strip_prefix("unknown field `")
+        // serde reports an unknown or a missing field at its parent object; point at the
+        // field itself.
+        if let Some(rest) = message
+            .strip_prefix("unknown field `")
+            .or_else(|| message.strip_prefix("missing field `"))
             && let Some(end) = rest.find('`')
         {
             let field = &rest[..end];

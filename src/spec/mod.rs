@@ -23,7 +23,7 @@ pub use drops::{DROPS_HEADER, Drop, MAX_REPORTED_PROBLEMS, read_drops_csv};
 pub use error::SpecError;
 pub use request::*;
 pub use schema::job_json_schema;
-pub use validate::{FieldError, Limits, ValidationErrors};
+pub use validate::{DEFAULT_MAX_PARTICLES, FieldError, Limits, ValidationErrors};
 
 pub use crate::packing::Boundary;
 use crate::psd::SizeDistribution;

@@ -174,7 +174,7 @@ fn estimated_count_and_limit() {
     assert_eq!(parse(&v).unwrap().estimated_spheres(), 100);
     v["particles"] = json!(1000);
     assert_eq!(parse(&v).unwrap().estimated_spheres(), 573);
-    let small = Limits { max_particles: 500 };
+    let small = Limits { max_particles: 500, ..Limits::default() };
     let e = match JobSpec::from_json(v.to_string().as_bytes(), &small) {
         Err(SpecError::Invalid(e)) => e,
         other => panic!("{other:?}"),
@@ -253,6 +253,11 @@ fn wrong_shapes_are_malformed_with_a_pointer() {
     v["psd"] =
         json!({"kind": "table", "bins": [{"min_um": 1.0, "max_um": 2.0, "fraction": 1.0, "x": 1}]});
     assert!(malformed(&v.to_string()).0.starts_with("/psd"));
+    // A missing field is located at the field, not at its parent.
+    assert_eq!(malformed("{}").0, "/psd");
+    let mut v = minimal();
+    v["box"].as_object_mut().unwrap().remove("y_um");
+    assert_eq!(malformed(&v.to_string()).0, "/box/y_um");
     // Truncated input: the pointer says where serde stopped.
     let (ptr, msg) = malformed("{\"psd\": ");
     assert_eq!(ptr, "/psd");

@@ -24,13 +24,27 @@ pub struct ValidationErrors(pub Vec<FieldError>);
 /// Limits that depend on the deployment, not the job.
 #[derive(Clone, Copy, Debug)]
 pub struct Limits {
-    /// Largest number of spheres a job may drop or be estimated to need (default 5,000,000).
+    /// Largest number of spheres a job may drop or be estimated to need (default
+    /// 5,000,000). It also bounds the analysis's work (`crate::budget`).
     pub max_particles: u64,
+    /// Largest estimated peak memory of one job, bytes (`crate::budget`; default
+    /// [`crate::machine::default_job_memory_bytes`] for one job at a time).
+    pub max_memory_bytes: u64,
+    /// The setting that sets `max_memory_bytes`, named when a job is refused for it
+    /// (`max_job_memory_mb` in the service, `--max-memory-mb` on the command line).
+    pub memory_setting: &'static str,
 }
+
+/// The default of [`Limits::max_particles`].
+pub const DEFAULT_MAX_PARTICLES: u64 = 5_000_000;
 
 impl Default for Limits {
     fn default() -> Self {
-        Self { max_particles: 5_000_000 }
+        Self {
+            max_particles: DEFAULT_MAX_PARTICLES,
+            max_memory_bytes: crate::machine::default_job_memory_bytes(1),
+            memory_setting: "max_job_memory_mb",
+        }
     }
 }
 

@@ -214,8 +214,16 @@ mod failing {
         ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
             guarded!(self, self.inner.dismiss(id, at, seen))
         }
-        fn requeue(&self, id: Option<Uuid>, bump: u64) -> BoxFuture<'_, StoreResult<u64>> {
+        fn requeue(&self, id: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>> {
             guarded!(self, self.inner.requeue(id, bump))
+        }
+        fn recover(
+            &self,
+            max_attempts: u32,
+            bump: u64,
+            at: time::OffsetDateTime,
+        ) -> BoxFuture<'_, StoreResult<Recovered>> {
+            guarded!(self, self.inner.recover(max_attempts, bump, at))
         }
         fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
             guarded!(self, self.inner.delete(id))

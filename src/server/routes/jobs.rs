@@ -107,6 +107,7 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
         finished: None,
         updated: t,
         version: 1,
+        attempts: 0,
     };
     let job = NewJob { rec: rec.clone(), spec: body.clone(), idempotency_key: key };
     match st.store.insert(job).await? {

@@ -47,6 +47,15 @@ pub enum Inserted {
     Existing(JobRecord, Vec<u8>),
 }
 
+/// What start-up recovery did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Recovered {
+    /// Running jobs put back in the queue.
+    pub requeued: u64,
+    /// Running jobs that had used up their attempts, now failed.
+    pub failed: u64,
+}
+
 /// A page of the job list.
 #[derive(Clone, Debug)]
 pub struct ListQuery {
@@ -66,7 +75,8 @@ pub trait JobStore: Send + Sync + 'static {
     fn by_idempotency_key(&self, key: String) -> BoxFuture<'_, StoreResult<Option<JobWithSpec>>>;
     fn get_spec(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Vec<u8>>>>;
     fn list(&self, q: ListQuery) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>>;
-    /// accepted -> running; `None` if the job is no longer accepted.
+    /// accepted -> running, counting one more attempt (recorded before the job starts);
+    /// `None` if the job is no longer accepted.
     fn claim(&self, id: Uuid, at: OffsetDateTime) -> BoxFuture<'_, StoreResult<Option<JobRecord>>>;
     /// Saves progress of a running job.
     fn save_progress(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<()>>;
@@ -81,9 +91,18 @@ pub trait JobStore: Send + Sync + 'static {
         at: OffsetDateTime,
         seen: u64,
     ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>>;
-    /// running -> accepted (a restart or a shutdown), with the version bumped by `bump`.
-    /// `None`: every running job. Returns how many.
-    fn requeue(&self, id: Option<Uuid>, bump: u64) -> BoxFuture<'_, StoreResult<u64>>;
+    /// running -> accepted for a job handed back at shutdown, with the version bumped by
+    /// `bump`; the attempt it used does not count. False if it was not running.
+    fn requeue(&self, id: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>>;
+    /// At start-up, every job still running had its process end with the service's (killed,
+    /// aborted, power cut): back to accepted, or failed with that reason once it has used
+    /// `max_attempts` attempts. Versions bumped by `bump`.
+    fn recover(
+        &self,
+        max_attempts: u32,
+        bump: u64,
+        at: OffsetDateTime,
+    ) -> BoxFuture<'_, StoreResult<Recovered>>;
     /// Removes a job; false if there was none.
     fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>>;
     /// Accepted jobs, oldest first (the queue after a restart).

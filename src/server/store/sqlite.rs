@@ -4,42 +4,50 @@
 //! (NORMAL would survive `kill -9` but not that). Statements are short; nothing holds a
 //! transaction while a response streams.
 
-use super::{Inserted, JobStore, JobWithSpec, ListQuery, NewJob, StoreError, StoreResult};
+use super::{
+    Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Recovered, StoreError, StoreResult,
+};
 use crate::server::model::{JobRecord, JobStatus, parse_rfc3339, rfc3339};
 use futures_util::future::BoxFuture;
-use sqlx::Row;
+use sqlx::migrate::{Migration, MigrationType, Migrator};
 use sqlx::sqlite::{
     SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteRow,
     SqliteSynchronous,
 };
+use sqlx::{Row, SqlSafeStr};
 use std::path::Path;
 use std::time::Duration;
 use time::OffsetDateTime;
 use uuid::Uuid;
 
-const SCHEMA: &str = "CREATE TABLE IF NOT EXISTS jobs (
-    seq INTEGER PRIMARY KEY AUTOINCREMENT,
-    id TEXT NOT NULL UNIQUE,
-    idempotency_key TEXT UNIQUE,
-    spec BLOB NOT NULL,
-    seed INTEGER NOT NULL,
-    status TEXT NOT NULL,
-    message TEXT,
-    placed INTEGER NOT NULL,
-    total INTEGER NOT NULL,
-    total_is_estimate INTEGER NOT NULL,
-    created TEXT NOT NULL,
-    started TEXT,
-    finished TEXT,
-    updated TEXT NOT NULL,
-    version INTEGER NOT NULL
-);
-CREATE INDEX IF NOT EXISTS jobs_by_status ON jobs (status, seq);";
+/// The schema's versions, applied in order by sqlx's migrator (recorded in
+/// `_sqlx_migrations`); embedded, so the binary needs no files beside it.
+const MIGRATIONS: [(i64, &str, &str); 2] = [
+    (1, "jobs", include_str!("../../../migrations/sqlite/0001_jobs.sql")),
+    (2, "attempts", include_str!("../../../migrations/sqlite/0002_attempts.sql")),
+];
+
+fn migrator() -> Migrator {
+    Migrator::with_migrations(
+        MIGRATIONS
+            .iter()
+            .map(|(v, name, sql)| {
+                Migration::new(
+                    *v,
+                    (*name).into(),
+                    MigrationType::Simple,
+                    (*sql).into_sql_str(),
+                    false,
+                )
+            })
+            .collect(),
+    )
+}
 
 /// The columns of a [`JobRecord`], in `from_row`'s names.
 macro_rules! cols {
     () => {
-        "id, status, message, seed, placed, total, total_is_estimate, created, started, finished, updated, version"
+        "id, status, message, seed, placed, total, total_is_estimate, created, started, finished, updated, version, attempts"
     };
 }
 
@@ -59,7 +67,10 @@ impl SqliteStore {
             .synchronous(SqliteSynchronous::Full)
             .busy_timeout(Duration::from_secs(5));
         let pool = SqlitePoolOptions::new().max_connections(4).connect_with(opts).await?;
-        sqlx::raw_sql(SCHEMA).execute(&pool).await?;
+        migrator()
+            .run(&pool)
+            .await
+            .map_err(|e| StoreError(format!("migrating the database: {e}")))?;
         Ok(Self { pool })
     }
 }
@@ -92,6 +103,7 @@ fn from_row(row: &SqliteRow) -> StoreResult<JobRecord> {
         finished: time("finished")?,
         updated: time("updated")?.ok_or_else(|| bad("updated"))?,
         version: row.try_get::<i64, _>("version")? as u64,
+        attempts: row.try_get::<i64, _>("attempts")? as u32,
     })
 }
 
@@ -180,7 +192,7 @@ impl SqliteStore {
     }
 
     async fn claim_job(&self, id: Uuid, at: OffsetDateTime) -> StoreResult<Option<JobRecord>> {
-        let row = sql!("UPDATE jobs SET status = 'running', message = NULL, started = ?, updated = ?, version = version + 1 WHERE id = ? AND status = 'accepted' RETURNING ", cols!())
+        let row = sql!("UPDATE jobs SET status = 'running', message = NULL, started = ?, updated = ?, version = version + 1, attempts = attempts + 1 WHERE id = ? AND status = 'accepted' RETURNING ", cols!())
             .bind(rfc3339(at))
             .bind(rfc3339(at))
             .bind(id.to_string())
@@ -271,15 +283,42 @@ impl JobStore for SqliteStore {
         })
     }
 
-    fn requeue(&self, id: Option<Uuid>, bump: u64) -> BoxFuture<'_, StoreResult<u64>> {
+    fn requeue(&self, id: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
-            let res = sql!("UPDATE jobs SET status = 'accepted', message = 'restarted', started = NULL, placed = 0, version = version + ? WHERE status = 'running' AND (? IS NULL OR id = ?)")
+            // Handed back, not ended by a crash: the attempt does not count.
+            let res = sql!("UPDATE jobs SET status = 'accepted', message = 'requeued at shutdown', started = NULL, placed = 0, version = version + ?, attempts = MAX(attempts - 1, 0) WHERE status = 'running' AND id = ?")
                 .bind(to_i64(bump))
-                .bind(id.map(|i| i.to_string()))
-                .bind(id.map(|i| i.to_string()))
+                .bind(id.to_string())
                 .execute(&self.pool)
                 .await?;
-            Ok(res.rows_affected())
+            Ok(res.rows_affected() == 1)
+        })
+    }
+
+    fn recover(
+        &self,
+        max_attempts: u32,
+        bump: u64,
+        at: OffsetDateTime,
+    ) -> BoxFuture<'_, StoreResult<Recovered>> {
+        Box::pin(async move {
+            let mut tx = self.pool.begin().await?;
+            let failed = sql!("UPDATE jobs SET status = 'failed', message = 'the job''s process ended ' || attempts || ' times before it finished (killed, aborted or a power cut); not retried (max_attempts = ' || ? || ')', finished = ?, updated = ?, version = version + ? WHERE status = 'running' AND attempts >= ?")
+                .bind(i64::from(max_attempts))
+                .bind(rfc3339(at))
+                .bind(rfc3339(at))
+                .bind(to_i64(bump))
+                .bind(i64::from(max_attempts))
+                .execute(&mut *tx)
+                .await?
+                .rows_affected();
+            let requeued = sql!("UPDATE jobs SET status = 'accepted', message = 'restarted', started = NULL, placed = 0, version = version + ? WHERE status = 'running'")
+                .bind(to_i64(bump))
+                .execute(&mut *tx)
+                .await?
+                .rows_affected();
+            tx.commit().await?;
+            Ok(Recovered { requeued, failed })
         })
     }
 

@@ -1,0 +1,337 @@
+//! The memory and work a job needs, estimated from the job alone before it runs, and the
+//! check against the deployment's [`Limits`].
+//!
+//! A job's peak memory does not scale with its sphere count alone: the surface columns and
+//! the neighbour grid's cells scale with the box area over the diameters squared, the
+//! profiles with the height over the bin width, the segment cubes with the volume over the
+//! cube edge cubed. [`Footprint::of`] sizes every structure of the two processes a job runs
+//! in (the job itself: deposition, then analysis and the files; and the rendering of its
+//! figures) from the engine's and the analysis's own estimates (`engine::footprint`,
+//! `analysis::footprint`), each an upper bound. [`Footprint::check`] refuses a job whose
+//! peak exceeds `max_memory_bytes`, or whose analysis would do more work than depositing
+//! `max_particles` spheres, naming the field that drives the excess.
+//!
+//! The bed's height is bounded before it exists: a count job of `n` spheres of mean volume
+//! `v` over the area `A` is at most `n v / (phi_min A) + 3 d_max` high, with `phi_min`
+//! [`PHI_MIN_ADHESIVE`] or [`PHI_MIN`]; a layer-height job stops near its height,
+//! `1.1 z + 4 d_max` bounds its top, and it places at most [`HEIGHT_JOB_SPHERES`] times its
+//! estimated count.
+
+use crate::analysis::{self, AnalysisFootprint};
+use crate::engine::{self, EngineFootprint};
+use crate::packing::{BedGeometry, Sphere};
+use crate::spec::{Drop, FieldError, JobSpec, Limits, ValidationErrors};
+
+/// Resident memory of the process before any job structure: the binary, the allocator, the
+/// standard library's buffers, measured on a one-sphere job (`tests/it/budget.rs`), rounded up.
+pub const BASELINE_BYTES: u64 = 16 << 20;
+/// Buffers of the result writers (the packing CSV is written in chunks of about 0.5 MB).
+const WRITE_BUFFER_BYTES: u64 = 4 << 20;
+/// What the figures need besides the packing, until the figure renderer states its own bound.
+const FIGURE_RASTER_BYTES: u64 = 96 << 20;
+/// The loosest bed a job can build: ballistic deposition (every sphere sticks where it first
+/// touches) settles at a packing fraction near 0.15 (docs/model.md 6); with margin.
+pub const PHI_MIN_ADHESIVE: f64 = 0.1;
+/// The loosest bed without adhesion: sequential deposition settles near 0.58 in the bulk; a
+/// layer a few spheres thick, walls and the rough top lower its mean, never below this.
+pub const PHI_MIN: f64 = 0.3;
+/// A layer-height job places at most this many times its estimated count (estimated at a
+/// packing fraction of 0.6; random close packing is 0.64, and a looser bed needs fewer).
+pub const HEIGHT_JOB_SPHERES: f64 = 1.25;
+/// Sphere-bin crossings of the profiles that cost about as much as depositing one sphere
+/// (an exact slab volume is tens of nanoseconds, a descent a few microseconds).
+pub const CROSSINGS_PER_SPHERE: f64 = 100.0;
+
+/// Which process holds a structure, and when.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// The job's process, during the deposition.
+    Deposition,
+    /// The job's process, after the deposition (the grid is freed): analysis and files.
+    Analysis,
+    /// The job's process throughout (the spheres).
+    Job,
+    /// The process that renders the figures from the result files.
+    Figures,
+}
+
+/// One structure of the estimate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Part {
+    pub phase: Phase,
+    /// What it is, for a person ("the neighbour grid's cells").
+    pub what: String,
+    /// The job field that drives its size (a JSON pointer).
+    pub pointer: &'static str,
+    /// An upper bound of its peak heap, bytes.
+    pub bytes: u64,
+}
+
+/// The estimate of one job.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Footprint {
+    pub bed: BedGeometry,
+    pub parts: Vec<Part>,
+    /// Sphere-bin crossings of the profiles.
+    pub crossings: f64,
+    /// The field the sphere count comes from (`/particles` or `/box/z_um`).
+    count_pointer: &'static str,
+}
+
+/// Bytes as a person reads them: `80 GB`, `1.5 MB`, `512 kB` (powers of ten).
+pub fn human_bytes(b: u64) -> String {
+    let b = b as f64;
+    let (v, unit) = if b >= 1e12 {
+        (b / 1e12, "TB")
+    } else if b >= 1e9 {
+        (b / 1e9, "GB")
+    } else if b >= 1e6 {
+        (b / 1e6, "MB")
+    } else {
+        (b / 1e3, "kB")
+    };
+    if v >= 10.0 { format!("{v:.0} {unit}") } else { format!("{v:.1} {unit}") }
+}
+
+fn saturate(x: f64) -> u64 {
+    if x.is_finite() && x < u64::MAX as f64 { x.max(0.0).ceil() as u64 } else { u64::MAX }
+}
+
+/// The number `x` for a sentence: `1e5` stays short, `250` stays whole.
+fn num(x: f64) -> String {
+    if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-2) { format!("{x:e}") } else { format!("{x}") }
+}
+
+impl Footprint {
+    /// The estimate for `spec`, run with `drops` if given (they fix the count and may hold
+    /// smaller diameters than the distribution).
+    pub fn of(spec: &JobSpec, drops: Option<&[Drop]>) -> Footprint {
+        let (mut d_min, mut d_max) = (spec.psd.d_min(), spec.psd.d_max());
+        let mut mean_volume = spec.psd.mean_volume_um3();
+        let estimate = spec.estimated_spheres();
+        let (spheres, count_pointer) = match (drops, spec.particles) {
+            (Some(ds), _) => {
+                for d in ds {
+                    d_min = d_min.min(d.diameter_um);
+                    d_max = d_max.max(d.diameter_um);
+                }
+                mean_volume = d_max * d_max * d_max * std::f64::consts::PI / 6.0;
+                (ds.len() as u64, "/drops")
+            }
+            (None, Some(n)) if n <= estimate => (n, "/particles"),
+            _ => (saturate(estimate as f64 * HEIGHT_JOB_SPHERES), "/box/z_um"),
+        };
+        let area = spec.lx_um * spec.ly_um;
+        let phi_min = if spec.adhesion.is_some() { PHI_MIN_ADHESIVE } else { PHI_MIN };
+        let from_count = spheres as f64 * mean_volume / (phi_min * area) + 3.0 * d_max;
+        let height_um = match spec.layer_height_um {
+            Some(z) if drops.is_none() => from_count.min(1.1 * z + 4.0 * d_max),
+            _ => from_count,
+        };
+        let bed = BedGeometry {
+            lx: spec.lx_um,
+            ly: spec.ly_um,
+            d_min,
+            d_max,
+            boundary: spec.boundary,
+            spheres,
+            height_um,
+        };
+        let e: EngineFootprint = engine::footprint(&bed);
+        let a: AnalysisFootprint = analysis::footprint(&bed, &spec.analysis);
+        let sides = format!("{} x {} um", num(bed.lx), num(bed.ly));
+        let part = |phase, what: String, pointer, bytes| Part { phase, what, pointer, bytes };
+        let packing_bytes = spheres.saturating_mul(std::mem::size_of::<Sphere>() as u64);
+        let parts = vec![
+            part(Phase::Job, format!("{spheres} spheres"), count_pointer, e.spheres),
+            part(
+                Phase::Deposition,
+                format!("the neighbour grid's cells ({sides} for {} um spheres)", num(d_min)),
+                "/box/x_um",
+                e.grid,
+            ),
+            part(
+                Phase::Deposition,
+                format!("the running surface's columns ({sides} for {} um spheres)", num(d_max)),
+                "/box/x_um",
+                e.surface,
+            ),
+            part(
+                Phase::Analysis,
+                format!("surface columns ({sides} for {} um spheres)", num(d_min)),
+                "/box/x_um",
+                saturate(a.surface),
+            ),
+            part(
+                Phase::Analysis,
+                format!("the z profile's bins (a bed up to {} um high)", num(height_um.ceil())),
+                "/analysis/bin_um",
+                saturate(a.profile_z),
+            ),
+            part(
+                Phase::Analysis,
+                format!("the x profile's bins ({} um wide)", num(bed.lx)),
+                "/analysis/bin_um",
+                saturate(a.profile_x),
+            ),
+            part(
+                Phase::Analysis,
+                "the segment cubes".to_string(),
+                "/analysis/segment_um",
+                saturate(a.segments),
+            ),
+            part(Phase::Analysis, "the writers' buffers".into(), "", WRITE_BUFFER_BYTES),
+            part(
+                Phase::Figures,
+                format!("{spheres} spheres read back"),
+                count_pointer,
+                packing_bytes,
+            ),
+            part(Phase::Figures, "the figures' rasters".into(), "", FIGURE_RASTER_BYTES),
+        ];
+        Footprint { bed, parts, crossings: a.crossings, count_pointer }
+    }
+
+    fn sum(&self, phases: &[Phase]) -> u64 {
+        self.parts
+            .iter()
+            .filter(|p| phases.contains(&p.phase))
+            .fold(0u64, |acc, p| acc.saturating_add(p.bytes))
+    }
+
+    /// Peak resident memory of the job's process, bytes: the baseline, the spheres, and the
+    /// larger of the deposition's and the analysis's structures.
+    pub fn job_peak_bytes(&self) -> u64 {
+        let phases = self.sum(&[Phase::Deposition]).max(self.sum(&[Phase::Analysis]));
+        BASELINE_BYTES.saturating_add(self.sum(&[Phase::Job])).saturating_add(phases)
+    }
+
+    /// Peak resident memory of the process that renders the figures, bytes.
+    pub fn figures_peak_bytes(&self) -> u64 {
+        BASELINE_BYTES.saturating_add(self.sum(&[Phase::Figures]))
+    }
+
+    /// The larger of the two processes' peaks: what `max_memory_bytes` bounds.
+    pub fn peak_bytes(&self) -> u64 {
+        self.job_peak_bytes().max(self.figures_peak_bytes())
+    }
+
+    /// The job's work in sphere depositions: the spheres, and the profiles' crossings at
+    /// [`CROSSINGS_PER_SPHERE`].
+    pub fn work_spheres(&self) -> f64 {
+        self.bed.spheres as f64 + self.crossings / CROSSINGS_PER_SPHERE
+    }
+
+    /// The largest part of the process that peaks.
+    fn largest(&self) -> &Part {
+        let job = self.job_peak_bytes() >= self.figures_peak_bytes();
+        let dep = self.sum(&[Phase::Deposition]) >= self.sum(&[Phase::Analysis]);
+        let in_peak = |p: &&Part| match p.phase {
+            Phase::Job => job,
+            Phase::Deposition => job && dep,
+            Phase::Analysis => job && !dep,
+            Phase::Figures => !job,
+        };
+        self.parts.iter().filter(in_peak).max_by_key(|p| p.bytes).expect("every process has parts")
+    }
+
+    /// Refuses the job when its peak memory exceeds `limits.max_memory_bytes` (the problem
+    /// names the field that drives the largest structure) or when its analysis would cost
+    /// more than depositing `limits.max_particles` spheres.
+    pub fn check(&self, limits: &Limits) -> Result<(), ValidationErrors> {
+        let mut problems = Vec::new();
+        let peak = self.peak_bytes();
+        if peak > limits.max_memory_bytes {
+            let p = self.largest();
+            let pointer = if p.pointer.is_empty() { self.count_pointer } else { p.pointer };
+            problems.push(FieldError {
+                pointer: pointer.into(),
+                detail: format!(
+                    "the job needs about {} of memory, {} of it for {}; the limit is {} ({})",
+                    human_bytes(peak),
+                    human_bytes(p.bytes),
+                    p.what,
+                    human_bytes(limits.max_memory_bytes),
+                    limits.memory_setting
+                ),
+            });
+        }
+        let analysis_work = self.crossings / CROSSINGS_PER_SPHERE;
+        if analysis_work > limits.max_particles as f64 {
+            problems.push(FieldError {
+                pointer: "/analysis/bin_um".into(),
+                detail: format!(
+                    "bins this narrow make the profiles cost about as much as depositing {} \
+                     spheres ({} sphere-bin crossings), more than the limit of {} \
+                     (max_particles); use wider bins",
+                    saturate(analysis_work),
+                    num(self.crossings.round()),
+                    limits.max_particles
+                ),
+            });
+        }
+        if problems.is_empty() { Ok(()) } else { Err(ValidationErrors(problems)) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(json: &str) -> JobSpec {
+        let limits = Limits { max_memory_bytes: u64::MAX, ..Limits::default() };
+        JobSpec::from_json(json.as_bytes(), &limits).expect("a valid job")
+    }
+
+    fn refused(json: &str, limit: u64) -> Vec<FieldError> {
+        let limits = Limits { max_memory_bytes: limit, ..Limits::default() };
+        Footprint::of(&spec(json), None).check(&limits).expect_err("refused").0
+    }
+
+    #[test]
+    fn a_ten_centimetre_bed_of_micron_spheres_is_refused_for_its_box() {
+        let e = refused(
+            r#"{"psd":{"kind":"monodisperse","diameter_um":1},"box":{"x_um":1e5,"y_um":1e5},"particles":10}"#,
+            2 << 30,
+        );
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert_eq!(e[0].pointer, "/box/x_um");
+        assert!(e[0].detail.contains("GB"), "{}", e[0].detail);
+        assert!(e[0].detail.contains("max_job_memory_mb"), "{}", e[0].detail);
+    }
+
+    #[test]
+    fn narrow_bins_and_tiny_cubes_name_their_fields() {
+        let base = r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":200,"y_um":200},"particles":1000"#;
+        let e = refused(&format!(r#"{base},"analysis":{{"segment_um":1e-4}}}}"#), 2 << 30);
+        assert_eq!(e[0].pointer, "/analysis/segment_um", "{e:?}");
+        let e = refused(&format!(r#"{base},"analysis":{{"bin_um":1e-7}}}}"#), 2 << 30);
+        assert!(e.iter().all(|p| p.pointer == "/analysis/bin_um"), "{e:?}");
+        assert_eq!(e.len(), 2, "memory and work: {e:?}");
+    }
+
+    #[test]
+    fn an_ordinary_job_fits_and_its_estimate_grows_with_the_count() {
+        let small = spec(
+            r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":200,"y_um":200},"particles":1000}"#,
+        );
+        let big = spec(
+            r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":2000,"y_um":2000},"particles":1000000}"#,
+        );
+        let (fs, fb) = (Footprint::of(&small, None), Footprint::of(&big, None));
+        assert!(fs.check(&Limits::default()).is_ok());
+        assert!(fs.job_peak_bytes() < 64 << 20, "{}", human_bytes(fs.job_peak_bytes()));
+        assert!(fb.job_peak_bytes() > fs.job_peak_bytes() + 48_000_000);
+        // A million spheres is refused under a 50 MB limit, for its spheres.
+        let e = fb.check(&Limits { max_memory_bytes: 50_000_000, ..Limits::default() });
+        assert_eq!(e.unwrap_err().pointers(), ["/particles"]);
+    }
+
+    #[test]
+    fn human_bytes_reads_well() {
+        assert_eq!(human_bytes(80_000_000_000), "80 GB");
+        assert_eq!(human_bytes(1_500_000), "1.5 MB");
+        assert_eq!(human_bytes(2 << 30), "2.1 GB");
+        assert_eq!(human_bytes(512), "0.5 kB");
+    }
+}

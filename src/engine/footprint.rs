@@ -1,0 +1,41 @@
+//! What the engine's structures of one deposition occupy at their peak, estimated from the
+//! bed's geometry alone (before anything is allocated), for the job's memory budget
+//! (`crate::budget`). Each figure is an upper bound of the heap the structure holds, growth
+//! slack included, and is kept true when the structures change: the budget's tests compare
+//! it with the measured peak of real runs.
+
+use super::grid;
+use crate::packing::{BedGeometry, Sphere, surface_columns};
+
+/// Peak heap bytes of the engine's structures, by structure.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EngineFootprint {
+    /// The sphere records (`Sphere`, in drop order), which become the packing.
+    pub spheres: u64,
+    /// The neighbour grid: every level's cells and the per-sphere links.
+    pub grid: u64,
+    /// The running surface (the layer-height stop).
+    pub surface: u64,
+}
+
+/// The footprint of depositing `bed`.
+pub fn footprint(bed: &BedGeometry) -> EngineFootprint {
+    let n = bed.spheres as f64;
+    // The sphere vector is reserved once for the job's count; a layer-height job may
+    // outgrow it and double.
+    let spheres = 2.0 * n * std::mem::size_of::<Sphere>() as f64;
+    let grid =
+        grid::footprint_bytes(bed.lx, bed.ly, bed.d_min, bed.d_max, bed.spheres, bed.height_um);
+    let cols =
+        surface_columns(bed.lx, bed.d_max) as f64 * surface_columns(bed.ly, bed.d_max) as f64;
+    EngineFootprint {
+        spheres: saturate(spheres),
+        grid: saturate(grid),
+        surface: saturate(8.0 * cols),
+    }
+}
+
+/// `x` as bytes, saturating (a bed too large to count is too large to run).
+pub(crate) fn saturate(x: f64) -> u64 {
+    if x.is_finite() && x < u64::MAX as f64 { x.ceil() as u64 } else { u64::MAX }
+}
