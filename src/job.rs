@@ -1,10 +1,11 @@
 //! One job from specification to results: deposit, analyse, summarise. The CLI and the
 //! service both run jobs through [`run_job`], so their outputs are the same bytes.
 
-use crate::analysis::{Analysis, analyse};
+use crate::analysis::{Analysis, try_analyse};
 use crate::budget::Footprint;
 use crate::engine::{EngineError, Observer, RunStats, deposit_with_stats};
 use crate::export::Summary;
+use crate::machine::OutOfMemory;
 use crate::packing::Packing;
 use crate::spec::{Drop, JobSpec, Limits, SpecError};
 use std::time::Instant;
@@ -27,17 +28,36 @@ pub fn admit_job(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecError> {
     Ok(spec)
 }
 
+/// Why a job did not produce its results.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum JobError {
+    /// The observer asked to stop.
+    #[error("cancelled after {placed} spheres")]
+    Cancelled { placed: u64 },
+    /// The machine refused an allocation the job needed.
+    #[error(transparent)]
+    OutOfMemory(#[from] OutOfMemory),
+}
+
+impl From<EngineError> for JobError {
+    fn from(e: EngineError) -> Self {
+        match e {
+            EngineError::Cancelled { placed } => JobError::Cancelled { placed },
+        }
+    }
+}
+
 /// Runs `spec` with `seed` (and the explicit `drops`, if any) to its results.
 pub fn run_job(
     spec: &JobSpec,
     seed: u64,
     drops: Option<&[Drop]>,
     observer: &mut dyn Observer,
-) -> Result<JobOutput, EngineError> {
+) -> Result<JobOutput, JobError> {
     let start = Instant::now();
     let (packing, stats) = deposit_with_stats(spec, seed, drops, observer)?;
     let elapsed = start.elapsed().as_secs_f64();
-    let analysis = analyse(&packing, &spec.analysis);
+    let analysis = try_analyse(&packing, &spec.analysis)?;
     let summary = Summary::new(&analysis, seed, elapsed);
     Ok(JobOutput { packing, analysis, summary, stats })
 }

@@ -1,4 +1,6 @@
-//! What the machine offers a job: its memory, read once from the operating system.
+//! What the machine offers a job: its memory, read once from the operating system; and
+//! fallible allocation of the large arrays whose size a job decides ([`try_zeroed`]), so that
+//! a job asking for more than the machine has fails with a reason instead of aborting.
 
 use std::sync::OnceLock;
 
@@ -32,6 +34,33 @@ pub fn default_job_memory_bytes(workers: usize) -> u64 {
     (memory_bytes() as f64 * JOB_MEMORY_SHARE / workers.max(1) as f64) as u64
 }
 
+/// An allocation the machine refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("out of memory: {what} needs {}", crate::budget::human_bytes(*.bytes))]
+pub struct OutOfMemory {
+    /// What was being allocated ("the z profile's bins").
+    pub what: &'static str,
+    /// Its size, bytes.
+    pub bytes: u64,
+}
+
+/// A vector of `n` default values, or [`OutOfMemory`] when the allocator refuses it.
+pub fn try_zeroed<T: Clone + Default>(n: usize, what: &'static str) -> Result<Vec<T>, OutOfMemory> {
+    let mut v = try_with_capacity(n, what)?;
+    v.resize(n, T::default());
+    Ok(v)
+}
+
+/// An empty vector with room for exactly `n` values, or [`OutOfMemory`].
+pub fn try_with_capacity<T>(n: usize, what: &'static str) -> Result<Vec<T>, OutOfMemory> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| OutOfMemory {
+        what,
+        bytes: (n as u64).saturating_mul(std::mem::size_of::<T>() as u64),
+    })?;
+    Ok(v)
+}
+
 /// `MemTotal` of a `/proc/meminfo` text, in bytes.
 fn mem_total(meminfo: &str) -> Option<u64> {
     let line = meminfo.lines().find(|l| l.starts_with("MemTotal:"))?;
@@ -52,5 +81,13 @@ mod tests {
         assert_eq!(mem_total("nothing here"), None);
         assert!(memory_bytes() > 0);
         assert!(default_job_memory_bytes(2) < default_job_memory_bytes(1));
+    }
+
+    #[test]
+    fn a_refused_allocation_is_an_error_not_an_abort() {
+        let e = try_zeroed::<f64>(usize::MAX / 4, "a test array").unwrap_err();
+        assert_eq!(e.what, "a test array");
+        assert!(e.to_string().starts_with("out of memory: a test array needs"), "{e}");
+        assert_eq!(try_zeroed::<f64>(3, "small").unwrap(), vec![0.0; 3]);
     }
 }

@@ -23,6 +23,10 @@ enum Command {
     /// Run the HTTP service (the default command).
     #[cfg(feature = "server")]
     Serve(powderbed::server::ServeArgs),
+    /// Run one job for the service, in a process of its own (the service starts it).
+    #[cfg(feature = "server")]
+    #[command(hide = true)]
+    JobWorker,
 }
 
 fn main() -> ExitCode {
@@ -32,6 +36,8 @@ fn main() -> ExitCode {
         Some(Command::Bench(a)) => powderbed::cli::bench(a),
         #[cfg(feature = "server")]
         Some(Command::Serve(a)) => serve(a),
+        #[cfg(feature = "server")]
+        Some(Command::JobWorker) => powderbed::server::job_worker_main(),
         #[cfg(feature = "server")]
         None => serve(powderbed::server::ServeArgs::default()),
         #[cfg(not(feature = "server"))]

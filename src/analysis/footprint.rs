@@ -34,6 +34,8 @@ pub fn footprint(bed: &BedGeometry, params: &AnalysisParams) -> AnalysisFootprin
     let edge = params.segment_um.unwrap_or(DEFAULT_SEGMENT_PER_DMAX * bed.d_min);
     let cols =
         surface_columns(bed.lx, bed.d_min) as f64 * surface_columns(bed.ly, bed.d_min) as f64;
+    let surface =
+        if cols <= super::surface::dense_limit(bed.spheres) as f64 { 8.0 * cols } else { 16.0 * n };
     let bins_z = (bed.height_um / bin).ceil() + 1.0;
     let bins_x = (bed.lx / bin).ceil() + 1.0;
     let cubes = (bed.lx / edge).floor() * (bed.ly / edge).floor() * (bed.height_um / edge).floor();
@@ -41,7 +43,7 @@ pub fn footprint(bed: &BedGeometry, params: &AnalysisParams) -> AnalysisFootprin
     // two periodic images.
     let per_sphere = bed.d_max / bin + 2.0;
     AnalysisFootprint {
-        surface: 8.0 * cols,
+        surface,
         profile_z: BYTES_PER_BIN * bins_z,
         profile_x: BYTES_PER_BIN * bins_x,
         segments: BYTES_PER_CUBE * cubes + BYTES_PER_BIN * (bed.lx / edge).floor(),

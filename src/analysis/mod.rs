@@ -35,6 +35,7 @@ pub use sizes::Sizes;
 pub use slab_volume::{ball_volume, cap_volume, sphere_slab_volume};
 pub use surface::Surface;
 
+use crate::machine::OutOfMemory;
 use crate::math::Real;
 use crate::packing::{Boundary, Packing, RestKind};
 use crate::spec::AnalysisParams;
@@ -121,10 +122,12 @@ pub struct Analysis {
 
 /// Analyses a bed (docs/model.md 5). Parameters left `None` take the defaults above; a bin width or
 /// segment edge that is not positive and finite yields empty profiles or an empty grid.
-pub fn analyse(packing: &Packing, params: &AnalysisParams) -> Analysis {
+/// Every array whose size the job decides (columns, bins, cubes) is allocated fallibly:
+/// [`OutOfMemory`] instead of an abort when the machine refuses it.
+pub fn try_analyse(packing: &Packing, params: &AnalysisParams) -> Result<Analysis, OutOfMemory> {
     let sizes = Sizes::of(packing);
     let d_max = sizes.d_max;
-    let surface = surface::surface(packing, d_max);
+    let surface = surface::surface(packing, d_max)?;
     let h = surface.height_mean_um;
 
     let slab = bulk::bulk_slab(d_max, h, surface.roughness_um);
@@ -135,7 +138,7 @@ pub fn analyse(packing: &Packing, params: &AnalysisParams) -> Analysis {
     let edge = params.segment_um.unwrap_or(DEFAULT_SEGMENT_PER_DMAX * d_max);
     let profile_y = params.profile_y_um.unwrap_or(packing.ly / 2.0);
 
-    Analysis {
+    Ok(Analysis {
         particles: packing.spheres.len() as u64,
         boundary: packing.boundary,
         box_um: BoxUm { x: packing.lx, y: packing.ly },
@@ -148,10 +151,17 @@ pub fn analyse(packing: &Packing, params: &AnalysisParams) -> Analysis {
         packing_fraction_bulk: phi_bulk,
         porosity_apparent: phi_apparent.map(|p| 1.0 - p),
         bin_um: bin,
-        profile_z: profile_z::profile_z(packing, bin),
-        profile_x: profile_x::profile_x(packing, bin, h),
-        segments: segments::segments(packing, edge, h, profile_y),
+        profile_z: profile_z::profile_z(packing, bin)?,
+        profile_x: profile_x::profile_x(packing, bin, h)?,
+        segments: segments::segments(packing, edge, h, profile_y)?,
         coordination: contacts::coordination(packing, slab),
         rest_counts: RestCounts::from_array(packing.rest_counts()),
-    }
+    })
+}
+
+/// [`try_analyse`] for beds known to fit (tests, examples, the benchmark).
+///
+/// Panics when an allocation is refused.
+pub fn analyse(packing: &Packing, params: &AnalysisParams) -> Analysis {
+    try_analyse(packing, params).unwrap_or_else(|e| panic!("{e}"))
 }

@@ -2,8 +2,8 @@
 
 use super::ball_cut::sphere_slab_below_volume;
 use super::bins::{Bins, XBin};
-use crate::packing::Boundary;
-use crate::packing::Packing;
+use crate::machine::{OutOfMemory, try_with_capacity, try_zeroed};
+use crate::packing::{Boundary, Packing};
 
 /// Bins of width `bin` over `[0, Lx)`, each the box `x_lo..x_hi` by `0..Ly` by `0..h`; its
 /// porosity is `1 - V / ((x_hi - x_lo) Ly h)` with `V` the exact volume of sphere material in
@@ -13,12 +13,12 @@ use crate::packing::Packing;
 /// Periodic: a sphere crossing `x = 0` or `x = Lx` also fills the bins on the other side, through
 /// its images at `x -+ Lx` (one image suffices: `Lx > 4 d_max`). Walls: no sphere crosses.
 /// Empty when `h <= 0`.
-pub(super) fn profile_x(p: &Packing, bin: f64, h: f64) -> Vec<XBin> {
+pub(super) fn profile_x(p: &Packing, bin: f64, h: f64) -> Result<Vec<XBin>, OutOfMemory> {
     if h <= 0.0 || !h.is_finite() {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let bins = Bins::new(bin, p.lx);
-    let mut solid = vec![0.0f64; bins.n];
+    let mut solid: Vec<f64> = try_zeroed(bins.n, "the x profile's bins")?;
     let shifts: &[f64] = match p.boundary {
         Boundary::Periodic => &[-1.0, 0.0, 1.0],
         Boundary::Walls => &[0.0],
@@ -37,12 +37,10 @@ pub(super) fn profile_x(p: &Packing, bin: f64, h: f64) -> Vec<XBin> {
             }
         }
     }
-    solid
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let (lo, hi) = (bins.lo(i), bins.hi(i));
-            XBin { x_lo_um: lo, x_hi_um: hi, porosity: 1.0 - v / ((hi - lo) * p.ly * h) }
-        })
-        .collect()
+    let mut rows = try_with_capacity(bins.n, "the x profile's rows")?;
+    rows.extend(solid.iter().enumerate().map(|(i, v)| {
+        let (lo, hi) = (bins.lo(i), bins.hi(i));
+        XBin { x_lo_um: lo, x_hi_um: hi, porosity: 1.0 - v / ((hi - lo) * p.ly * h) }
+    }));
+    Ok(rows)
 }

@@ -3,6 +3,7 @@
 
 use super::bins::XBin;
 use super::slab_volume::ball_volume;
+use crate::machine::{OutOfMemory, try_zeroed};
 use crate::packing::Packing;
 use serde::{Deserialize, Serialize};
 
@@ -42,9 +43,16 @@ fn cell(t: f64, s: f64, n: usize) -> Option<usize> {
     (i >= 0.0 && (i as usize) < n).then_some(i as usize)
 }
 
-pub(super) fn segments(p: &Packing, s: f64, h: f64, profile_y: f64) -> Segments {
+pub(super) fn segments(
+    p: &Packing,
+    s: f64,
+    h: f64,
+    profile_y: f64,
+) -> Result<Segments, OutOfMemory> {
     let (nx, ny, nz) = (count(p.lx, s), count(p.ly, s), count(h, s));
-    let mut solid = vec![0.0f64; nx * ny * nz];
+    let cubes = nx.checked_mul(ny).and_then(|c| c.checked_mul(nz));
+    let oom = OutOfMemory { what: "the segment cubes", bytes: u64::MAX };
+    let mut solid: Vec<f64> = try_zeroed(cubes.ok_or(oom)?, "the segment cubes")?;
     if !solid.is_empty() {
         for sp in &p.spheres {
             let c = sp.center;
@@ -56,7 +64,11 @@ pub(super) fn segments(p: &Packing, s: f64, h: f64, profile_y: f64) -> Segments 
         }
     }
     let cube = s * s * s;
-    let porosity: Vec<f64> = solid.iter().map(|v| 1.0 - v / cube).collect();
+    // In place: the solid volumes become porosities.
+    let mut porosity = solid;
+    for v in &mut porosity {
+        *v = 1.0 - *v / cube;
+    }
     let mean_porosity =
         (!porosity.is_empty()).then(|| porosity.iter().sum::<f64>() / porosity.len() as f64);
 
@@ -77,7 +89,7 @@ pub(super) fn segments(p: &Packing, s: f64, h: f64, profile_y: f64) -> Segments 
             .collect(),
         None => Vec::new(),
     };
-    Segments {
+    Ok(Segments {
         edge_um: s,
         nx,
         ny,
@@ -87,5 +99,5 @@ pub(super) fn segments(p: &Packing, s: f64, h: f64, profile_y: f64) -> Segments 
         profile_y_um: profile_y,
         profile_iy,
         profile_x,
-    }
+    })
 }

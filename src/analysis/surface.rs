@@ -1,5 +1,6 @@
 //! The column surface of a bed (docs/model.md 5): its mean height and roughness.
 
+use crate::machine::{OutOfMemory, try_with_capacity, try_zeroed};
 use crate::packing::Packing;
 use serde::{Deserialize, Serialize};
 
@@ -27,17 +28,47 @@ pub(super) fn column_of(x: f64, w: f64, n: usize) -> usize {
     if i <= 0.0 { 0 } else { (i as usize).min(n - 1) }
 }
 
-pub(super) fn surface(p: &Packing, d_max: f64) -> Surface {
+/// Column counts above which a bed is analysed column by touched column rather than as a
+/// dense array: more than this many columns per sphere (plus a floor below which the array
+/// costs nothing). A 10 cm bed of a few micron spheres has 10^10 columns and a handful of
+/// spheres.
+const SPARSE_COLUMNS_PER_SPHERE: usize = 8;
+const DENSE_COLUMNS_ALWAYS: usize = 1 << 20;
+
+/// The most columns a bed of `spheres` spheres is analysed with as a dense array.
+pub(super) fn dense_limit(spheres: u64) -> u64 {
+    (DENSE_COLUMNS_ALWAYS as u64).max((SPARSE_COLUMNS_PER_SPHERE as u64).saturating_mul(spheres))
+}
+
+pub(super) fn surface(p: &Packing, d_max: f64) -> Result<Surface, OutOfMemory> {
     let nx = columns(p.lx, d_max);
     let ny = columns(p.ly, d_max);
     let (wx, wy) = (p.lx / nx as f64, p.ly / ny as f64);
-    let mut top = vec![0.0f64; nx * ny];
-    for s in &p.spheres {
-        let i = column_of(s.center.x, wx, nx) + nx * column_of(s.center.y, wy, ny);
-        top[i] = top[i].max(s.center.z + s.radius);
-    }
-    let n = top.len() as f64;
-    let mean = top.iter().sum::<f64>() / n;
-    let var = top.iter().map(|t| (t - mean) * (t - mean)).sum::<f64>() / n;
-    Surface { columns_x: nx, columns_y: ny, height_mean_um: mean, roughness_um: var.sqrt() }
+    let column = |s: &crate::packing::Sphere| {
+        column_of(s.center.x, wx, nx) as u64 + nx as u64 * column_of(s.center.y, wy, ny) as u64
+    };
+    let n_cols = nx as f64 * ny as f64;
+    let (mean, var) = if n_cols <= dense_limit(p.spheres.len() as u64) as f64 {
+        let mut top: Vec<f64> = try_zeroed(nx * ny, "the surface columns")?;
+        for s in &p.spheres {
+            let i = column(s) as usize;
+            top[i] = top[i].max(s.center.z + s.radius);
+        }
+        let n = top.len() as f64;
+        let mean = top.iter().sum::<f64>() / n;
+        (mean, top.iter().map(|t| (t - mean) * (t - mean)).sum::<f64>() / n)
+    } else {
+        // Sparse: the touched columns in column order (so the sum adds the same terms in the
+        // same order as the dense array, whose other terms are zeros); every untouched column
+        // is 0 high and adds `mean^2` to the variance.
+        let mut touched: Vec<(u64, f64)> = try_with_capacity(p.spheres.len(), "the surface columns")?;
+        touched.extend(p.spheres.iter().map(|s| (column(s), s.center.z + s.radius)));
+        touched.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)));
+        touched.dedup_by_key(|c| c.0);
+        let mean = touched.iter().map(|c| c.1).sum::<f64>() / n_cols;
+        let dev = touched.iter().map(|c| (c.1 - mean) * (c.1 - mean)).sum::<f64>();
+        let empty = n_cols - touched.len() as f64;
+        (mean, (dev + empty * mean * mean) / n_cols)
+    };
+    Ok(Surface { columns_x: nx, columns_y: ny, height_mean_um: mean, roughness_um: var.sqrt() })
 }

@@ -6,9 +6,9 @@
 //! exactly as `powderbed run JOB.json --out DIR` does, so the service's result files are the
 //! CLI's bytes (plus `packing.json`, which the CLI does not write).
 
-use crate::engine::{EngineError, Observer};
+use crate::engine::Observer;
 use crate::export::{ResultFile, write_atomic, write_packing_json, write_run_dir};
-use crate::job::JobOutput;
+use crate::job::{JobError, JobOutput};
 use crate::spec::{JobSpec, Limits, SpecError};
 use serde_json::Value;
 use std::path::Path;
@@ -36,7 +36,7 @@ pub fn run(
     spec: &JobSpec,
     seed: u64,
     observer: &mut dyn Observer,
-) -> Result<JobOutput, EngineError> {
+) -> Result<JobOutput, JobError> {
     crate::job::run_job(spec, seed, None, observer)
 }
 

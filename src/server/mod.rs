@@ -12,6 +12,7 @@
 //!
 //! Errors are one enum, `error::ApiError`, rendered as RFC 9457 problem documents.
 
+mod child;
 mod error;
 mod files;
 mod hub;
@@ -30,6 +31,7 @@ pub use model::{JobRecord, JobStatus};
 pub use routes::ROUTES;
 pub use settings::{Overrides, Settings};
 pub use startup::{Application, shutdown_signal};
+pub use child::worker_main::job_worker_main;
 pub use worker::{Runner, engine_runner};
 
 use std::path::PathBuf;

@@ -9,7 +9,7 @@ use crate::server::settings::Settings;
 use crate::server::state::{AppState, Inner};
 use crate::server::store::{JobStore, SqliteStore};
 use crate::server::telemetry;
-use crate::server::worker::{Runner, VERSION_GAP, WorkerCtx, WorkerPool, engine_runner};
+use crate::server::worker::{Executor, Runner, VERSION_GAP, WorkerCtx, WorkerPool};
 use anyhow::Context;
 use std::future::Future;
 use std::net::SocketAddr;
@@ -29,21 +29,22 @@ pub struct Application {
 }
 
 impl Application {
-    /// Builds the service with the real engine.
+    /// Builds the service: every job in a child process of `settings.worker_exe()`.
     pub async fn build(settings: Settings) -> anyhow::Result<Self> {
-        Self::build_with_runner(settings, engine_runner()).await
+        Self::build_with(settings, None, None).await
     }
 
-    /// Builds the service with `runner` in place of the engine (tests).
+    /// Builds the service with `runner` in place of the engine, run in the worker threads
+    /// (tests).
     pub async fn build_with_runner(settings: Settings, runner: Runner) -> anyhow::Result<Self> {
-        Self::build_with(settings, runner, None).await
+        Self::build_with(settings, Some(runner), None).await
     }
 
-    /// Builds the service with `runner` as engine and `store` (default: the SQLite store in
-    /// the data directory). Tests use this to inject failures.
+    /// Builds the service with `runner` (default: child processes) and `store` (default: the
+    /// SQLite store in the data directory). Tests use this to inject failures.
     pub async fn build_with(
         settings: Settings,
-        runner: Runner,
+        runner: Option<Runner>,
         store: Option<Arc<dyn JobStore>>,
     ) -> anyhow::Result<Self> {
         let data = DataDir::open(&settings.data_dir).with_context(|| {
@@ -85,7 +86,15 @@ impl Application {
             queue: queue.clone(),
             data: data.clone(),
             limits: settings.limits(),
-            runner,
+            executor: match runner {
+                Some(r) => Executor::InProcess(r),
+                None => Executor::Child {
+                    exe: settings.worker_exe().context("locating the powderbed executable")?,
+                    address_space_bytes: settings.job_address_space_bytes(),
+                },
+            },
+            max_job_time: (settings.max_job_seconds > 0)
+                .then(|| Duration::from_secs(settings.max_job_seconds)),
             rt: tokio::runtime::Handle::current(),
             alive: AtomicUsize::new(0),
             busy: AtomicUsize::new(0),

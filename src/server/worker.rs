@@ -1,11 +1,19 @@
-//! The worker pool: `workers` plain threads that pop job ids from the [`JobQueue`], run the
-//! engine, write the results directory and record the outcome.
+//! The worker pool: `workers` plain threads that pop job ids from the [`JobQueue`], run each
+//! job, publish its results directory and record the outcome.
 //!
-//! The engine runs off the async runtime; store calls from a worker use the runtime's
-//! `Handle::block_on` (legal from a non-runtime thread). A panic in a job is caught: the job
-//! becomes `failed` and the thread takes the next one.
+//! A job runs in a child process of the same binary ([`Executor::Child`], see
+//! `server::child`), supervised by its worker thread: whatever the job does to its process
+//! (an allocation refused, an abort, a signal, a runaway loop past `max_job_seconds`), the
+//! service only records why it ended. Tests that replace the engine with a stand-in run it
+//! in the worker thread instead ([`Executor::InProcess`]), where a panic is caught. Store
+//! calls from a worker use the runtime's `Handle::block_on` (legal from a non-runtime
+//! thread).
 
-use crate::engine::{EngineError, Observer, Progress};
+use crate::engine::{Observer, Progress};
+use crate::job::JobError;
+use crate::server::child::protocol::Order;
+use crate::server::child::supervise::{Ended, Stop, Supervision, run_in_child};
+use crate::server::child::worker_main::panic_message;
 use crate::job::JobOutput;
 use crate::server::files::DataDir;
 use crate::server::hub::{Hub, LiveJob, StopReason};
@@ -15,20 +23,29 @@ use crate::server::queue::JobQueue;
 use crate::server::store::JobStore;
 use crate::spec::{JobSpec, Limits};
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 use tokio::runtime::Handle;
 use uuid::Uuid;
 
-/// Runs one job to its results. The library's `job::run_job` in production; tests may
-/// wrap it (slower, or panicking) to exercise cancellation and failure paths.
+/// Runs one job to its results in the worker thread: tests wrap the library's
+/// `job::run_job` (slower, or panicking) to exercise cancellation and failure paths.
 pub type Runner =
-    Arc<dyn Fn(&JobSpec, u64, &mut dyn Observer) -> Result<JobOutput, EngineError> + Send + Sync>;
+    Arc<dyn Fn(&JobSpec, u64, &mut dyn Observer) -> Result<JobOutput, JobError> + Send + Sync>;
 
-/// The production runner.
+/// The library's `job::run_job` as a [`Runner`].
 pub fn engine_runner() -> Runner {
     Arc::new(library::run)
+}
+
+/// How a worker runs a job.
+pub enum Executor {
+    /// In a child process of `exe` (`powderbed job-worker`) with an address-space limit.
+    Child { exe: PathBuf, address_space_bytes: u64 },
+    /// In the worker thread, through a [`Runner`].
+    InProcess(Runner),
 }
 
 /// Least interval between two published progress snapshots (bounds version churn).
@@ -50,7 +67,9 @@ pub struct WorkerCtx {
     pub queue: Arc<JobQueue>,
     pub data: DataDir,
     pub limits: Limits,
-    pub runner: Runner,
+    pub executor: Executor,
+    /// Longest a job may run; `None`: no limit.
+    pub max_job_time: Option<Duration>,
     pub rt: Handle,
     /// Threads still running their loop.
     pub alive: AtomicUsize,
@@ -101,6 +120,7 @@ impl WorkerPool {
 enum Outcome {
     Done,
     Stopped,
+    TimedOut,
     Failed(String),
 }
 
@@ -136,17 +156,14 @@ fn run_job(ctx: &WorkerCtx, id: Uuid) {
         last_publish: started,
         last_save: started,
         mean_height_um: None,
+        deadline: ctx.max_job_time.map(|t| started + t),
     };
     let outcome = match catch_unwind(AssertUnwindSafe(|| execute(ctx, &rec, &mut obs))) {
         Ok(o) => o,
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Outcome::Failed(format!("internal error: the engine panicked: {what}"))
-        }
+        Err(panic) => Outcome::Failed(format!(
+            "internal error: the engine panicked: {}",
+            panic_message(&panic)
+        )),
     };
     let mut fin = obs.rec;
     let t = now();
@@ -159,7 +176,16 @@ fn run_job(ctx: &WorkerCtx, id: Uuid) {
             fin.message = Some(format!("placed {} spheres", fin.placed));
             fin.total = fin.total.max(fin.placed);
         }
-        Outcome::Failed(msg) => {
+        Outcome::TimedOut | Outcome::Failed(_) => {
+            let msg = match outcome {
+                Outcome::Failed(m) => m,
+                _ => format!(
+                    "the job ran longer than max_job_seconds ({} s) and was stopped after {} \
+                     spheres; its partial results were removed",
+                    ctx.max_job_time.map_or(0, |t| t.as_secs()),
+                    fin.placed
+                ),
+            };
             tracing::warn!(job = %id, error = %msg, "job failed");
             let _ = ctx.data.remove(id);
             fin.status = JobStatus::Failed;
@@ -207,28 +233,58 @@ fn run_job(ctx: &WorkerCtx, id: Uuid) {
 }
 
 fn execute(ctx: &WorkerCtx, rec: &JobRecord, obs: &mut JobObserver<'_>) -> Outcome {
-    let spec = match ctx.rt.block_on(ctx.store.get_spec(rec.id)) {
+    let bytes = match ctx.rt.block_on(ctx.store.get_spec(rec.id)) {
         Ok(Some(s)) => s,
         Ok(None) => return Outcome::Stopped,
         Err(e) => return Outcome::Failed(format!("could not read the job: {e}")),
     };
-    let spec = match library::parse_job(&spec, &ctx.limits) {
+    // Admitted again: the limits may have changed since it was accepted.
+    let spec = match library::parse_job(&bytes, &ctx.limits) {
         Ok(s) => s,
         Err(e) => return Outcome::Failed(format!("the stored job is no longer valid: {e}")),
     };
-    let out = match (ctx.runner)(&spec, rec.seed, obs) {
-        Ok(o) => o,
-        Err(EngineError::Cancelled { .. }) => return Outcome::Stopped,
+    let dir = match ctx.data.fresh_partial(rec.id) {
+        Ok(d) => d,
+        Err(e) => return Outcome::Failed(format!("could not write the results: {e}")),
     };
-    obs.rec.placed = out.packing.spheres.len() as u64;
-    let write = || -> std::io::Result<()> {
-        let dir = ctx.data.fresh_partial(rec.id)?;
-        library::write_results(&dir, &out)?;
-        ctx.data.publish(rec.id)
+    let ran = match &ctx.executor {
+        Executor::Child { exe, address_space_bytes } => {
+            let order = Order {
+                job: String::from_utf8_lossy(&bytes).into_owned(),
+                seed: rec.seed,
+                out_dir: dir,
+                address_space_bytes: *address_space_bytes,
+                max_particles: ctx.limits.max_particles,
+            };
+            let live = obs.live;
+            let stop =
+                || if live.stop_reason() == StopReason::None { Stop::No } else { Stop::Requested };
+            let deadline = obs.deadline;
+            let job = rec.id.to_string();
+            let sup = Supervision { exe, observer: obs, stop: &stop, deadline, job };
+            run_in_child(&order, sup)
+        }
+        Executor::InProcess(runner) => match runner(&spec, rec.seed, obs) {
+            Ok(out) => match library::write_results(&dir, &out) {
+                Ok(()) => Ended::Done { placed: out.packing.spheres.len() as u64 },
+                Err(e) => Ended::Failed(format!("could not write the results: {e}")),
+            },
+            Err(JobError::Cancelled { .. }) if obs.past_deadline() => Ended::TimedOut,
+            Err(JobError::Cancelled { .. }) => Ended::Stopped,
+            Err(JobError::OutOfMemory(e)) => Ended::Failed(format!("the job ran {e}")),
+        },
     };
-    match write() {
-        Ok(()) => Outcome::Done,
-        Err(e) => Outcome::Failed(format!("could not write the results: {e}")),
+    match ran {
+        Ended::Done { placed } => {
+            obs.rec.placed = placed;
+            match ctx.data.publish(rec.id) {
+                Ok(()) => Outcome::Done,
+                Err(e) => Outcome::Failed(format!("could not write the results: {e}")),
+            }
+        }
+        Ended::Stopped => Outcome::Stopped,
+        Ended::TimedOut => Outcome::TimedOut,
+        Ended::Failed(m) => Outcome::Failed(m),
     }
 }
 
@@ -241,6 +297,14 @@ struct JobObserver<'a> {
     last_publish: Instant,
     last_save: Instant,
     mean_height_um: Option<f64>,
+    /// When the job must stop (`max_job_seconds`).
+    deadline: Option<Instant>,
+}
+
+impl JobObserver<'_> {
+    fn past_deadline(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
 }
 
 impl Observer for JobObserver<'_> {
@@ -273,6 +337,6 @@ impl Observer for JobObserver<'_> {
     }
 
     fn is_cancelled(&self) -> bool {
-        self.live.stop_reason() != StopReason::None
+        self.live.stop_reason() != StopReason::None || self.past_deadline()
     }
 }

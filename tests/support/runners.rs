@@ -1,7 +1,8 @@
 //! Stand-ins for the engine that make timing-dependent paths deterministic: each wraps the
 //! real `job::run_job`, so a job that gets through still produces the real results.
 
-use powderbed::engine::{EngineError, Observer, Progress};
+use powderbed::engine::{Observer, Progress};
+use powderbed::job::JobError;
 use powderbed::server::Runner;
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::Duration;
@@ -29,7 +30,7 @@ impl Gate {
             let mut placed = 0;
             while !gate.is_open() {
                 if obs.is_cancelled() {
-                    return Err(EngineError::Cancelled { placed });
+                    return Err(JobError::Cancelled { placed });
                 }
                 placed = (placed + 1).min(total - 1);
                 obs.on_progress(&Progress {
@@ -51,7 +52,7 @@ pub fn slow(steps: u64) -> Runner {
     Arc::new(move |spec, seed, obs: &mut dyn Observer| {
         for placed in 0..steps {
             if obs.is_cancelled() {
-                return Err(EngineError::Cancelled { placed });
+                return Err(JobError::Cancelled { placed });
             }
             obs.on_progress(&Progress {
                 placed,
