@@ -14,7 +14,7 @@
 //! The bed's height is bounded before it exists: a count job of `n` spheres of mean volume
 //! `v` over the area `A` is at most `n v / (phi_min A) + 3 d_max` high, with `phi_min`
 //! [`PHI_MIN_ADHESIVE`] or [`PHI_MIN`]; a layer-height job stops near its height,
-//! `1.1 z + 4 d_max` bounds its top, and it places at most [`HEIGHT_JOB_SPHERES`] times its
+//! `1.1 z + 2 d_max` bounds its top, and it places at most [`HEIGHT_JOB_SPHERES`] times its
 //! estimated count.
 
 use crate::analysis::{self, AnalysisFootprint};
@@ -93,6 +93,12 @@ pub fn human_bytes(b: u64) -> String {
     if v >= 10.0 { format!("{v:.0} {unit}") } else { format!("{v:.1} {unit}") }
 }
 
+/// The least memory any job needs, bytes: a job of one sphere and its figures. A limit below
+/// it admits nothing (the service refuses to start with one).
+pub fn least_peak_bytes() -> u64 {
+    BASELINE_BYTES + WRITE_BUFFER_BYTES.max(FIGURE_RASTER_BYTES)
+}
+
 fn saturate(x: f64) -> u64 {
     if x.is_finite() && x < u64::MAX as f64 { x.max(0.0).ceil() as u64 } else { u64::MAX }
 }
@@ -125,7 +131,7 @@ impl Footprint {
         let phi_min = if spec.adhesion.is_some() { PHI_MIN_ADHESIVE } else { PHI_MIN };
         let from_count = spheres as f64 * mean_volume / (phi_min * area) + 3.0 * d_max;
         let height_um = match spec.layer_height_um {
-            Some(z) if drops.is_none() => from_count.min(1.1 * z + 4.0 * d_max),
+            Some(z) if drops.is_none() => from_count.min(1.1 * z + 2.0 * d_max),
             _ => from_count,
         };
         let bed = BedGeometry {
@@ -211,9 +217,14 @@ impl Footprint {
         BASELINE_BYTES.saturating_add(self.sum(&[Phase::Figures]))
     }
 
-    /// The larger of the two processes' peaks: what `max_memory_bytes` bounds.
-    pub fn peak_bytes(&self) -> u64 {
-        self.job_peak_bytes().max(self.figures_peak_bytes())
+    /// The larger of the two processes' peaks (the job's alone without `figures`): what
+    /// `max_memory_bytes` bounds.
+    pub fn peak_bytes(&self, figures: bool) -> u64 {
+        if figures {
+            self.job_peak_bytes().max(self.figures_peak_bytes())
+        } else {
+            self.job_peak_bytes()
+        }
     }
 
     /// The job's work in sphere depositions: the spheres, and the profiles' crossings at
@@ -223,8 +234,8 @@ impl Footprint {
     }
 
     /// The largest part of the process that peaks.
-    fn largest(&self) -> &Part {
-        let job = self.job_peak_bytes() >= self.figures_peak_bytes();
+    fn largest(&self, figures: bool) -> &Part {
+        let job = !figures || self.job_peak_bytes() >= self.figures_peak_bytes();
         let dep = self.sum(&[Phase::Deposition]) >= self.sum(&[Phase::Analysis]);
         let in_peak = |p: &&Part| match p.phase {
             Phase::Job => job,
@@ -240,9 +251,9 @@ impl Footprint {
     /// more than depositing `limits.max_particles` spheres.
     pub fn check(&self, limits: &Limits) -> Result<(), ValidationErrors> {
         let mut problems = Vec::new();
-        let peak = self.peak_bytes();
+        let peak = self.peak_bytes(limits.figures);
         if peak > limits.max_memory_bytes {
-            let p = self.largest();
+            let p = self.largest(limits.figures);
             let pointer = if p.pointer.is_empty() { self.count_pointer } else { p.pointer };
             problems.push(FieldError {
                 pointer: pointer.into(),
@@ -320,6 +331,7 @@ mod tests {
         );
         let (fs, fb) = (Footprint::of(&small, None), Footprint::of(&big, None));
         assert!(fs.check(&Limits::default()).is_ok());
+        assert!(fs.peak_bytes(true) > fs.peak_bytes(false), "the figures' rasters count");
         assert!(fs.job_peak_bytes() < 64 << 20, "{}", human_bytes(fs.job_peak_bytes()));
         assert!(fb.job_peak_bytes() > fs.job_peak_bytes() + 48_000_000);
         // A million spheres is refused under a 50 MB limit, for its spheres.

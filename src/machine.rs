@@ -34,6 +34,14 @@ pub fn default_job_memory_bytes(workers: usize) -> u64 {
     (memory_bytes() as f64 * JOB_MEMORY_SHARE / workers.max(1) as f64) as u64
 }
 
+/// This process's peak resident memory so far (`VmHWM`), bytes; `None` off Linux.
+pub fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
 /// An allocation the machine refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("out of memory: {what} needs {}", crate::budget::human_bytes(*.bytes))]

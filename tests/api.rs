@@ -13,6 +13,8 @@
 //! - `recovery`: shutdown requeues, restart finishes; unwritable data directory.
 //! - `binary`: the real binary: start, SIGTERM, kill -9 mid-job and restart; served files
 //!   equal `powderbed run`'s.
+//! - `limits`: jobs over the memory or work limit refused naming their field; a job out of
+//!   memory, past `max_job_seconds` or dismissed ends alone in its own process.
 //! - `load`: 50 concurrent clients polling while jobs run.
 
 mod support;
@@ -31,6 +33,8 @@ mod errors;
 mod events;
 #[path = "server/lifecycle.rs"]
 mod lifecycle;
+#[path = "server/limits.rs"]
+mod limits;
 #[path = "server/load.rs"]
 mod load;
 #[path = "server/openapi.rs"]

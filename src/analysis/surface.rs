@@ -61,7 +61,8 @@ pub(super) fn surface(p: &Packing, d_max: f64) -> Result<Surface, OutOfMemory> {
         // Sparse: the touched columns in column order (so the sum adds the same terms in the
         // same order as the dense array, whose other terms are zeros); every untouched column
         // is 0 high and adds `mean^2` to the variance.
-        let mut touched: Vec<(u64, f64)> = try_with_capacity(p.spheres.len(), "the surface columns")?;
+        let mut touched: Vec<(u64, f64)> =
+            try_with_capacity(p.spheres.len(), "the surface columns")?;
         touched.extend(p.spheres.iter().map(|s| (column(s), s.center.z + s.radius)));
         touched.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)));
         touched.dedup_by_key(|c| c.0);

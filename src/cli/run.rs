@@ -40,6 +40,7 @@ impl RunArgs {
             max_particles: self.max_particles,
             max_memory_bytes: self.max_memory_mb.map_or(d.max_memory_bytes, |mb| mb * 1_000_000),
             memory_setting: "--max-memory-mb",
+            figures: false,
         }
     }
 }
@@ -118,8 +119,9 @@ pub fn run(a: RunArgs) -> ExitCode {
     }
     let s = &out.summary;
     let fmt = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.4}"));
+    let peak = crate::machine::peak_rss_bytes().map_or("n/a".into(), crate::budget::human_bytes);
     eprintln!(
-        "{} spheres, seed {}, bulk porosity {}, apparent porosity {}, surface {:.2} +- {:.2} um, {:.0} spheres/s -> {}",
+        "{} spheres, seed {}, bulk porosity {}, apparent porosity {}, surface {:.2} +- {:.2} um, {:.0} spheres/s, peak memory {peak} -> {}",
         s.particles,
         seed,
         fmt(s.porosity_bulk),

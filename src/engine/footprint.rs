@@ -1,8 +1,8 @@
 //! What the engine's structures of one deposition occupy at their peak, estimated from the
 //! bed's geometry alone (before anything is allocated), for the job's memory budget
-//! (`crate::budget`). Each figure is an upper bound of the heap the structure holds, growth
-//! slack included, and is kept true when the structures change: the budget's tests compare
-//! it with the measured peak of real runs.
+//! (`crate::budget`). Each figure is an upper bound of the resident heap the structure holds
+//! (spare capacity that is never written takes no memory), and is kept true when the
+//! structures change: the budget's tests compare it with the measured peak of real runs.
 
 use super::grid;
 use crate::packing::{BedGeometry, Sphere, surface_columns};
@@ -20,10 +20,9 @@ pub struct EngineFootprint {
 
 /// The footprint of depositing `bed`.
 pub fn footprint(bed: &BedGeometry) -> EngineFootprint {
-    let n = bed.spheres as f64;
-    // The sphere vector is reserved once for the job's count; a layer-height job may
-    // outgrow it and double.
-    let spheres = 2.0 * n * std::mem::size_of::<Sphere>() as f64;
+    // The sphere vector is reserved for the job's count (its spare capacity is never
+    // written, so it is not resident).
+    let spheres = bed.spheres as f64 * std::mem::size_of::<Sphere>() as f64;
     let grid =
         grid::footprint_bytes(bed.lx, bed.ly, bed.d_min, bed.d_max, bed.spheres, bed.height_um);
     let cols =

@@ -261,10 +261,11 @@ impl HGrid {
 }
 
 /// An upper bound of the bytes a grid over an `lx x ly` bed of diameters in `[d_min, d_max]`
-/// holds at its peak, before any is built (for the job's memory budget): per level, the
-/// column tops and every layer of cell heads up to `height` (micrometres) with the growth
-/// slack of `insert` (an eighth, and a `Vec`'s doubling), and four bytes of link per sphere
-/// (doubling too). Every level is counted, as if every size class were drawn.
+/// holds resident at its peak, before any is built (for the job's memory budget): per level,
+/// the column tops and every layer of cell heads up to `height` (micrometres) with the
+/// eighth of growth slack that `insert` adds, and four bytes of link per sphere. Every level
+/// is counted as if it were filled to the top. A `Vec`'s spare capacity is not counted: it is
+/// never written, so it takes no memory.
 pub fn footprint_bytes(
     lx: Real,
     ly: Real,
@@ -275,12 +276,12 @@ pub fn footprint_bytes(
 ) -> f64 {
     let ratio = (d_max / d_min).max(1.0);
     let n_levels = (det::log2(ratio).floor() as usize + 1).min(24);
-    let mut bytes = 2.0 * 4.0 * spheres as f64;
+    let mut bytes = 4.0 * spheres as f64;
     for k in 0..n_levels {
         let s = d_max / (1u64 << k) as Real;
         let cols = (lx / s).floor().max(1.0) * (ly / s).floor().max(1.0);
         let layers = (height / s).floor() + 2.0;
-        bytes += 4.0 * cols + 2.0 * 4.0 * cols * layers * 1.125;
+        bytes += 4.0 * cols + 4.0 * cols * layers * 1.125;
     }
     bytes
 }

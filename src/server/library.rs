@@ -32,11 +32,7 @@ pub fn job_schema() -> Value {
 }
 
 /// Runs the job to its results (deposition, analysis, summary).
-pub fn run(
-    spec: &JobSpec,
-    seed: u64,
-    observer: &mut dyn Observer,
-) -> Result<JobOutput, JobError> {
+pub fn run(spec: &JobSpec, seed: u64, observer: &mut dyn Observer) -> Result<JobOutput, JobError> {
     crate::job::run_job(spec, seed, None, observer)
 }
 

@@ -27,11 +27,11 @@ pub mod store;
 mod telemetry;
 mod worker;
 
+pub use child::worker_main::job_worker_main;
 pub use model::{JobRecord, JobStatus};
 pub use routes::ROUTES;
 pub use settings::{Overrides, Settings};
 pub use startup::{Application, shutdown_signal};
-pub use child::worker_main::job_worker_main;
 pub use worker::{Runner, engine_runner};
 
 use std::path::PathBuf;

@@ -129,6 +129,7 @@ impl Settings {
             max_particles: self.max_particles,
             max_memory_bytes: self.max_job_memory_bytes(),
             memory_setting: "max_job_memory_mb",
+            figures: true,
         }
     }
 

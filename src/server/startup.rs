@@ -47,6 +47,13 @@ impl Application {
         runner: Option<Runner>,
         store: Option<Arc<dyn JobStore>>,
     ) -> anyhow::Result<Self> {
+        let least = crate::budget::least_peak_bytes();
+        anyhow::ensure!(
+            settings.max_job_memory_bytes() >= least,
+            "max_job_memory_mb = {} admits no job: the least a job needs is about {} MB",
+            settings.max_job_memory_mb,
+            least.div_ceil(1_000_000)
+        );
         let data = DataDir::open(&settings.data_dir).with_context(|| {
             format!("data directory {} is not writable", settings.data_dir.display())
         })?;

@@ -11,10 +11,10 @@
 
 use crate::engine::{Observer, Progress};
 use crate::job::JobError;
+use crate::job::JobOutput;
 use crate::server::child::protocol::Order;
 use crate::server::child::supervise::{Ended, Stop, Supervision, run_in_child};
 use crate::server::child::worker_main::panic_message;
-use crate::job::JobOutput;
 use crate::server::files::DataDir;
 use crate::server::hub::{Hub, LiveJob, StopReason};
 use crate::server::library;

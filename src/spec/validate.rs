@@ -33,6 +33,9 @@ pub struct Limits {
     /// The setting that sets `max_memory_bytes`, named when a job is refused for it
     /// (`max_job_memory_mb` in the service, `--max-memory-mb` on the command line).
     pub memory_setting: &'static str,
+    /// Whether the job's figures may be rendered, so that their process counts against
+    /// `max_memory_bytes` too (the service: always; the command line: with `--figures`).
+    pub figures: bool,
 }
 
 /// The default of [`Limits::max_particles`].
@@ -44,6 +47,7 @@ impl Default for Limits {
             max_particles: DEFAULT_MAX_PARTICLES,
             max_memory_bytes: crate::machine::default_job_memory_bytes(1),
             memory_setting: "max_job_memory_mb",
+            figures: true,
         }
     }
 }

@@ -5,13 +5,18 @@
 //!   rest kinds, ballistic deposition) with the invariant checker on every bed;
 //! - `degenerate`: hand-built drops for the event solvers' degenerate cases;
 //! - `determinism`: same seed, same bytes; other seed, other packing;
+//! - `fuzz`: thousands of random and mutated jobs through admission and a capped run;
 //! - `observer`: progress reports and cooperative cancellation;
 //! - `robustness`: the rarer paths (strong adhesion, walls, broad distributions);
-//! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input.
+//! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input;
+//! - `budget`: jobs over the memory budget exit 2 naming their field; the estimate against
+//!   the measured peak of real runs.
 
+mod budget;
 mod cli;
 mod degenerate;
 mod determinism;
+mod fuzz;
 mod observer;
 mod robustness;
 mod support;

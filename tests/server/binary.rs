@@ -18,9 +18,15 @@ struct Server {
 impl Server {
     /// Starts the binary on a free port; reads the address from its log.
     fn start(data_dir: &Path) -> Server {
+        Self::start_with(data_dir, &[])
+    }
+
+    /// [`Server::start`] with more environment variables.
+    fn start_with(data_dir: &Path, env: &[(&str, &str)]) -> Server {
         let mut child = Command::new(env!("CARGO_BIN_EXE_powderbed"))
             .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
             .arg(data_dir)
+            .envs(env.iter().copied())
             .env("POWDERBED_WORKERS", "1")
             .env("POWDERBED_SHUTDOWN_DEADLINE_S", "5")
             .env("POWDERBED_LOG_FORMAT", "json")
@@ -217,4 +223,62 @@ async fn served_files_equal_what_powderbed_run_writes() {
         v.as_object_mut().unwrap().remove("spheres_per_s");
     }
     assert_eq!(served, written);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_job_whose_process_keeps_dying_fails_after_max_attempts_and_the_server_serves() {
+    // The service is killed (SIGKILL: as by the out-of-memory killer or a power cut) while
+    // the job runs, max_attempts = 3 times; at the next start the job is failed, not rerun.
+    let dir = tempfile::tempdir().unwrap();
+    let long = serde_json::json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
+        "box": {"x_um": 3000, "y_um": 3000}, "particles": 5_000_000, "seed": 9});
+    let mut id = String::new();
+    for attempt in 1..=3 {
+        let mut server = Server::start(dir.path());
+        if attempt == 1 {
+            id = server.submit(&long).await;
+        }
+        let seen = server
+            .wait_for(&id, |d| d["status"] == "running" && d["placed"].as_u64().unwrap_or(0) > 0)
+            .await;
+        assert_eq!(seen["attempts"], attempt, "{seen}");
+        server.child.kill().unwrap();
+        server.child.wait().unwrap();
+    }
+    let server = Server::start(dir.path());
+    let doc = server.get_json(&format!("/jobs/{id}")).await;
+    assert_eq!(doc["status"], "failed", "{doc}");
+    let msg = doc["message"].as_str().unwrap();
+    assert!(msg.contains("ended 3 times") && msg.contains("max_attempts = 3"), "{msg}");
+    // It stays failed, and the server runs other jobs.
+    let other = server.submit(&job(400, 1)).await;
+    server.wait_for(&other, |d| d["status"] == "successful").await;
+    assert_eq!(server.get_json(&format!("/jobs/{id}")).await["status"], "failed");
+    assert_eq!(server.get_json("/ready").await["status"], "ready");
+    // No job process outlived the servers that were killed: every `job-worker` alive has a
+    // parent that is a server (this test process, or a `powderbed serve`).
+    let cmdline = |pid: &str| {
+        std::fs::read(format!("/proc/{pid}/cmdline"))
+            .map(|c| String::from_utf8_lossy(&c).replace('\0', " "))
+            .unwrap_or_default()
+    };
+    let me = std::process::id().to_string();
+    let orphans: Vec<String> = std::fs::read_dir("/proc")
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|pid| pid.bytes().all(|b| b.is_ascii_digit()))
+        .filter(|pid| cmdline(pid).contains(" job-worker"))
+        .filter_map(|pid| {
+            let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+            let ppid = status
+                .lines()
+                .find(|l| l.starts_with("PPid:"))?
+                .split_whitespace()
+                .nth(1)?
+                .to_string();
+            (ppid != me && !cmdline(&ppid).contains(" serve "))
+                .then(|| format!("{pid} (parent {ppid})"))
+        })
+        .collect();
+    assert!(orphans.is_empty(), "job processes outlived their service: {orphans:?}");
 }

@@ -65,9 +65,8 @@ pub async fn spawn_with_store(
     settings: Settings,
     store: std::sync::Arc<dyn powderbed::server::store::JobStore>,
 ) -> TestApp {
-    let app = Application::build_with(settings, None, Some(store))
-        .await
-        .expect("the service builds");
+    let app =
+        Application::build_with(settings, None, Some(store)).await.expect("the service builds");
     start(app)
 }
 

@@ -155,7 +155,8 @@ pub fn run_in_child(order: &Order, sup: Supervision<'_>) -> Ended {
     if let Some(why) = killed_for.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return why;
     }
-    let tail: Vec<String> = tail.lock().unwrap_or_else(|e| e.into_inner()).iter().cloned().collect();
+    let tail: Vec<String> =
+        tail.lock().unwrap_or_else(|e| e.into_inner()).iter().cloned().collect();
     explain(last, status, &tail, order.address_space_bytes)
 }
 

@@ -92,16 +92,23 @@ fn run(order: &Order, cancel: Arc<AtomicBool>) -> Report {
     };
     let spec = match JobSpec::from_json(order.job.as_bytes(), &limits) {
         Ok(s) => s,
-        Err(e) => return Report::Failed { reason: format!("the stored job is no longer valid: {e}") },
+        Err(e) => {
+            return Report::Failed { reason: format!("the stored job is no longer valid: {e}") };
+        }
     };
     let mut obs = PipeObserver { cancel };
     let ran = catch_unwind(AssertUnwindSafe(|| {
         let out = run_job(&spec, order.seed, None, &mut obs)?;
-        Ok::<_, JobError>((out.packing.spheres.len() as u64, library::write_results(&order.out_dir, &out)))
+        Ok::<_, JobError>((
+            out.packing.spheres.len() as u64,
+            library::write_results(&order.out_dir, &out),
+        ))
     }));
     match ran {
         Ok(Ok((placed, Ok(())))) => Report::Done { placed },
-        Ok(Ok((_, Err(e)))) => Report::Failed { reason: format!("could not write the results: {e}") },
+        Ok(Ok((_, Err(e)))) => {
+            Report::Failed { reason: format!("could not write the results: {e}") }
+        }
         Ok(Err(JobError::Cancelled { placed })) => Report::Cancelled { placed },
         Ok(Err(JobError::OutOfMemory(e))) => Report::Failed {
             reason: format!(

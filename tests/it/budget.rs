@@ -1,0 +1,112 @@
+//! The memory budget from the command line: jobs over it exit 2 naming their field, and the
+//! estimate bounds the measured peak of real runs from above, within a factor of
+//! [`ESTIMATE_FACTOR`].
+
+use powderbed::budget::Footprint;
+use std::process::Command;
+
+/// The estimate of a job's peak memory is never below the measured peak, and at most this
+/// many times it (the estimate assumes the loosest bed, the finest bins the distribution
+/// allows, every grid level filled and every vector doubled).
+const ESTIMATE_FACTOR: f64 = 4.0;
+
+fn powderbed() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_powderbed"))
+}
+
+/// Runs `powderbed run` on `job` with `args`; returns (exit code, stderr).
+fn run(job: &str, args: &[&str]) -> (i32, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("job.json");
+    std::fs::write(&path, job).unwrap();
+    let out = powderbed()
+        .arg("run")
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .args(args)
+        .output()
+        .unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn jobs_over_the_budget_exit_2_naming_their_field() {
+    let cases = [
+        (
+            r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":200,"y_um":200},"particles":1000,"analysis":{"bin_um":1e-7}}"#,
+            "/analysis/bin_um: the job needs about",
+        ),
+        (
+            r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":200,"y_um":200},"particles":1000,"analysis":{"segment_um":1e-4}}"#,
+            "/analysis/segment_um: the job needs about",
+        ),
+        (
+            r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":4000,"y_um":4000},"particles":2000000}"#,
+            "/particles: the job needs about",
+        ),
+    ];
+    for (job, expected) in cases {
+        let (code, err) = run(job, &["--max-memory-mb", "100"]);
+        assert_eq!(code, 2, "{job}: {err}");
+        assert!(err.contains(expected), "{job}: {err}");
+        assert!(err.contains("the limit is 100 MB (--max-memory-mb)"), "{err}");
+        assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err}");
+    }
+}
+
+/// The measured peak of `powderbed run` from its last line (`peak memory 12 MB`), bytes.
+fn measured_peak(stderr: &str) -> f64 {
+    let s = stderr.rsplit("peak memory ").next().unwrap();
+    let mut words = s.split_whitespace();
+    let v: f64 = words.next().unwrap().parse().unwrap();
+    let unit = match words.next().unwrap().trim_end_matches(',') {
+        "kB" => 1e3,
+        "MB" => 1e6,
+        "GB" => 1e9,
+        u => panic!("unit {u}"),
+    };
+    v * unit
+}
+
+#[test]
+fn the_estimate_bounds_the_measured_peak_within_its_factor() {
+    let preset = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/configs/jobs/paper-904L-16um.json"
+    ))
+    .unwrap();
+    let jobs = [
+        // A single sphere: the baseline.
+        r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":100,"y_um":100},"particles":1,"seed":1}"#.to_string(),
+        // The sphere records dominate.
+        r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":1500,"y_um":1500},"particles":400000,"seed":1}"#.to_string(),
+        // Walls and a layer height.
+        r#"{"psd":{"kind":"uniform","min_um":5,"max_um":15},"box":{"x_um":600,"y_um":600,"z_um":150},"boundary":"walls","seed":2}"#.to_string(),
+        // Adhesion, a lognormal powder: the paper's 904L layer.
+        preset,
+        // The analysis dominates: two million x bins.
+        r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":200,"y_um":200},"particles":100,"seed":1,"analysis":{"bin_um":1e-4}}"#.to_string(),
+    ];
+    for job in &jobs {
+        let spec =
+            powderbed::spec::JobSpec::from_json(job.as_bytes(), &Default::default()).unwrap();
+        let estimate = Footprint::of(&spec, None).job_peak_bytes() as f64;
+        let (code, err) = run(job, &[]);
+        assert_eq!(code, 0, "{err}");
+        let measured = measured_peak(&err);
+        eprintln!(
+            "estimate {:.1} MB, measured {:.1} MB: {job:.60}",
+            estimate / 1e6,
+            measured / 1e6
+        );
+        assert!(
+            estimate >= measured,
+            "the estimate {estimate} is below the peak {measured}: {job}"
+        );
+        assert!(
+            estimate <= ESTIMATE_FACTOR * measured,
+            "the estimate {estimate} is over {ESTIMATE_FACTOR} times the peak {measured}: {job}"
+        );
+    }
+}
