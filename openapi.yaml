@@ -526,7 +526,7 @@ components:
       description: OGC API - Processes statusInfo, with powderbed's progress members.
       type: object
       required: [jobID, processID, type, status, message, progress, placed, total,
-                 created, started, finished, updated, eta_s, seed, links]
+                 created, started, finished, updated, eta_s, seed, attempts, links]
       properties:
         jobID: {type: string, format: uuid}
         processID: {type: string, const: deposition}
@@ -547,6 +547,7 @@ components:
         updated: {type: string, format: date-time}
         eta_s: {type: [number, "null"], description: Seconds left at the current rate.}
         seed: {type: integer, minimum: 0, description: The effective seed (named or drawn).}
+        attempts: {type: integer, minimum: 0, description: "Times the job was started; a job whose process keeps ending with the service's is failed after max_attempts."}
         links: {$ref: "#/components/schemas/Links"}
     ProgressEvent:
       description: Data of an SSE `progress` event.
