@@ -579,7 +579,7 @@ components:
     Summary:
       description: The run summary, the CLI's summary.json.
       type: object
-      required: [engine_version, seed, particles, elapsed_s]
+      required: [engine_version, seed, particles, elapsed_s, timings_s]
       properties:
         engine_version: {type: string}
         seed: {type: integer}
@@ -589,7 +589,15 @@ components:
         porosity_apparent: {type: [number, "null"]}
         surface_height_mean_um: {type: number}
         surface_roughness_um: {type: number}
-        elapsed_s: {type: number}
+        elapsed_s: {type: number, description: Seconds of the deposition.}
+        timings_s:
+          description: Wall-clock seconds of each phase of the job.
+          type: object
+          required: [deposition, analysis, write]
+          properties:
+            deposition: {type: number, minimum: 0}
+            analysis: {type: number, minimum: 0}
+            write: {type: number, minimum: 0, description: Every result file but summary.json.}
         spheres_per_s: {type: [number, "null"]}
     PackingJson:
       type: object

@@ -57,7 +57,8 @@ pub fn run_job(
     let start = Instant::now();
     let (packing, stats) = deposit_with_stats(spec, seed, drops, observer)?;
     let elapsed = start.elapsed().as_secs_f64();
+    let analysed = Instant::now();
     let analysis = try_analyse(&packing, &spec.analysis)?;
-    let summary = Summary::new(&analysis, seed, elapsed);
+    let summary = Summary::new(&analysis, seed, elapsed, analysed.elapsed().as_secs_f64());
     Ok(JobOutput { packing, analysis, summary, stats })
 }

@@ -14,6 +14,7 @@
 //! `atomic` (write-to-temp, fsync, rename), `run_dir`.
 
 mod atomic;
+mod decimal;
 mod packing_csv;
 mod packing_json;
 mod porosity;
@@ -29,7 +30,7 @@ pub use packing_json::{
 };
 pub use porosity::{Axis, write_porosity_csv, write_porosity_json};
 pub use run_dir::{RUN_DIR_FILES, ResultFile, write_run_dir};
-pub use summary::Summary;
+pub use summary::{Summary, Timings};
 
 /// Rows the whole-file packing writers render per buffer before handing it to the writer:
 /// large enough to amortise the `write_all`, small enough to stay in cache (~0.5 MB).

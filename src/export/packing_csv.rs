@@ -1,6 +1,7 @@
 //! The packing as CSV: `id,x_um,y_um,z_um,radius_um,rest,contacts`, one row per sphere in drop
 //! order, `id` from 0, `rest` the lowercase kind name.
 
+use super::decimal::{push_f64, push_uint};
 use crate::packing::Packing;
 use std::io::{self, Write};
 use std::ops::Range;
@@ -18,18 +19,16 @@ pub fn packing_csv_rows(p: &Packing, range: Range<usize>, out: &mut Vec<u8>) {
     let first = range.start;
     for (k, s) in p.spheres[range].iter().enumerate() {
         let c = s.center;
-        // Writing into a Vec cannot fail.
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{}",
-            first + k,
-            c.x,
-            c.y,
-            c.z,
-            s.radius,
-            s.rest.as_str(),
-            s.contacts
-        );
+        push_uint(out, (first + k) as u64);
+        for v in [c.x, c.y, c.z, s.radius] {
+            out.push(b',');
+            push_f64(out, v);
+        }
+        out.push(b',');
+        out.extend_from_slice(s.rest.as_str().as_bytes());
+        out.push(b',');
+        push_uint(out, u64::from(s.contacts));
+        out.push(b'\n');
     }
 }
 

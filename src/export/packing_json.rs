@@ -2,6 +2,7 @@
 //! `{"spheres":[{"id":0,"x_um":..,"y_um":..,"z_um":..,"radius_um":..,"rest":"floor","contacts":3},...]}`
 //! streamed row by row.
 
+use super::decimal::{push_f64, push_uint};
 use crate::packing::Packing;
 use std::io::{self, Write};
 use std::ops::Range;
@@ -20,7 +21,7 @@ pub fn packing_json_tail() -> &'static str {
 /// the engine, but JSON has no NaN).
 fn number(out: &mut Vec<u8>, v: f64) {
     if v.is_finite() {
-        let _ = write!(out, "{v}");
+        push_f64(out, v);
     } else {
         out.extend_from_slice(b"null");
     }
@@ -37,7 +38,9 @@ pub fn packing_json_rows(p: &Packing, range: Range<usize>, out: &mut Vec<u8>) {
         if id > 0 {
             out.push(b',');
         }
-        let _ = write!(out, "{{\"id\":{id},\"x_um\":");
+        out.extend_from_slice(b"{\"id\":");
+        push_uint(out, id as u64);
+        out.extend_from_slice(b",\"x_um\":");
         number(out, s.center.x);
         out.extend_from_slice(b",\"y_um\":");
         number(out, s.center.y);
@@ -45,7 +48,11 @@ pub fn packing_json_rows(p: &Packing, range: Range<usize>, out: &mut Vec<u8>) {
         number(out, s.center.z);
         out.extend_from_slice(b",\"radius_um\":");
         number(out, s.radius);
-        let _ = write!(out, ",\"rest\":\"{}\",\"contacts\":{}}}", s.rest.as_str(), s.contacts);
+        out.extend_from_slice(b",\"rest\":\"");
+        out.extend_from_slice(s.rest.as_str().as_bytes());
+        out.extend_from_slice(b"\",\"contacts\":");
+        push_uint(out, u64::from(s.contacts));
+        out.push(b'}');
     }
 }
 

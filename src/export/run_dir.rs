@@ -21,13 +21,14 @@ pub enum ResultFile {
     PackingJson,
 }
 
-/// The files [`write_run_dir`] writes, in the order it writes them.
+/// The files [`write_run_dir`] writes, in the order it writes them: the summary last, with
+/// the time the others took.
 pub const RUN_DIR_FILES: [ResultFile; 5] = [
     ResultFile::PackingCsv,
-    ResultFile::Summary,
     ResultFile::PorosityJson,
     ResultFile::PorosityZ,
     ResultFile::PorosityX,
+    ResultFile::Summary,
 ];
 
 impl ResultFile {
@@ -57,16 +58,24 @@ impl ResultFile {
 }
 
 /// Creates `dir` (and its parents) if needed and writes [`RUN_DIR_FILES`] into it:
-/// the packing CSV, the summary (pretty JSON), the porosity document and the z and x profiles.
-/// Each file is replaced atomically; a failure leaves the files written so far in place.
+/// the packing CSV, the porosity document, the z and x profiles and the summary (pretty
+/// JSON), whose `timings_s.write` is its own value (time already spent on other files) plus
+/// the seconds this call spent on the others. Each file is replaced atomically; a failure
+/// leaves the files written so far in place.
 pub fn write_run_dir(
     dir: &Path,
     packing: &Packing,
     analysis: &Analysis,
     summary: &Summary,
 ) -> io::Result<()> {
+    let started = std::time::Instant::now();
     std::fs::create_dir_all(dir)?;
+    let mut summary = summary.clone();
     for file in RUN_DIR_FILES {
+        if file == ResultFile::Summary {
+            summary.timings_s.write += started.elapsed().as_secs_f64();
+        }
+        let summary = &summary;
         write_atomic(&dir.join(file.name()), |w| match file {
             ResultFile::PackingCsv => write_packing_csv(packing, w),
             ResultFile::Summary => {

@@ -33,13 +33,26 @@ pub struct Summary {
     pub rest_counts: RestCounts,
     /// Wall-clock seconds of the deposition.
     pub elapsed_s: f64,
+    /// Where the job's time went, wall-clock seconds by phase.
+    pub timings_s: Timings,
     /// `particles / elapsed_s`; `null` when `elapsed_s` is not positive.
     pub spheres_per_s: Option<f64>,
 }
 
+/// Wall-clock seconds of a job's phases.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Dropping the spheres (the engine).
+    pub deposition: f64,
+    /// Porosity, surface, profiles, segments, coordination.
+    pub analysis: f64,
+    /// Writing the result files (every file of the run directory but `summary.json`).
+    pub write: f64,
+}
+
 impl Summary {
-    /// The summary of an analysed run.
-    pub fn new(analysis: &Analysis, seed: u64, elapsed_s: f64) -> Summary {
+    /// The summary of an analysed run; `timings_s.write` is filled in by the writer.
+    pub fn new(analysis: &Analysis, seed: u64, elapsed_s: f64, analysis_s: f64) -> Summary {
         let a = analysis;
         Summary {
             engine_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -62,6 +75,7 @@ impl Summary {
             coordination_bulk: a.coordination.coordination_bulk,
             rest_counts: a.rest_counts,
             elapsed_s,
+            timings_s: Timings { deposition: elapsed_s, analysis: analysis_s, write: 0.0 },
             spheres_per_s: (elapsed_s > 0.0).then(|| a.particles as f64 / elapsed_s),
         }
     }

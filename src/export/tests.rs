@@ -121,13 +121,13 @@ fn json_is_valid_and_chunks_concatenate_to_the_whole() {
 fn summary_carries_the_analysis_and_round_trips() {
     let p = awkward_packing(50);
     let a = analyse(&p, &AnalysisParams::default());
-    let s = Summary::new(&a, 42, 0.5);
+    let s = Summary::new(&a, 42, 0.5, 0.1);
     assert_eq!(s.particles, 50);
     assert_eq!(s.spheres_per_s, Some(100.0));
     assert_eq!(s.seed, 42);
     assert_eq!(s.engine_version, env!("CARGO_PKG_VERSION"));
     assert_eq!(s.rest_counts.floor, 10);
-    assert_eq!(Summary::new(&a, 1, 0.0).spheres_per_s, None);
+    assert_eq!(Summary::new(&a, 1, 0.0, 0.0).spheres_per_s, None);
     let text = serde_json::to_string_pretty(&s).unwrap();
     let back: Summary = serde_json::from_str(&text).unwrap();
     assert_eq!(back.seed, 42);
@@ -194,7 +194,7 @@ fn run_dir_holds_every_file_and_no_temp_file() {
     let dir = tmp.path().join("runs/job-1");
     let p = awkward_packing(120);
     let a = analyse(&p, &AnalysisParams::default());
-    let s = Summary::new(&a, 7, 1.5);
+    let s = Summary::new(&a, 7, 1.5, 0.2);
     write_run_dir(&dir, &p, &a, &s).unwrap();
     for name in RUN_DIR_FILES.map(|f| f.name()) {
         let meta = std::fs::metadata(dir.join(name)).unwrap();
@@ -208,6 +208,10 @@ fn run_dir_holds_every_file_and_no_temp_file() {
     let back: Summary =
         serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(back.seed, 7);
+    // The summary, written last, says how long the deposition, the analysis and the other
+    // files took.
+    assert_eq!((back.timings_s.deposition, back.timings_s.analysis), (1.5, 0.2));
+    assert!(back.timings_s.write > 0.0 && back.timings_s.write < 60.0, "{:?}", back.timings_s);
     let mut csv = Vec::new();
     write_packing_csv(&p, &mut csv).unwrap();
     assert_eq!(std::fs::read(dir.join("packing.csv")).unwrap(), csv);

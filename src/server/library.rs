@@ -36,8 +36,15 @@ pub fn run(spec: &JobSpec, seed: u64, observer: &mut dyn Observer) -> Result<Job
     crate::job::run_job(spec, seed, None, observer)
 }
 
-/// Writes the run directory `dir`: `write_run_dir`'s files plus `packing.json`.
+/// Writes the run directory `dir`: `packing.json`, then `write_run_dir`'s files.
 pub fn write_results(dir: &Path, out: &JobOutput) -> std::io::Result<()> {
-    write_run_dir(dir, &out.packing, &out.analysis, &out.summary)?;
-    write_atomic(&dir.join(ResultFile::PackingJson.name()), |w| write_packing_json(&out.packing, w))
+    // `packing.json` first, so the summary, written last, counts it in `timings_s.write`.
+    let started = std::time::Instant::now();
+    std::fs::create_dir_all(dir)?;
+    write_atomic(&dir.join(ResultFile::PackingJson.name()), |w| {
+        write_packing_json(&out.packing, w)
+    })?;
+    let mut summary = out.summary.clone();
+    summary.timings_s.write = started.elapsed().as_secs_f64();
+    write_run_dir(dir, &out.packing, &out.analysis, &summary)
 }

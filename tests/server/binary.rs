@@ -221,6 +221,7 @@ async fn served_files_equal_what_powderbed_run_writes() {
     for v in [&mut served, &mut written] {
         v.as_object_mut().unwrap().remove("elapsed_s");
         v.as_object_mut().unwrap().remove("spheres_per_s");
+        v.as_object_mut().unwrap().remove("timings_s");
     }
     assert_eq!(served, written);
 }

@@ -45,6 +45,11 @@ async fn full_lifecycle_results_equal_the_cli_run_directory() {
     for k in ["seed", "porosity_bulk", "porosity_apparent", "surface_height_mean_um"] {
         assert_eq!(res["summary"][k], ref_summary[k], "summary {k}");
     }
+    // The job says where its time went.
+    let t = &res["summary"]["timings_s"];
+    for phase in ["deposition", "analysis", "write"] {
+        assert!(t[phase].as_f64().is_some_and(|s| s > 0.0 && s < 60.0), "timings_s.{phase}: {t}");
+    }
 
     let r = app.get(&format!("/jobs/{id}/results/packing")).await;
     assert_eq!(r.status(), 200);
