@@ -168,7 +168,7 @@ mod tests {
                 assert_eq!(ours(-x), display(-x), "-{k} / 2^{j}");
             }
         }
-        assert_eq!(ours(1658206780088562.25), "1658206780088562.3");
+        assert_eq!(ours(f64::from_bits(0x4317_9085_685d_83c9)), "1658206780088562.3");
         // Values like a packing's: micrometres with few or many digits.
         for i in 0..300_000u64 {
             let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
