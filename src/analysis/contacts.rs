@@ -1,6 +1,6 @@
 //! Coordination numbers from the engine's per-sphere contact counts (docs/model.md 5).
 
-use crate::packing::Packing;
+use crate::packing::Sphere;
 use serde::{Deserialize, Serialize};
 
 /// Coordination statistics. A sphere's coordination is its [`crate::packing::Sphere::contacts`]:
@@ -17,24 +17,43 @@ pub struct Coordination {
     pub coordination_histogram_bulk: Vec<u64>,
 }
 
-pub(super) fn coordination(p: &Packing, slab: Option<[f64; 2]>) -> Coordination {
-    let n = p.spheres.len();
-    let total: u64 = p.spheres.iter().map(|s| u64::from(s.contacts)).sum();
-    let mut hist: Vec<u64> = Vec::new();
-    if let Some([lo, hi]) = slab {
-        for s in p.spheres.iter().filter(|s| lo <= s.center.z && s.center.z <= hi) {
+/// Coordination statistics added sphere by sphere; the bulk histogram counts the centres
+/// inside `slab`.
+pub(super) struct CoordinationCounts {
+    n: u64,
+    total: u64,
+    slab: Option<[f64; 2]>,
+    hist: Vec<u64>,
+}
+
+impl CoordinationCounts {
+    pub fn new(slab: Option<[f64; 2]>) -> Self {
+        CoordinationCounts { n: 0, total: 0, slab, hist: Vec::new() }
+    }
+
+    #[inline]
+    pub fn add(&mut self, s: &Sphere) {
+        self.n += 1;
+        self.total += u64::from(s.contacts);
+        if let Some([lo, hi]) = self.slab
+            && lo <= s.center.z
+            && s.center.z <= hi
+        {
             let k = usize::from(s.contacts);
-            if hist.len() <= k {
-                hist.resize(k + 1, 0);
+            if self.hist.len() <= k {
+                self.hist.resize(k + 1, 0);
             }
-            hist[k] += 1;
+            self.hist[k] += 1;
         }
     }
-    let bulk_n: u64 = hist.iter().sum();
-    let bulk_sum: u64 = hist.iter().enumerate().map(|(k, c)| k as u64 * c).sum();
-    Coordination {
-        coordination_mean: if n == 0 { 0.0 } else { total as f64 / n as f64 },
-        coordination_bulk: (bulk_n > 0).then(|| bulk_sum as f64 / bulk_n as f64),
-        coordination_histogram_bulk: hist,
+
+    pub fn finish(self) -> Coordination {
+        let bulk_n: u64 = self.hist.iter().sum();
+        let bulk_sum: u64 = self.hist.iter().enumerate().map(|(k, c)| k as u64 * c).sum();
+        Coordination {
+            coordination_mean: if self.n == 0 { 0.0 } else { self.total as f64 / self.n as f64 },
+            coordination_bulk: (bulk_n > 0).then(|| bulk_sum as f64 / bulk_n as f64),
+            coordination_histogram_bulk: self.hist,
+        }
     }
 }

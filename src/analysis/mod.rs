@@ -125,21 +125,59 @@ pub struct Analysis {
 /// Every array whose size the job decides (columns, bins, cubes) is allocated fallibly:
 /// [`OutOfMemory`] instead of an abort when the machine refuses it.
 pub fn try_analyse(packing: &Packing, params: &AnalysisParams) -> Result<Analysis, OutOfMemory> {
-    let sizes = Sizes::of(packing);
+    let spheres = &packing.spheres;
+    let area = packing.lx * packing.ly;
+    // Three passes over the spheres, each computing every figure that depends only on the
+    // ones before it; each figure adds its terms in sphere order, as one pass of its own would.
+    // 1. Sizes, the top of the bed, rest kinds.
+    let mut sums = sizes::SizeSums::default();
+    let mut top = 0.0f64;
+    let mut rest = [0u64; 5];
+    for s in spheres {
+        sums.add(s.radius);
+        top = top.max(s.center.z + s.radius);
+        rest[s.rest as usize] += 1;
+    }
+    let sizes = sums.finish();
     let d_max = sizes.d_max;
-    let surface = surface::surface(packing, d_max)?;
-    let h = surface.height_mean_um;
-
-    let slab = bulk::bulk_slab(d_max, h, surface.roughness_um);
-    let phi_bulk = slab.map(|[lo, hi]| bulk::packing_fraction(packing, lo, hi));
-    let phi_apparent = (h > 0.0).then(|| bulk::packing_fraction(packing, 0.0, h));
-
     let bin = params.bin_um.unwrap_or(DEFAULT_BIN_PER_DMAX * d_max);
     let edge = params.segment_um.unwrap_or(DEFAULT_SEGMENT_PER_DMAX * d_max);
     let profile_y = params.profile_y_um.unwrap_or(packing.ly / 2.0);
 
+    // 2. The surface (it needs `d_max`) and the z profile (the top).
+    let mut columns = surface::SurfaceColumns::new(packing, d_max)?;
+    let mut pz = profile_z::ProfileZ::new(bin, top, area)?;
+    for s in spheres {
+        columns.add(s);
+        pz.add(s);
+    }
+    let surface = columns.finish();
+    let h = surface.height_mean_um;
+    let slab = bulk::bulk_slab(d_max, h, surface.roughness_um);
+
+    // 3. Everything measured against the surface: bulk and apparent fractions, the x
+    //    profile, the segment cubes, coordination in the bulk.
+    let mut bulk = slab.map(|[lo, hi]| bulk::SlabSolid::new(lo, hi));
+    let mut apparent = (h > 0.0).then(|| bulk::SlabSolid::new(0.0, h));
+    let mut px = profile_x::ProfileX::new(packing, bin, h)?;
+    let mut cubes = segments::SegmentCubes::new(packing, edge, h)?;
+    let mut coordination = contacts::CoordinationCounts::new(slab);
+    for s in spheres {
+        if let Some(b) = &mut bulk {
+            b.add(s);
+        }
+        if let Some(a) = &mut apparent {
+            a.add(s);
+        }
+        px.add(s);
+        cubes.add(s);
+        coordination.add(s);
+    }
+    let phi_bulk = bulk.map(|b| b.fraction(area));
+    let phi_apparent = apparent.map(|a| a.fraction(area));
+
     Ok(Analysis {
-        particles: packing.spheres.len() as u64,
+        particles: spheres.len() as u64,
         boundary: packing.boundary,
         box_um: BoxUm { x: packing.lx, y: packing.ly },
         d_max_um: d_max,
@@ -151,11 +189,11 @@ pub fn try_analyse(packing: &Packing, params: &AnalysisParams) -> Result<Analysi
         packing_fraction_bulk: phi_bulk,
         porosity_apparent: phi_apparent.map(|p| 1.0 - p),
         bin_um: bin,
-        profile_z: profile_z::profile_z(packing, bin)?,
-        profile_x: profile_x::profile_x(packing, bin, h)?,
-        segments: segments::segments(packing, edge, h, profile_y)?,
-        coordination: contacts::coordination(packing, slab),
-        rest_counts: RestCounts::from_array(packing.rest_counts()),
+        profile_z: pz.finish()?,
+        profile_x: px.finish()?,
+        segments: cubes.finish(profile_y),
+        coordination: coordination.finish(),
+        rest_counts: RestCounts::from_array(rest),
     })
 }
 

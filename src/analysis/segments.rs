@@ -4,7 +4,7 @@
 use super::bins::XBin;
 use super::slab_volume::ball_volume;
 use crate::machine::{OutOfMemory, try_zeroed};
-use crate::packing::Packing;
+use crate::packing::{Packing, Sphere};
 use serde::{Deserialize, Serialize};
 
 /// The cube grid. Cubes of edge `s` tile `[0, nx s) x [0, ny s) x [0, nz s)` with
@@ -43,61 +43,77 @@ fn cell(t: f64, s: f64, n: usize) -> Option<usize> {
     (i >= 0.0 && (i as usize) < n).then_some(i as usize)
 }
 
-pub(super) fn segments(
-    p: &Packing,
+/// The cube grid, filled sphere by sphere.
+pub(super) struct SegmentCubes {
     s: f64,
-    h: f64,
-    profile_y: f64,
-) -> Result<Segments, OutOfMemory> {
-    let (nx, ny, nz) = (count(p.lx, s), count(p.ly, s), count(h, s));
-    let cubes = nx.checked_mul(ny).and_then(|c| c.checked_mul(nz));
-    let oom = OutOfMemory { what: "the segment cubes", bytes: u64::MAX };
-    let mut solid: Vec<f64> = try_zeroed(cubes.ok_or(oom)?, "the segment cubes")?;
-    if !solid.is_empty() {
-        for sp in &p.spheres {
-            let c = sp.center;
-            if let (Some(ix), Some(iy), Some(iz)) =
-                (cell(c.x, s, nx), cell(c.y, s, ny), cell(c.z, s, nz))
-            {
-                solid[ix + nx * (iy + ny * iz)] += ball_volume(sp.radius);
-            }
+    nx: usize,
+    ny: usize,
+    nz: usize,
+    solid: Vec<f64>,
+}
+
+impl SegmentCubes {
+    /// Cubes of edge `s` under the mean surface height `h`.
+    pub fn new(p: &Packing, s: f64, h: f64) -> Result<Self, OutOfMemory> {
+        let (nx, ny, nz) = (count(p.lx, s), count(p.ly, s), count(h, s));
+        let cubes = nx.checked_mul(ny).and_then(|c| c.checked_mul(nz));
+        let oom = OutOfMemory { what: "the segment cubes", bytes: u64::MAX };
+        let solid = try_zeroed(cubes.ok_or(oom)?, "the segment cubes")?;
+        Ok(SegmentCubes { s, nx, ny, nz, solid })
+    }
+
+    #[inline]
+    pub fn add(&mut self, sp: &Sphere) {
+        if self.solid.is_empty() {
+            return;
+        }
+        let (c, s) = (sp.center, self.s);
+        if let (Some(ix), Some(iy), Some(iz)) =
+            (cell(c.x, s, self.nx), cell(c.y, s, self.ny), cell(c.z, s, self.nz))
+        {
+            self.solid[ix + self.nx * (iy + self.ny * iz)] += ball_volume(sp.radius);
         }
     }
-    let cube = s * s * s;
-    // In place: the solid volumes become porosities.
-    let mut porosity = solid;
-    for v in &mut porosity {
-        *v = 1.0 - *v / cube;
-    }
-    let mean_porosity =
-        (!porosity.is_empty()).then(|| porosity.iter().sum::<f64>() / porosity.len() as f64);
 
-    let profile_iy = (!porosity.is_empty()).then(|| {
-        let i = (profile_y / s).floor();
-        if i <= 0.0 { 0 } else { (i as usize).min(ny - 1) }
-    });
-    let profile_x = match profile_iy {
-        Some(iy) => (0..nx)
-            .map(|ix| {
-                let sum: f64 = (0..nz).map(|iz| porosity[ix + nx * (iy + ny * iz)]).sum();
-                XBin {
-                    x_lo_um: ix as f64 * s,
-                    x_hi_um: (ix + 1) as f64 * s,
-                    porosity: sum / nz as f64,
-                }
-            })
-            .collect(),
-        None => Vec::new(),
-    };
-    Ok(Segments {
-        edge_um: s,
-        nx,
-        ny,
-        nz,
-        porosity,
-        mean_porosity,
-        profile_y_um: profile_y,
-        profile_iy,
-        profile_x,
-    })
+    /// The grid, its mean and the x-profile of the row that holds `profile_y`.
+    pub fn finish(self, profile_y: f64) -> Segments {
+        let SegmentCubes { s, nx, ny, nz, solid } = self;
+        let cube = s * s * s;
+        // In place: the solid volumes become porosities.
+        let mut porosity = solid;
+        for v in &mut porosity {
+            *v = 1.0 - *v / cube;
+        }
+        let mean_porosity =
+            (!porosity.is_empty()).then(|| porosity.iter().sum::<f64>() / porosity.len() as f64);
+
+        let profile_iy = (!porosity.is_empty()).then(|| {
+            let i = (profile_y / s).floor();
+            if i <= 0.0 { 0 } else { (i as usize).min(ny - 1) }
+        });
+        let profile_x = match profile_iy {
+            Some(iy) => (0..nx)
+                .map(|ix| {
+                    let sum: f64 = (0..nz).map(|iz| porosity[ix + nx * (iy + ny * iz)]).sum();
+                    XBin {
+                        x_lo_um: ix as f64 * s,
+                        x_hi_um: (ix + 1) as f64 * s,
+                        porosity: sum / nz as f64,
+                    }
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        Segments {
+            edge_um: s,
+            nx,
+            ny,
+            nz,
+            porosity,
+            mean_porosity,
+            profile_y_um: profile_y,
+            profile_iy,
+            profile_x,
+        }
+    }
 }

@@ -17,28 +17,56 @@ pub struct Sizes {
     pub d_mean_volume_um: f64,
 }
 
+/// The sums [`Sizes`] is made of, added sphere by sphere.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct SizeSums {
+    n: usize,
+    d_max: f64,
+    d_min: f64,
+    s1: f64,
+    s3: f64,
+    s4: f64,
+}
+
+impl Default for SizeSums {
+    fn default() -> Self {
+        SizeSums { n: 0, d_max: 0.0, d_min: f64::INFINITY, s1: 0.0, s3: 0.0, s4: 0.0 }
+    }
+}
+
+impl SizeSums {
+    #[inline]
+    pub fn add(&mut self, radius: f64) {
+        let d = 2.0 * radius;
+        self.n += 1;
+        self.d_max = self.d_max.max(d);
+        self.d_min = self.d_min.min(d);
+        let d3 = d * d * d;
+        self.s1 += d;
+        self.s3 += d3;
+        self.s4 += d3 * d;
+    }
+
+    pub fn finish(self) -> Sizes {
+        if self.n == 0 {
+            return Sizes::default();
+        }
+        Sizes {
+            d_max: self.d_max,
+            d_min: self.d_min,
+            d_mean_number_um: self.s1 / self.n as f64,
+            d_mean_volume_um: self.s4 / self.s3,
+        }
+    }
+}
+
 impl Sizes {
     /// One pass over the spheres.
     pub fn of(p: &Packing) -> Self {
-        if p.spheres.is_empty() {
-            return Sizes::default();
-        }
-        let (mut d_max, mut d_min) = (0.0f64, f64::INFINITY);
-        let (mut s1, mut s3, mut s4) = (0.0, 0.0, 0.0);
+        let mut sums = SizeSums::default();
         for s in &p.spheres {
-            let d = 2.0 * s.radius;
-            d_max = d_max.max(d);
-            d_min = d_min.min(d);
-            let d3 = d * d * d;
-            s1 += d;
-            s3 += d3;
-            s4 += d3 * d;
+            sums.add(s.radius);
         }
-        Sizes {
-            d_max,
-            d_min,
-            d_mean_number_um: s1 / p.spheres.len() as f64,
-            d_mean_volume_um: s4 / s3,
-        }
+        sums.finish()
     }
 }

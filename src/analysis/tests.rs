@@ -127,7 +127,9 @@ fn a_sphere_on_the_periodic_seam_contributes_its_whole_volume_to_the_x_profile()
             spheres: vec![sphere(x, 5.0, 1.0, r, 0)],
         };
         // A layer top of 2 covers the whole sphere.
-        let profile = profile_x::profile_x(&p, 0.5, 2.0).unwrap();
+        let mut px = profile_x::ProfileX::new(&p, 0.5, 2.0).unwrap();
+        px.add(&p.spheres[0]);
+        let profile = px.finish().unwrap();
         let solid: f64 =
             profile.iter().map(|b| (1.0 - b.porosity) * (b.x_hi_um - b.x_lo_um) * 10.0 * 2.0).sum();
         assert_relative_eq!(solid, ball_volume(r), max_relative = 1e-12);
