@@ -27,15 +27,20 @@
 //!   streamed, atomic result directories and their reader;
 //! - [`figures`]: the paper's figures (size distribution, 3D view, section, profiles, surface,
 //!   segments) as layouts that tests inspect, drawn to SVG and PNG;
+//! - [`budget`]: a job's peak memory and work, estimated from the job alone, against the
+//!   deployment's limits;
+//! - [`machine`]: the memory the machine offers;
 //! - [`job`]: one job from specification to results.
 
 pub mod adhesion;
 pub mod analysis;
+pub mod budget;
 pub mod cli;
 pub mod engine;
 pub mod export;
 pub mod figures;
 pub mod job;
+pub mod machine;
 pub mod math;
 pub mod packing;
 pub mod psd;

@@ -13,6 +13,8 @@
 //! - `recovery`: shutdown requeues, restart finishes; unwritable data directory.
 //! - `binary`: the real binary: start, SIGTERM, kill -9 mid-job and restart; served files
 //!   equal `powderbed run`'s.
+//! - `limits`: jobs over the memory or work limit refused naming their field; a job out of
+//!   memory, past `max_job_seconds` or dismissed ends alone in its own process.
 //! - `load`: 50 concurrent clients polling while jobs run.
 //! - `figures`: viewer formats and figures made on first request, equal to the CLI's,
 //!   cached across a restart; their problem documents.
@@ -35,6 +37,8 @@ mod events;
 mod figures;
 #[path = "server/lifecycle.rs"]
 mod lifecycle;
+#[path = "server/limits.rs"]
+mod limits;
 #[path = "server/load.rs"]
 mod load;
 #[path = "server/openapi.rs"]

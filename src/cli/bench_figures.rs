@@ -40,7 +40,7 @@ pub fn bench_figures(n: u64) -> ExitCode {
     let tmp = std::env::temp_dir().join(format!("powderbed-bench-figures-{}", std::process::id()));
     let result = (|| -> Result<(), String> {
         let a = analyse(&packing, &spec.analysis);
-        let summary = crate::export::Summary::new(&a, 1, 0.0);
+        let summary = crate::export::Summary::new(&a, 1, 0.0, 0.0);
         crate::export::write_run_dir(&tmp, &spec.to_request(1), &packing, &a, &summary)
             .map_err(|e| e.to_string())?;
         println!("| step ({} spheres) | seconds | output (MB) |", packing.spheres.len());
@@ -76,7 +76,7 @@ pub fn bench_figures(n: u64) -> ExitCode {
         println!("| every figure, SVG and PNG | {:.3} | |", all.elapsed().as_secs_f64());
         println!(
             "\npeak RSS {:.0} MB; figures::peak_bytes({}) = {:.0} MB",
-            super::bench::peak_rss_bytes().unwrap_or(0) as f64 / 1e6,
+            crate::machine::peak_rss_bytes().unwrap_or(0) as f64 / 1e6,
             n,
             figures::peak_bytes(n) as f64 / 1e6
         );

@@ -44,7 +44,7 @@ pub fn read_run_dir(dir: &Path) -> Result<RunDir, ReadError> {
     let job = match std::fs::read(&path) {
         Ok(bytes) => Some(
             // The job ran, so it passed the limits of its day; do not judge it by today's.
-            JobSpec::from_json(&bytes, &Limits { max_particles: u64::MAX })
+            JobSpec::from_json(&bytes, &Limits { max_particles: u64::MAX, ..Limits::default() })
                 .map_err(|e| ReadError::Json { path: path.clone(), message: e.to_string() })?,
         ),
         Err(e) if e.kind() == io::ErrorKind::NotFound => None,

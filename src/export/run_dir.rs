@@ -31,14 +31,15 @@ pub enum ResultFile {
     PackingXyz,
 }
 
-/// The files [`write_run_dir`] writes, in the order it writes them.
+/// The files [`write_run_dir`] writes, in the order it writes them: the summary last, with
+/// the time the others took.
 pub const RUN_DIR_FILES: [ResultFile; 6] = [
     ResultFile::PackingCsv,
     ResultFile::Job,
-    ResultFile::Summary,
     ResultFile::PorosityJson,
     ResultFile::PorosityZ,
     ResultFile::PorosityX,
+    ResultFile::Summary,
 ];
 
 /// Every format of the packing, in the order the docs list them; each one's name is
@@ -127,9 +128,10 @@ impl ResultFile {
 }
 
 /// Creates `dir` (and its parents) if needed and writes [`RUN_DIR_FILES`] into it:
-/// the packing CSV, the job (`job`, pretty JSON), the summary (pretty JSON), the porosity
-/// document and the z and x profiles. Each file is replaced atomically; a failure leaves the
-/// files written so far in place.
+/// the packing CSV, the job (`job`, pretty JSON), the porosity document, the z and x
+/// profiles and the summary (pretty JSON), whose `timings_s.write` is its own value (time
+/// already spent on other files) plus the seconds this call spent on the others. Each file is
+/// replaced atomically; a failure leaves the files written so far in place.
 pub fn write_run_dir(
     dir: &Path,
     job: &JobRequest,
@@ -137,8 +139,14 @@ pub fn write_run_dir(
     analysis: &Analysis,
     summary: &Summary,
 ) -> io::Result<()> {
+    let started = std::time::Instant::now();
     std::fs::create_dir_all(dir)?;
+    let mut summary = summary.clone();
     for file in RUN_DIR_FILES {
+        if file == ResultFile::Summary {
+            summary.timings_s.write += started.elapsed().as_secs_f64();
+        }
+        let summary = &summary;
         write_atomic(&dir.join(file.name()), |w| match file {
             ResultFile::Job => {
                 serde_json::to_writer_pretty(&mut *w, job)?;

@@ -6,17 +6,17 @@
 //! exactly as `powderbed run JOB.json --out DIR` does, so the service's result files are the
 //! CLI's bytes (plus `packing.json`, which the CLI does not write).
 
-use crate::engine::{EngineError, Observer};
+use crate::engine::Observer;
 use crate::export::{ResultFile, write_atomic, write_packing_json, write_run_dir};
-use crate::job::JobOutput;
+use crate::job::{JobError, JobOutput};
 use crate::spec::{JobSpec, Limits, SpecError};
 use serde_json::Value;
 use std::path::Path;
 
-/// Parses and validates a job from its JSON bytes (`SpecError` converts into the API's
-/// 400 or 422).
+/// Parses, validates and admits a job from its JSON bytes (`SpecError` converts into the
+/// API's 400 or 422).
 pub fn parse_job(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecError> {
-    JobSpec::from_json(bytes, limits)
+    crate::job::admit_job(bytes, limits)
 }
 
 /// The number of spheres the job will drop and whether that is an estimate (a layer-height
@@ -32,16 +32,19 @@ pub fn job_schema() -> Value {
 }
 
 /// Runs the job to its results (deposition, analysis, summary).
-pub fn run(
-    spec: &JobSpec,
-    seed: u64,
-    observer: &mut dyn Observer,
-) -> Result<JobOutput, EngineError> {
+pub fn run(spec: &JobSpec, seed: u64, observer: &mut dyn Observer) -> Result<JobOutput, JobError> {
     crate::job::run_job(spec, seed, None, observer)
 }
 
-/// Writes the run directory `dir`: `write_run_dir`'s files plus `packing.json`.
+/// Writes the run directory `dir`: `packing.json`, then `write_run_dir`'s files.
 pub fn write_results(dir: &Path, out: &JobOutput) -> std::io::Result<()> {
-    write_run_dir(dir, &out.job, &out.packing, &out.analysis, &out.summary)?;
-    write_atomic(&dir.join(ResultFile::PackingJson.name()), |w| write_packing_json(&out.packing, w))
+    // `packing.json` first, so the summary, written last, counts it in `timings_s.write`.
+    let started = std::time::Instant::now();
+    std::fs::create_dir_all(dir)?;
+    write_atomic(&dir.join(ResultFile::PackingJson.name()), |w| {
+        write_packing_json(&out.packing, w)
+    })?;
+    let mut summary = out.summary.clone();
+    summary.timings_s.write = started.elapsed().as_secs_f64();
+    write_run_dir(dir, &out.job, &out.packing, &out.analysis, &summary)
 }

@@ -12,6 +12,7 @@
 //!
 //! Errors are one enum, `error::ApiError`, rendered as RFC 9457 problem documents.
 
+mod child;
 mod error;
 mod files;
 mod hub;
@@ -27,6 +28,7 @@ pub mod store;
 mod telemetry;
 mod worker;
 
+pub use child::worker_main::job_worker_main;
 pub use model::{JobRecord, JobStatus};
 pub use routes::ROUTES;
 pub use settings::{Overrides, Settings};
