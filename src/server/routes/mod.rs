@@ -2,6 +2,7 @@
 //! checks against `openapi.yaml`.
 
 mod events;
+mod figures;
 pub(crate) mod jobs;
 mod ogc;
 mod ops;
@@ -59,8 +60,8 @@ pub fn router(st: AppState) -> Router {
         .route("/jobs/{id}/results", get(results::index))
         .route("/jobs/{id}/results/packing", get(results::packing))
         .route("/jobs/{id}/results/porosity", get(results::porosity))
-        .route("/jobs/{id}/results/figures", get(results::figures))
-        .route("/jobs/{id}/results/figures/{file}", get(results::figure))
+        .route("/jobs/{id}/results/figures", get(figures::list))
+        .route("/jobs/{id}/results/figures/{file}", get(figures::get))
         .route("/health", get(ops::health))
         .route("/ready", get(ops::ready))
         .route("/metrics", get(ops::metrics))
