@@ -173,3 +173,34 @@ async fn concurrent_first_requests_render_once_and_agree() {
     assert!(names.iter().all(|n| !n.starts_with('.')), "no temp file left: {names:?}");
     app.shutdown().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_failed_render_is_a_503_that_says_why_and_caches_nothing() {
+    // A renderer that fails for figures and exports and runs jobs as the real binary.
+    let tmp = tempfile::tempdir().unwrap();
+    let exe = tmp.path().join("powderbed-failing-renders");
+    std::fs::write(
+        &exe,
+        format!(
+            "#!/bin/sh\ncase \"$1\" in figures|export) echo 'drawing ran out of memory' >&2; exit 3;; esac\nexec {} \"$@\"\n",
+            env!("CARGO_BIN_EXE_powderbed")
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let app = spawn_app_with(|s| s.worker_exe = exe.clone(), None).await;
+    let id = app.submit(&job(100, 2)).await;
+    assert_eq!(app.wait_finished(&id).await["status"], "successful");
+    for path in ["figures/view.png", "packing?f=vtp"] {
+        let r = app.get(&format!("/jobs/{id}/results/{path}")).await;
+        assert!(r.headers().contains_key("retry-after"));
+        let doc = assert_problem(r, 503, "render-failed").await;
+        assert!(doc["detail"].as_str().unwrap().contains("drawing ran out of memory"), "{doc}");
+    }
+    assert!(!app.data_dir.join(format!("jobs/{id}/figures/view.png")).exists());
+    assert!(!app.data_dir.join(format!("jobs/{id}/packing.vtp")).exists());
+    // The job's other results are untouched.
+    assert_eq!(app.get(&format!("/jobs/{id}/results/packing")).await.status(), 200);
+    app.shutdown().await;
+}
