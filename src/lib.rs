@@ -23,7 +23,10 @@
 //! - [`packing`]: the finished bed;
 //! - [`analysis`]: porosity (bulk, apparent, profiles, the paper's cube segments), surface,
 //!   coordination;
-//! - [`export`]: CSV and JSON writers, streamed, and atomic result directories;
+//! - [`export`]: CSV, JSON and viewer-format writers (VTK, LAMMPS dump, extended XYZ),
+//!   streamed, atomic result directories and their reader;
+//! - [`figures`]: the paper's figures (size distribution, 3D view, section, profiles, surface,
+//!   segments) as layouts that tests inspect, drawn to SVG and PNG;
 //! - [`budget`]: a job's peak memory and work, estimated from the job alone, against the
 //!   deployment's limits;
 //! - [`machine`]: the memory the machine offers;
@@ -35,6 +38,7 @@ pub mod budget;
 pub mod cli;
 pub mod engine;
 pub mod export;
+pub mod figures;
 pub mod job;
 pub mod machine;
 pub mod math;

@@ -16,6 +16,8 @@
 //! - `limits`: jobs over the memory or work limit refused naming their field; a job out of
 //!   memory, past `max_job_seconds` or dismissed ends alone in its own process.
 //! - `load`: 50 concurrent clients polling while jobs run.
+//! - `figures`: viewer formats and figures made on first request, equal to the CLI's,
+//!   cached across a restart; their problem documents.
 
 mod support;
 
@@ -31,6 +33,8 @@ mod cancel;
 mod errors;
 #[path = "server/events.rs"]
 mod events;
+#[path = "server/figures.rs"]
+mod figures;
 #[path = "server/lifecycle.rs"]
 mod lifecycle;
 #[path = "server/limits.rs"]

@@ -2,6 +2,7 @@
 //! checks against `openapi.yaml`.
 
 mod events;
+mod figures;
 pub(crate) mod jobs;
 mod ogc;
 mod ops;
@@ -36,6 +37,8 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("get", "/jobs/{jobId}/results"),
     ("get", "/jobs/{jobId}/results/packing"),
     ("get", "/jobs/{jobId}/results/porosity"),
+    ("get", "/jobs/{jobId}/results/figures"),
+    ("get", "/jobs/{jobId}/results/figures/{file}"),
     ("get", "/health"),
     ("get", "/ready"),
     ("get", "/metrics"),
@@ -57,6 +60,8 @@ pub fn router(st: AppState) -> Router {
         .route("/jobs/{id}/results", get(results::index))
         .route("/jobs/{id}/results/packing", get(results::packing))
         .route("/jobs/{id}/results/porosity", get(results::porosity))
+        .route("/jobs/{id}/results/figures", get(figures::list))
+        .route("/jobs/{id}/results/figures/{file}", get(figures::get))
         .route("/health", get(ops::health))
         .route("/ready", get(ops::ready))
         .route("/metrics", get(ops::metrics))
