@@ -2,12 +2,16 @@
 //!
 //! A tour, in the order a job travels:
 //! - [`settings`]: layered configuration (embedded `configs/powderbed.toml`, file, env, flags).
-//! - `routes`: the axum router; `POST /jobs` validates the job (`library`), stores it
-//!   ([`store`], SQLite) and puts it in the bounded `queue`.
-//! - `worker`: a fixed pool of threads runs the engine, reports progress to the `hub`
-//!   (one `watch` channel per live job) and writes the results directory (`files`).
-//! - `routes::events` streams the hub as Server-Sent Events; the result routes stream the
-//!   stored files.
+//! - `routes`: the axum router; `POST /jobs` validates the job (`library`) and stores it
+//!   ([`store`]: SQLite on one machine, PostgreSQL for several replicas), which queues it
+//!   (the store is the queue, bounded by `max_queued`), and rings the `wakeup`.
+//! - `worker`: a fixed pool of threads claims the oldest job from the store, runs it in a
+//!   child process (`child`), reports progress to the `hub` (one `watch` channel per live
+//!   job) and writes the results directory (`files`).
+//! - `lease`: renews the leases of the jobs running here (saving their progress for the
+//!   other replicas) and requeues the jobs of replicas whose leases expired.
+//! - `routes::events` streams the hub as Server-Sent Events (`follow` feeds it from the
+//!   store for jobs running elsewhere); the result routes stream the stored files.
 //! - [`Application`] wires it all and runs it until a shutdown signal.
 //!
 //! Errors are one enum, `error::ApiError`, rendered as RFC 9457 problem documents.
@@ -15,20 +19,22 @@
 mod child;
 mod error;
 mod files;
+mod follow;
 mod hub;
+mod lease;
 mod library;
 mod model;
-mod queue;
 mod routes;
 pub mod settings;
 mod startup;
 mod state;
 pub mod store;
 mod telemetry;
+mod wakeup;
 mod worker;
 
 pub use child::worker_main::job_worker_main;
-pub use model::{JobRecord, JobStatus};
+pub use model::{JobRecord, JobStatus, Snapshot};
 pub use routes::ROUTES;
 pub use settings::{Overrides, Settings};
 pub use startup::{Application, shutdown_signal};
@@ -45,14 +51,19 @@ pub struct ServeArgs {
     /// Address to listen on, e.g. 127.0.0.1:8080.
     #[arg(long, value_name = "ADDR")]
     pub bind: Option<std::net::SocketAddr>,
-    /// Directory of the job database and results.
+    /// Directory of the results (and of the default SQLite database); with PostgreSQL, a
+    /// volume every replica mounts.
     #[arg(long, value_name = "DIR")]
     pub data_dir: Option<PathBuf>,
+    /// The job store: `sqlite:` (default) or `postgres://user:password@host:port/db`.
+    #[arg(long, value_name = "URL")]
+    pub database_url: Option<String>,
 }
 
 /// Runs the service until SIGINT/SIGTERM.
 pub fn run_serve(args: ServeArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let flags = Overrides { bind: args.bind, data_dir: args.data_dir };
+    let flags =
+        Overrides { bind: args.bind, data_dir: args.data_dir, database_url: args.database_url };
     let settings = Settings::load(args.config.as_deref(), &flags)?;
     telemetry::init_logging(settings.log_format);
     let rt = tokio::runtime::Builder::new_multi_thread()

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 pub const DEFAULTS_TOML: &str = include_str!("../../configs/powderbed.toml");
 
 /// Every setting's key (also the environment suffix, in capitals).
-const KEYS: [&str; 14] = [
+const KEYS: [&str; 17] = [
     "bind",
     "data_dir",
     "workers",
@@ -26,6 +26,9 @@ const KEYS: [&str; 14] = [
     "max_job_seconds",
     "max_attempts",
     "job_address_space_mb",
+    "database_url",
+    "lease_s",
+    "replica_id",
 ];
 
 /// Address space a job's process maps beyond the heap its job needs: the executable and
@@ -70,6 +73,16 @@ pub struct Settings {
     /// test harness).
     #[serde(default)]
     pub worker_exe: PathBuf,
+    /// The job store: `sqlite:` (a file in `data_dir`, one machine) or `postgres://...` (a
+    /// queue shared by any number of replicas, which must all mount the same `data_dir`).
+    pub database_url: String,
+    /// Seconds a claimed job's lease lasts without renewal (its replica renews it every
+    /// second); a replica that dies has its jobs rerun elsewhere this long after. >= 2.
+    pub lease_s: u64,
+    /// This process's name in the job store (with its leases, in the logs); empty: a fresh
+    /// uuid per start. Set it per replica to have a restarted replica recover its own jobs
+    /// at once instead of after their leases.
+    pub replica_id: String,
 }
 
 /// Overrides given as flags.
@@ -79,6 +92,8 @@ pub struct Overrides {
     pub bind: Option<SocketAddr>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub data_dir: Option<PathBuf>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub database_url: Option<String>,
 }
 
 /// A list given as a TOML array or as one comma-separated string (the environment's form).
@@ -162,6 +177,11 @@ impl Settings {
         }
     }
 
+    /// `lease_s` as a duration (at least 2 s: the lease must outlive a missed renewal).
+    pub fn lease(&self) -> std::time::Duration {
+        std::time::Duration::from_secs(self.lease_s.max(2))
+    }
+
     /// Worker threads to start.
     pub fn worker_count(&self) -> usize {
         if self.workers == 0 {
@@ -185,6 +205,9 @@ mod tests {
         assert_eq!(s.body_limit_bytes, 65536);
         assert!(s.auth_tokens.is_empty());
         assert_eq!(s.log_format, LogFormat::Text);
+        assert_eq!(s.database_url, "sqlite:");
+        assert_eq!(s.lease_s, 30);
+        assert_eq!(s.replica_id, "");
     }
 
     // figment's `Jail` closures return its (large) error type.
@@ -196,11 +219,19 @@ mod tests {
             jail.set_env("POWDERBED_AUTH_TOKENS", "a, b");
             jail.set_env("POWDERBED_BIND", "127.0.0.1:9000");
             jail.set_env("POWDERBED_UNRELATED", "ignored");
-            let flags = Overrides { bind: Some("127.0.0.1:9001".parse().unwrap()), data_dir: None };
+            jail.set_env("POWDERBED_DATABASE_URL", "postgres://pb@db/pb");
+            jail.set_env("POWDERBED_LEASE_S", "5");
+            let flags = Overrides {
+                bind: Some("127.0.0.1:9001".parse().unwrap()),
+                data_dir: None,
+                database_url: Some("postgres://pb@other/pb".into()),
+            };
             let s = Settings::load(None, &flags).unwrap();
             assert_eq!(s.workers, 1);
             assert_eq!(s.auth_tokens, vec!["a".to_string(), "b".to_string()]);
             assert_eq!(s.bind, "127.0.0.1:9001".parse().unwrap());
+            assert_eq!(s.database_url, "postgres://pb@other/pb");
+            assert_eq!(s.lease_s, 5);
             Ok(())
         });
     }

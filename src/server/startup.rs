@@ -1,14 +1,15 @@
-//! [`Application`]: builds the service (store, recovery, workers, listener) and runs it until
-//! a shutdown future completes. Shared by `powderbed serve` and the tests (port 0).
+//! [`Application`]: builds the service (store, recovery, workers, leases, listener) and runs
+//! it until a shutdown future completes. Shared by `powderbed serve` and the tests (port 0).
 
 use crate::server::files::DataDir;
 use crate::server::hub::{Hub, StopReason};
-use crate::server::queue::JobQueue;
+use crate::server::lease;
 use crate::server::routes;
 use crate::server::settings::Settings;
 use crate::server::state::{AppState, Inner};
-use crate::server::store::{JobStore, SqliteStore};
+use crate::server::store::{DatabaseUrl, JobStore, open_store};
 use crate::server::telemetry;
+use crate::server::wakeup::Wakeup;
 use crate::server::worker::{Executor, Runner, VERSION_GAP, WorkerCtx, WorkerPool};
 use anyhow::Context;
 use std::future::Future;
@@ -17,15 +18,19 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 use tokio::net::TcpListener;
+use tokio::task::JoinHandle;
 use tokio::time::Instant;
 use tokio_util::sync::CancellationToken;
+use uuid::Uuid;
 
-/// A built service, listening, with its workers started.
+/// A built service, listening, with its workers and lease tasks started.
 pub struct Application {
     listener: TcpListener,
     addr: SocketAddr,
     state: AppState,
     pool: WorkerPool,
+    /// The lease keeper and reaper, and what stops them (after the workers).
+    leases: (CancellationToken, Vec<JoinHandle<()>>),
 }
 
 impl Application {
@@ -41,7 +46,7 @@ impl Application {
     }
 
     /// Builds the service with `runner` (default: child processes) and `store` (default: the
-    /// SQLite store in the data directory). Tests use this to inject failures.
+    /// one `database_url` names). Tests use this to inject failures.
     pub async fn build_with(
         settings: Settings,
         runner: Option<Runner>,
@@ -57,41 +62,58 @@ impl Application {
         let data = DataDir::open(&settings.data_dir).with_context(|| {
             format!("data directory {} is not writable", settings.data_dir.display())
         })?;
-        let swept = data.sweep_partials().context("cleaning the data directory")?;
+        let url = DatabaseUrl::parse(&settings.database_url).map_err(anyhow::Error::msg)?;
+        let worker_count = settings.worker_count();
         let store: Arc<dyn JobStore> = match store {
             Some(s) => s,
-            None => Arc::new(
-                SqliteStore::open(&data.database())
-                    .await
-                    .with_context(|| format!("opening {}", data.database().display()))?,
-            ),
+            None => {
+                // Each worker holds at most one connection at a time; the rest serve requests
+                // and the lease tasks.
+                let connections = worker_count as u32 + 4;
+                open_store(&url, &settings.data_dir, connections).await.with_context(|| {
+                    format!("opening the job store {}", url.display(&settings.data_dir))
+                })?
+            }
         };
-        // Crash recovery: whatever was running reruns from the start (deterministic engine),
-        // unless it has used up its attempts (a job that keeps killing its process).
-        let recovered =
-            store.recover(settings.max_attempts, VERSION_GAP, crate::server::model::now()).await?;
-        let hub = Arc::new(Hub::default());
-        let queue = Arc::new(JobQueue::new(settings.max_queued));
-        let pending = store.pending().await?;
-        for rec in &pending {
-            hub.insert(rec.clone());
-            queue.push_recovered(rec.id);
-        }
-        if recovered.requeued > 0 || recovered.failed > 0 || !pending.is_empty() || swept > 0 {
+        let replica = if settings.replica_id.is_empty() {
+            Uuid::now_v7().to_string()
+        } else {
+            settings.replica_id.clone()
+        };
+        tracing::info!(%replica, store = store.kind(), database = %url.display(&settings.data_dir),
+            shared = store.is_shared(), "replica starting");
+        // Crash recovery: whatever this replica's previous run left running reruns from the
+        // start (deterministic engine), unless it has used up its attempts (a job that keeps
+        // killing its process). Other replicas' dead jobs are the reaper's, by their leases.
+        let recovered = store
+            .recover(
+                replica.clone(),
+                settings.max_attempts,
+                VERSION_GAP,
+                crate::server::model::now(),
+            )
+            .await?;
+        // Partial results of dead attempts; listed before the live claims are read.
+        let listed = data.list_partials().context("cleaning the data directory")?;
+        let live = store.live_claims().await?;
+        let swept = data.sweep_partials(listed, &live).context("cleaning the data directory")?;
+        if recovered.requeued > 0 || recovered.failed > 0 || swept > 0 {
             tracing::info!(
                 requeued = recovered.requeued,
                 failed = recovered.failed,
-                pending = pending.len(),
                 swept,
                 "recovered jobs"
             );
         }
-        let worker_count = settings.worker_count();
+        let hub = Arc::new(Hub::default());
         let workers = Arc::new(WorkerCtx {
             store: store.clone(),
             hub: hub.clone(),
-            queue: queue.clone(),
+            wake: Wakeup::default(),
             data: data.clone(),
+            replica,
+            lease: settings.lease(),
+            max_attempts: settings.max_attempts,
             limits: settings.limits(),
             executor: match runner {
                 Some(r) => Executor::InProcess(r),
@@ -107,6 +129,8 @@ impl Application {
             busy: AtomicUsize::new(0),
         });
         let pool = WorkerPool::start(workers.clone(), worker_count)?;
+        let leases_stop = CancellationToken::new();
+        let leases = (leases_stop.clone(), lease::spawn(workers.clone(), leases_stop));
         let listener = TcpListener::bind(settings.bind)
             .await
             .with_context(|| format!("binding {}", settings.bind))?;
@@ -115,7 +139,6 @@ impl Application {
             settings,
             store,
             hub,
-            queue,
             data,
             workers,
             worker_count,
@@ -123,7 +146,7 @@ impl Application {
             shutdown: CancellationToken::new(),
             shutting_down: AtomicBool::new(false),
         }));
-        Ok(Self { listener, addr, state, pool })
+        Ok(Self { listener, addr, state, pool, leases })
     }
 
     /// The address it listens on (the real port when built with port 0).
@@ -132,11 +155,12 @@ impl Application {
     }
 
     /// Serves until `shutdown` completes, then stops within `shutdown_deadline_s`: no new
-    /// jobs, event streams closed, running jobs given until the deadline to finish, then
-    /// stopped and requeued (they rerun after the restart).
+    /// jobs, event streams closed, running jobs stopped and handed back to the queue. With a
+    /// shared store that happens at once (another replica can start them now); with SQLite
+    /// they are first given until the deadline to finish (they rerun after the restart).
     pub async fn run_until(self, shutdown: impl Future<Output = ()> + Send) -> anyhow::Result<()> {
-        let Self { listener, addr, state, pool } = self;
-        tracing::info!(%addr, workers = state.worker_count, data_dir = %state.settings.data_dir.display(), "powderbed listening on http://{addr}");
+        let Self { listener, addr, state, pool, leases } = self;
+        tracing::info!(%addr, workers = state.worker_count, replica = %state.workers.replica, data_dir = %state.settings.data_dir.display(), "powderbed listening on http://{addr}");
         let token = state.shutdown.clone();
         let app = routes::router(state.clone());
         let server = axum::serve(listener, app)
@@ -146,7 +170,8 @@ impl Application {
         tokio::select! {
             () = shutdown => {}
             r = &mut server => {
-                state.queue.close();
+                state.workers.wake.close();
+                leases.0.cancel();
                 return Err(anyhow::anyhow!("server stopped: {:?}", r));
             }
         }
@@ -154,22 +179,30 @@ impl Application {
         tracing::info!(deadline_s = state.settings.shutdown_deadline_s, "shutting down");
         state.shutting_down.store(true, Ordering::SeqCst);
         state.shutdown.cancel();
-        state.queue.close();
-        // Let running jobs finish, keeping a margin to stop the rest and exit in time.
-        let margin = Duration::from_secs(state.settings.shutdown_deadline_s.min(4)) / 2;
-        let stop_at = deadline - margin;
-        while state.workers.busy.load(Ordering::SeqCst) > 0 && Instant::now() < stop_at {
-            tokio::time::sleep(Duration::from_millis(50)).await;
+        state.workers.wake.close();
+        if !state.store.is_shared() {
+            // Nobody else can run them: let running jobs finish, keeping a margin to stop
+            // the rest and exit in time.
+            let margin = Duration::from_secs(state.settings.shutdown_deadline_s.min(4)) / 2;
+            let stop_at = deadline - margin;
+            while state.workers.busy.load(Ordering::SeqCst) > 0 && Instant::now() < stop_at {
+                tokio::time::sleep(Duration::from_millis(50)).await;
+            }
         }
         if state.workers.busy.load(Ordering::SeqCst) > 0 {
             tracing::warn!("stopping running jobs; they are requeued");
-            for live in state.hub.all() {
-                live.request_stop(StopReason::Shutdown);
-            }
+        }
+        for live in state.hub.running() {
+            live.request_stop(StopReason::Shutdown);
         }
         let joined = tokio::task::spawn_blocking(move || pool.join());
         if tokio::time::timeout_at(deadline, joined).await.is_err() {
             tracing::error!("workers did not stop before the deadline");
+        }
+        // Leases are renewed until every worker has handed its job back.
+        leases.0.cancel();
+        for h in leases.1 {
+            let _ = h.await;
         }
         if tokio::time::timeout_at(
             deadline.max(Instant::now() + Duration::from_millis(200)),

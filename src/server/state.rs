@@ -2,9 +2,9 @@
 
 use crate::server::error::ApiError;
 use crate::server::files::DataDir;
-use crate::server::hub::Hub;
-use crate::server::model::Snapshot;
-use crate::server::queue::JobQueue;
+use crate::server::follow;
+use crate::server::hub::{Hub, LiveJob};
+use crate::server::model::{JobStatus, Snapshot};
 use crate::server::settings::Settings;
 use crate::server::store::JobStore;
 use crate::server::worker::WorkerCtx;
@@ -22,7 +22,6 @@ pub struct Inner {
     pub settings: Settings,
     pub store: Arc<dyn JobStore>,
     pub hub: Arc<Hub>,
-    pub queue: Arc<JobQueue>,
     pub data: DataDir,
     pub workers: Arc<WorkerCtx>,
     pub worker_count: usize,
@@ -44,15 +43,44 @@ impl AppState {
         self.shutting_down.load(Ordering::SeqCst)
     }
 
-    /// The job's current snapshot: live if it is queued or running, else from the store.
+    /// The job's current snapshot: live if it runs here, else from the store.
+    ///
+    /// With a store only this process uses, a job running here is answered from memory.
+    /// With a shared one the store is read first, since another replica may have dismissed
+    /// the job a moment ago; the live snapshot (ahead of the store by less than a second of
+    /// progress) is shown while the store still says it runs.
     pub async fn snapshot(&self, id: Uuid) -> Result<Snapshot, ApiError> {
-        if let Some(live) = self.hub.get(id) {
+        let local = self.hub.local(id);
+        if let Some(live) = &local
+            && !self.store.is_shared()
+        {
             return Ok(live.snapshot());
         }
-        match self.store.get(id).await? {
-            Some(rec) => Ok(Snapshot::of(rec)),
-            None => Err(ApiError::NoSuchJob),
+        let Some(stored) = self.store.snapshot(id).await? else {
+            return Err(ApiError::NoSuchJob);
+        };
+        match local {
+            Some(live) if stored.rec.status == JobStatus::Running => {
+                let snap = live.snapshot();
+                Ok(if snap.rec.version >= stored.rec.version { snap } else { stored })
+            }
+            _ => Ok(stored),
         }
+    }
+
+    /// The live channel an event stream reads for job `snap`: the job's entry here, or a new
+    /// follower of the store.
+    pub fn follow(&self, snap: Snapshot) -> Arc<LiveJob> {
+        let (job, new) = self.hub.follow(snap);
+        if new {
+            follow::spawn_follower(
+                self.store.clone(),
+                self.hub.clone(),
+                job.clone(),
+                self.shutdown.clone(),
+            );
+        }
+        job
     }
 }
 

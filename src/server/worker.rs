@@ -1,5 +1,7 @@
-//! The worker pool: `workers` plain threads that pop job ids from the [`JobQueue`], run each
-//! job, publish its results directory and record the outcome.
+//! The worker pool: `workers` plain threads that each claim the oldest accepted job from the
+//! store (the queue of every replica), run it, publish its results directory and record
+//! the outcome under their claim. An idle worker waits on the [`Wakeup`] (rung by a
+//! submission here, a requeue here, or shutdown) or [`CLAIM_POLL`], whichever comes first.
 //!
 //! A job runs in a child process of the same binary ([`Executor::Child`], see
 //! `server::child`), supervised by its worker thread: whatever the job does to its process
@@ -19,8 +21,8 @@ use crate::server::files::DataDir;
 use crate::server::hub::{Hub, LiveJob, StopReason};
 use crate::server::library;
 use crate::server::model::{JobRecord, JobStatus, Snapshot, now};
-use crate::server::queue::JobQueue;
-use crate::server::store::JobStore;
+use crate::server::store::{Claim, JobStore};
+use crate::server::wakeup::Wakeup;
 use crate::spec::{JobSpec, Limits};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
@@ -50,22 +52,29 @@ pub enum Executor {
 
 /// Least interval between two published progress snapshots (bounds version churn).
 const PUBLISH_EVERY: Duration = Duration::from_millis(100);
-/// Least interval between two progress writes to the store.
-const SAVE_EVERY: Duration = Duration::from_secs(2);
-/// Added to a job's version when it is requeued, so the versions (weak ETags, SSE ids) it
-/// shows after a restart never repeat ones it showed before: at most
-/// `SAVE_EVERY / PUBLISH_EVERY` = 20 published versions can be missing from the store.
+/// Added to a job's version when it is requeued (or dismissed from another replica), so the
+/// versions (weak ETags, SSE ids) it shows afterwards never repeat ones it showed before:
+/// progress is saved with every lease renewal (`lease::HEARTBEAT_EVERY`, 1 s), so about
+/// 10 published versions can be missing from the store, far fewer than 100.
 pub const VERSION_GAP: u64 = 100;
+/// Longest an idle worker waits before it looks at the store again (jobs submitted to or
+/// requeued by other replicas ring no bell here).
+pub const CLAIM_POLL: Duration = Duration::from_secs(1);
 /// Pause before retrying a failed store call from a worker, and how many retries.
 const STORE_RETRY: Duration = Duration::from_secs(1);
 const STORE_RETRIES: usize = 10;
 
-/// What every worker shares.
+/// What every worker (and the lease keeper and reaper) of this replica shares.
 pub struct WorkerCtx {
     pub store: Arc<dyn JobStore>,
     pub hub: Arc<Hub>,
-    pub queue: Arc<JobQueue>,
+    pub wake: Wakeup,
     pub data: DataDir,
+    /// This replica's name in the store.
+    pub replica: String,
+    /// How long a claim's lease lasts without renewal.
+    pub lease: Duration,
+    pub max_attempts: u32,
     pub limits: Limits,
     pub executor: Executor,
     /// Longest a job may run; `None`: no limit.
@@ -97,18 +106,14 @@ impl WorkerPool {
                         }
                     }
                     let _alive = Alive(&ctx.alive);
-                    while let Some(id) = ctx.queue.pop() {
-                        ctx.busy.fetch_add(1, Ordering::SeqCst);
-                        run_job(&ctx, id);
-                        ctx.busy.fetch_sub(1, Ordering::SeqCst);
-                    }
+                    work(&ctx);
                 },
             )?);
         }
         Ok(Self { handles })
     }
 
-    /// Waits for every thread to leave its loop (after the queue is closed).
+    /// Waits for every thread to leave its loop (after the wakeup is closed).
     pub fn join(self) {
         for h in self.handles {
             let _ = h.join();
@@ -124,41 +129,49 @@ enum Outcome {
     Failed(String),
 }
 
-fn run_job(ctx: &WorkerCtx, id: Uuid) {
-    let Some(live) = ctx.hub.get(id) else { return };
-    if live.stop_reason() != StopReason::None {
-        return;
+/// One worker's loop: claim, run, repeat, until the replica shuts down.
+fn work(ctx: &WorkerCtx) {
+    while !ctx.wake.is_closed() {
+        let seen = ctx.wake.generation();
+        let token = Uuid::now_v7();
+        let claim = Claim { replica: ctx.replica.clone(), token, lease: ctx.lease, at: now() };
+        match ctx.rt.block_on(ctx.store.claim_next(claim)) {
+            Ok(Some(rec)) => {
+                ctx.busy.fetch_add(1, Ordering::SeqCst);
+                run_job(ctx, rec, token);
+                ctx.busy.fetch_sub(1, Ordering::SeqCst);
+            }
+            Ok(None) => {
+                ctx.wake.wait(seen, CLAIM_POLL);
+            }
+            Err(e) => {
+                // The jobs stay accepted in the store; try again after a pause.
+                tracing::error!(error = %e, "could not claim a job; retrying in 1 s");
+                ctx.wake.wait(ctx.wake.generation(), STORE_RETRY);
+            }
+        }
     }
-    let rec = match ctx.rt.block_on(ctx.store.claim(id, now())) {
-        Ok(Some(r)) => r,
-        Ok(None) => {
-            // Dismissed between the pop and the claim.
-            ctx.hub.remove(id);
-            return;
-        }
-        Err(e) => {
-            // The job stays accepted in the store; try again after a pause (it also reruns
-            // after a restart).
-            tracing::error!(job = %id, error = %e, "could not claim job; retrying in 1 s");
-            std::thread::sleep(STORE_RETRY);
-            ctx.queue.push_recovered(id);
-            return;
-        }
-    };
-    live.tx.send_replace(Snapshot::of(rec.clone()));
-    tracing::info!(job = %id, seed = rec.seed, "job started");
+}
+
+fn run_job(ctx: &WorkerCtx, rec: JobRecord, token: Uuid) {
+    let id = rec.id;
+    metrics::counter!("powderbed_job_attempts_total").increment(1);
+    let live = ctx.hub.start(Snapshot::of(rec.clone()), token);
+    if ctx.wake.is_closed() {
+        // Claimed as the replica began to shut down: hand it straight back.
+        live.request_stop(StopReason::Shutdown);
+    }
+    tracing::info!(job = %id, seed = rec.seed, attempt = rec.attempts, replica = %ctx.replica, "job started");
     let started = Instant::now();
     let mut obs = JobObserver {
-        ctx,
         live: &live,
         rec: rec.clone(),
         started,
         last_publish: started,
-        last_save: started,
         mean_height_um: None,
         deadline: ctx.max_job_time.map(|t| started + t),
     };
-    let outcome = match catch_unwind(AssertUnwindSafe(|| execute(ctx, &rec, &mut obs))) {
+    let outcome = match catch_unwind(AssertUnwindSafe(|| execute(ctx, &rec, token, &mut obs))) {
         Ok(o) => o,
         Err(panic) => Outcome::Failed(format!(
             "internal error: the engine panicked: {}",
@@ -187,33 +200,43 @@ fn run_job(ctx: &WorkerCtx, id: Uuid) {
                 ),
             };
             tracing::warn!(job = %id, error = %msg, "job failed");
-            let _ = ctx.data.remove(id);
+            let _ = ctx.data.remove_partial(id, token);
             fin.status = JobStatus::Failed;
             fin.message = Some(msg);
         }
         Outcome::Stopped => {
-            let _ = ctx.data.remove(id);
-            if live.stop_reason() == StopReason::Shutdown {
-                // Back to the queue: the engine is deterministic, the rerun ends the same.
-                if let Err(e) = ctx.rt.block_on(ctx.store.requeue(id, VERSION_GAP)) {
-                    tracing::error!(job = %id, error = %e, "could not requeue job");
+            let _ = ctx.data.remove_partial(id, token);
+            match live.stop_reason() {
+                StopReason::Shutdown => {
+                    // Back to the queue at once, for any replica: the engine is
+                    // deterministic, the rerun ends the same.
+                    match ctx.rt.block_on(ctx.store.requeue(id, token, VERSION_GAP)) {
+                        Ok(true) => {
+                            metrics::counter!("powderbed_jobs_requeued_total", "reason" => "shutdown")
+                                .increment(1);
+                            tracing::info!(job = %id, "job interrupted by shutdown, requeued");
+                        }
+                        Ok(false) => {}
+                        Err(e) => tracing::error!(job = %id, error = %e,
+                            "could not requeue job; it reruns once its lease expires"),
+                    }
                 }
-                tracing::info!(job = %id, "job interrupted by shutdown, requeued");
+                // Dismissed: the DELETE handler recorded it. Lost: another attempt owns it.
+                StopReason::Dismissed | StopReason::Lost | StopReason::None => {}
             }
-            // Dismissed: the DELETE handler already recorded and announced it.
-            ctx.hub.remove(id);
+            ctx.hub.remove_entry(id, &live);
             return;
         }
     }
     // The results are on disk: keep trying to record that for a while before giving up
-    // (then the store still says running, and the job reruns after a restart).
-    let mut recorded = ctx.rt.block_on(ctx.store.finish(fin.clone()));
+    // (then the store still says running, and the job reruns once its lease expires).
+    let mut recorded = ctx.rt.block_on(ctx.store.finish(fin.clone(), token));
     for _ in 0..STORE_RETRIES {
         if recorded.is_ok() {
             break;
         }
         std::thread::sleep(STORE_RETRY);
-        recorded = ctx.rt.block_on(ctx.store.finish(fin.clone()));
+        recorded = ctx.rt.block_on(ctx.store.finish(fin.clone(), token));
     }
     match recorded {
         Ok(true) => {
@@ -224,15 +247,25 @@ fn run_job(ctx: &WorkerCtx, id: Uuid) {
                 .send_replace(Snapshot { mean_height_um: obs.mean_height_um, ..Snapshot::of(fin) });
         }
         Ok(false) => {
-            // Dismissed while it ran: its results must not appear.
-            let _ = ctx.data.remove(id);
+            // The claim no longer holds. Dismissed while it ran: its results must not
+            // appear. Taken by another attempt (this one's lease expired): the files it
+            // publishes are the same bytes; leave them.
+            match ctx.rt.block_on(ctx.store.get(id)) {
+                Ok(Some(r)) if r.status != JobStatus::Dismissed => {
+                    tracing::warn!(job = %id, now = r.status.as_str(),
+                        "finished a job whose claim was lost; another attempt owns it");
+                }
+                _ => {
+                    let _ = ctx.data.remove(id);
+                }
+            }
         }
         Err(e) => tracing::error!(job = %id, error = %e, "could not record job outcome"),
     }
-    ctx.hub.remove(id);
+    ctx.hub.remove_entry(id, &live);
 }
 
-fn execute(ctx: &WorkerCtx, rec: &JobRecord, obs: &mut JobObserver<'_>) -> Outcome {
+fn execute(ctx: &WorkerCtx, rec: &JobRecord, token: Uuid, obs: &mut JobObserver<'_>) -> Outcome {
     let bytes = match ctx.rt.block_on(ctx.store.get_spec(rec.id)) {
         Ok(Some(s)) => s,
         Ok(None) => return Outcome::Stopped,
@@ -243,7 +276,7 @@ fn execute(ctx: &WorkerCtx, rec: &JobRecord, obs: &mut JobObserver<'_>) -> Outco
         Ok(s) => s,
         Err(e) => return Outcome::Failed(format!("the stored job is no longer valid: {e}")),
     };
-    let dir = match ctx.data.fresh_partial(rec.id) {
+    let dir = match ctx.data.fresh_partial(rec.id, token) {
         Ok(d) => d,
         Err(e) => return Outcome::Failed(format!("could not write the results: {e}")),
     };
@@ -277,7 +310,12 @@ fn execute(ctx: &WorkerCtx, rec: &JobRecord, obs: &mut JobObserver<'_>) -> Outco
     match ran {
         Ended::Done { placed } => {
             obs.rec.placed = placed;
-            match ctx.data.publish(rec.id) {
+            // A claim lost while the job ran (seen by the lease keeper) must not publish over
+            // the files of the attempt that owns the job now.
+            if matches!(obs.live.stop_reason(), StopReason::Lost | StopReason::Dismissed) {
+                return Outcome::Stopped;
+            }
+            match ctx.data.publish(rec.id, token) {
                 Ok(()) => Outcome::Done,
                 Err(e) => Outcome::Failed(format!("could not write the results: {e}")),
             }
@@ -288,14 +326,12 @@ fn execute(ctx: &WorkerCtx, rec: &JobRecord, obs: &mut JobObserver<'_>) -> Outco
     }
 }
 
-/// Carries progress from the engine to the hub (and, now and then, the store).
+/// Carries progress from the engine to the hub (the lease keeper saves it to the store).
 struct JobObserver<'a> {
-    ctx: &'a WorkerCtx,
     live: &'a LiveJob,
     rec: JobRecord,
     started: Instant,
     last_publish: Instant,
-    last_save: Instant,
     mean_height_um: Option<f64>,
     /// When the job must stop (`max_job_seconds`).
     deadline: Option<Instant>,
@@ -328,12 +364,6 @@ impl Observer for JobObserver<'_> {
             mean_height_um: self.mean_height_um,
             spheres_per_s: (secs > 0.0).then(|| p.placed as f64 / secs),
         });
-        if t - self.last_save >= SAVE_EVERY {
-            self.last_save = t;
-            if let Err(e) = self.ctx.rt.block_on(self.ctx.store.save_progress(self.rec.clone())) {
-                tracing::warn!(job = %self.rec.id, error = %e, "could not save progress");
-            }
-        }
     }
 
     fn is_cancelled(&self) -> bool {

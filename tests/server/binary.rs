@@ -178,7 +178,7 @@ async fn kill_9_mid_job_then_restart_ends_with_the_same_bytes() {
     let leftovers: Vec<_> = std::fs::read_dir(dir.path().join("jobs"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-        .filter(|n| n.ends_with(".partial"))
+        .filter(|n| n.contains(".partial"))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }

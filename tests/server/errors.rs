@@ -172,11 +172,23 @@ mod failing {
     }
 
     impl JobStore for FailingStore {
+        fn kind(&self) -> &'static str {
+            self.inner.kind()
+        }
+        fn is_shared(&self) -> bool {
+            self.inner.is_shared()
+        }
         fn insert(&self, job: NewJob) -> BoxFuture<'_, StoreResult<Inserted>> {
             guarded!(self, self.inner.insert(job))
         }
         fn get(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
             guarded!(self, self.inner.get(id))
+        }
+        fn snapshot(
+            &self,
+            id: Uuid,
+        ) -> BoxFuture<'_, StoreResult<Option<powderbed::server::Snapshot>>> {
+            guarded!(self, self.inner.snapshot(id))
         }
         fn by_idempotency_key(
             &self,
@@ -187,24 +199,23 @@ mod failing {
         fn get_spec(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Vec<u8>>>> {
             guarded!(self, self.inner.get_spec(id))
         }
-        fn list(&self, q: ListQuery) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>> {
+        fn list(
+            &self,
+            q: ListQuery,
+        ) -> BoxFuture<'_, StoreResult<Vec<powderbed::server::Snapshot>>> {
             guarded!(self, self.inner.list(q))
         }
-        fn claim(
-            &self,
-            id: Uuid,
-            at: time::OffsetDateTime,
-        ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
+        fn claim_next(&self, claim: Claim) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
             if self.claims_broken.load(Ordering::SeqCst) {
                 return Box::pin(async { Err(StoreError("disk I/O error".into())) });
             }
-            guarded!(self, self.inner.claim(id, at))
+            guarded!(self, self.inner.claim_next(claim))
         }
-        fn save_progress(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<()>> {
-            guarded!(self, self.inner.save_progress(rec))
+        fn heartbeat(&self, beat: Heartbeat) -> BoxFuture<'_, StoreResult<bool>> {
+            guarded!(self, self.inner.heartbeat(beat))
         }
-        fn finish(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<bool>> {
-            guarded!(self, self.inner.finish(rec))
+        fn finish(&self, rec: JobRecord, token: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
+            guarded!(self, self.inner.finish(rec, token))
         }
         fn dismiss(
             &self,
@@ -214,22 +225,31 @@ mod failing {
         ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
             guarded!(self, self.inner.dismiss(id, at, seen))
         }
-        fn requeue(&self, id: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>> {
-            guarded!(self, self.inner.requeue(id, bump))
+        fn requeue(&self, id: Uuid, token: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>> {
+            guarded!(self, self.inner.requeue(id, token, bump))
         }
         fn recover(
             &self,
+            replica: String,
             max_attempts: u32,
             bump: u64,
             at: time::OffsetDateTime,
         ) -> BoxFuture<'_, StoreResult<Recovered>> {
-            guarded!(self, self.inner.recover(max_attempts, bump, at))
+            guarded!(self, self.inner.recover(replica, max_attempts, bump, at))
+        }
+        fn reap_expired(
+            &self,
+            max_attempts: u32,
+            bump: u64,
+            at: time::OffsetDateTime,
+        ) -> BoxFuture<'_, StoreResult<Vec<Reaped>>> {
+            guarded!(self, self.inner.reap_expired(max_attempts, bump, at))
+        }
+        fn live_claims(&self) -> BoxFuture<'_, StoreResult<Vec<(Uuid, Uuid)>>> {
+            guarded!(self, self.inner.live_claims())
         }
         fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
             guarded!(self, self.inner.delete(id))
-        }
-        fn pending(&self) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>> {
-            guarded!(self, self.inner.pending())
         }
         fn count_by_status(
             &self,

@@ -2,7 +2,7 @@
 //! 422 naming the field before they run; a job that runs out of memory, runs too long or
 //! is dismissed in its own process ends alone, and the service keeps serving.
 
-use crate::support::{assert_problem, job, spawn_app_with};
+use crate::support::{assert_problem, job, partials, spawn_app_with};
 use serde_json::{Value, json};
 
 /// The jobs of the issue "No job can take the service down" and one per structure of the
@@ -124,7 +124,7 @@ async fn a_job_out_of_memory_in_its_process_fails_alone_while_another_finishes()
     assert!(msg.contains("60 MB"), "the reason names the process's limit: {msg}");
     assert_eq!(app.wait_finished(&small).await["status"], "successful");
     assert!(!app.data_dir.join("jobs").join(&big).exists());
-    assert!(!app.data_dir.join("jobs").join(format!("{big}.partial")).exists());
+    assert_eq!(partials(&app.data_dir, &big), Vec::<String>::new());
     // The service is whole: another job runs.
     let again = app.submit(&job(500, 5)).await;
     assert_eq!(app.wait_finished(&again).await["status"], "successful");
@@ -155,7 +155,7 @@ async fn a_job_past_max_job_seconds_fails_and_leaves_no_files() {
     .unwrap();
     let ran = (finished - started).as_seconds_f64();
     assert!((1.0..10.0).contains(&ran), "stopped after {ran} s");
-    assert!(!app.data_dir.join("jobs").join(format!("{id}.partial")).exists());
+    assert_eq!(partials(&app.data_dir, &id), Vec::<String>::new());
     assert!(!app.data_dir.join("jobs").join(&id).exists());
     let next = app.submit(&job(300, 2)).await;
     assert_eq!(app.wait_finished(&next).await["status"], "successful");
@@ -178,7 +178,7 @@ async fn dismissing_a_job_stops_its_process() {
     let t = std::time::Instant::now();
     assert_eq!(app.wait_finished(&next).await["status"], "successful");
     assert!(t.elapsed() < std::time::Duration::from_secs(20), "the dismissed job kept its worker");
-    assert!(!app.data_dir.join("jobs").join(format!("{id}.partial")).exists());
+    assert_eq!(partials(&app.data_dir, &id), Vec::<String>::new());
     app.shutdown().await;
 }
 

@@ -170,6 +170,14 @@ impl TestApp {
     }
 }
 
+/// The partial results directories of job `id` under `data_dir` (`jobs/{id}.partial-*`).
+pub fn partials(data_dir: &Path, id: &str) -> Vec<String> {
+    let Ok(dir) = std::fs::read_dir(data_dir.join("jobs")) else { return Vec::new() };
+    dir.map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.starts_with(&format!("{id}.partial")))
+        .collect()
+}
+
 /// A problem document: checks the media type, the status member and the schema.
 pub async fn assert_problem(r: Response, status: u16, type_suffix: &str) -> Value {
     assert_eq!(r.status().as_u16(), status);

@@ -10,7 +10,7 @@ pub struct Order {
     pub job: String,
     /// The effective seed.
     pub seed: u64,
-    /// The empty directory to write the results into (`jobs/{id}.partial`).
+    /// The empty directory to write the results into (`jobs/{id}.partial-{claim}`).
     pub out_dir: PathBuf,
     /// `RLIMIT_AS` for the child, bytes; 0: none.
     pub address_space_bytes: u64,

@@ -5,6 +5,11 @@
 //! `failed` or `dismissed`) and the end of the stream. `id:` is the job's version. Progress
 //! is state, so a reconnect (with `Last-Event-ID`) simply starts again from a fresh
 //! snapshot. Streams end when the service shuts down.
+//!
+//! A stream reads the job's live channel in the hub: fed by the worker if the job runs on
+//! this replica, else by a follower that reads the store once a second (the job waits in the
+//! queue or runs on another replica). If the job leaves this replica without ending (its
+//! lease was lost), the stream follows it wherever it runs next.
 
 use crate::server::error::ApiError;
 use crate::server::model::Snapshot;
@@ -33,12 +38,9 @@ pub async fn events(
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
     let id = parse_id(&id)?;
-    // Subscribe before reading the snapshot, so no change falls between the two.
-    let live = st.hub.get(id);
-    let rx = live.as_ref().map(|l| l.tx.subscribe());
     let first = st.snapshot(id).await?;
     let (tx, out) = mpsc::channel(16);
-    tokio::spawn(pump(st.clone(), id, first, rx, tx));
+    tokio::spawn(pump(st.clone(), id, first, tx));
     let sse = Sse::new(ReceiverStream::new(out)).keep_alive(KeepAlive::new().interval(KEEP_ALIVE));
     let mut resp = sse.into_response();
     let h = resp.headers_mut();
@@ -68,63 +70,61 @@ async fn send_status(tx: &Tx, snap: &Snapshot, first: bool) -> bool {
     false
 }
 
-async fn pump(
-    st: AppState,
-    id: Uuid,
-    first: Snapshot,
-    rx: Option<tokio::sync::watch::Receiver<Snapshot>>,
-    tx: Tx,
-) {
+async fn pump(st: AppState, id: Uuid, first: Snapshot, tx: Tx) {
     if send_status(&tx, &first, true).await {
         return;
     }
     let mut last = first;
-    let Some(mut rx) = rx else {
-        // Not live but not finished: it ended between our two reads. Show the end.
-        if let Ok(s) = st.snapshot(id).await
-            && s.rec.version != last.rec.version
-        {
-            send_status(&tx, &s, false).await;
-        }
-        return;
-    };
     let mut last_progress = Instant::now() - PROGRESS_EVERY;
     loop {
-        let cur = rx.borrow_and_update().clone();
-        if cur.rec.version > last.rec.version || cur.rec.status != last.rec.status {
-            if cur.rec.status != last.rec.status {
-                if send_status(&tx, &cur, false).await {
-                    return;
-                }
-            } else {
-                let due = last_progress + PROGRESS_EVERY;
-                if Instant::now() < due {
-                    tokio::select! {
-                        _ = tokio::time::sleep_until(due) => continue,
-                        _ = st.shutdown.cancelled() => return,
-                        _ = tx.closed() => return,
+        // The live channel: the job's if it runs here, else a follower of the store. A
+        // change between our read and the subscription is in the channel's current value.
+        let mut rx = st.follow(last.clone()).tx.subscribe();
+        loop {
+            let cur = rx.borrow_and_update().clone();
+            if cur.rec.version > last.rec.version || cur.rec.status != last.rec.status {
+                if cur.rec.status != last.rec.status {
+                    if send_status(&tx, &cur, false).await {
+                        return;
                     }
+                } else {
+                    let due = last_progress + PROGRESS_EVERY;
+                    if Instant::now() < due {
+                        tokio::select! {
+                            _ = tokio::time::sleep_until(due) => continue,
+                            _ = st.shutdown.cancelled() => return,
+                            _ = tx.closed() => return,
+                        }
+                    }
+                    let ev = event("progress", &cur, &cur.progress_doc());
+                    if tx.send(Ok(ev)).await.is_err() {
+                        return;
+                    }
+                    last_progress = Instant::now();
                 }
-                let ev = event("progress", &cur, &cur.progress_doc());
-                if tx.send(Ok(ev)).await.is_err() {
+                last = cur;
+            }
+            tokio::select! {
+                r = rx.changed() => if r.is_err() { break },
+                _ = st.shutdown.cancelled() => return,
+                _ = tx.closed() => return,
+            }
+        }
+        // The job left the hub without a last word here: the store has it. If it has not
+        // ended (it is queued again, or runs elsewhere), follow it on.
+        match st.snapshot(id).await {
+            Ok(s) => {
+                if (s.rec.status != last.rec.status || s.rec.version > last.rec.version)
+                    && send_status(&tx, &s, false).await
+                {
                     return;
                 }
-                last_progress = Instant::now();
-            }
-            last = cur;
-        }
-        tokio::select! {
-            r = rx.changed() => if r.is_err() {
-                // The job left the hub without a last word here: the store has it.
-                if let Ok(s) = st.snapshot(id).await
-                    && (s.rec.status != last.rec.status || s.rec.version > last.rec.version)
-                {
-                    send_status(&tx, &s, false).await;
+                if s.rec.status.is_terminal() {
+                    return;
                 }
-                return;
-            },
-            _ = st.shutdown.cancelled() => return,
-            _ = tx.closed() => return,
+                last = s;
+            }
+            Err(_) => return,
         }
     }
 }

@@ -5,6 +5,7 @@ use crate::server::library;
 use crate::server::model::{JobRecord, JobStatus, Snapshot, now};
 use crate::server::state::{AppState, parse_id};
 use crate::server::store::{Inserted, ListQuery, NewJob};
+use crate::server::worker::VERSION_GAP;
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{Path, Query, State};
@@ -89,10 +90,6 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
     let spec = library::parse_job(&body, &st.settings.limits())?;
     let (total, total_is_estimate) = library::estimated_total(&spec);
     let seed = spec.seed.unwrap_or_else(crate::rng::fresh_seed);
-    let Some(slot) = st.queue.reserve() else {
-        metrics::counter!("powderbed_jobs_rejected_total", "reason" => "queue_full").increment(1);
-        return Err(ApiError::QueueFull);
-    };
     let t = now();
     let rec = JobRecord {
         id: Uuid::now_v7(),
@@ -109,18 +106,26 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
         version: 1,
         attempts: 0,
     };
-    let job = NewJob { rec: rec.clone(), spec: body.clone(), idempotency_key: key };
+    // The store counts the waiting jobs (of every replica) and inserts in one step, so a
+    // refused job (503) leaves no trace and an accepted one is queued.
+    let job = NewJob {
+        rec: rec.clone(),
+        spec: body.clone(),
+        idempotency_key: key,
+        max_queued: st.settings.max_queued,
+    };
     match st.store.insert(job).await? {
         Inserted::Created(rec) => {
-            st.hub.insert(rec.clone());
-            slot.fill(rec.id);
+            st.workers.wake.ring();
             metrics::counter!("powderbed_jobs_submitted_total").increment(1);
             tracing::info!(job = %rec.id, seed, total, "job accepted");
             Ok(created(Snapshot::of(rec)))
         }
-        Inserted::Existing(rec, spec) => {
-            drop(slot);
-            replay(st, rec, &spec, &body).await
+        Inserted::Existing(rec, spec) => replay(st, rec, &spec, &body).await,
+        Inserted::QueueFull => {
+            metrics::counter!("powderbed_jobs_rejected_total", "reason" => "queue_full")
+                .increment(1);
+            Err(ApiError::QueueFull)
         }
     }
 }
@@ -235,11 +240,17 @@ pub async fn list(
     let mut recs = st.store.list(ListQuery { limit: q.limit + 1, ..q.clone() }).await?;
     let more = recs.len() > limit;
     recs.truncate(limit);
+    // A job running here shows its live progress (ahead of the store by under a second).
     let jobs: Vec<Value> = recs
         .into_iter()
-        .map(|r| match st.hub.get(r.id) {
-            Some(live) => live.snapshot().status_doc(),
-            None => Snapshot::of(r).status_doc(),
+        .map(|stored| match st.hub.local(stored.rec.id) {
+            Some(live)
+                if stored.rec.status == JobStatus::Running
+                    && live.snapshot().rec.version >= stored.rec.version =>
+            {
+                live.snapshot().status_doc()
+            }
+            _ => stored.status_doc(),
         })
         .collect();
     let statuses: Vec<&str> = q.statuses.iter().map(|s| s.as_str()).collect();
@@ -272,11 +283,19 @@ pub async fn dismiss(
             return Err(ApiError::NoSuchJob);
         };
         if !rec.status.is_terminal() {
-            let seen = st.hub.get(id).map_or(0, |l| l.snapshot().rec.version);
+            // The new version must be above any the job has shown: the live one if it runs
+            // here; if it runs elsewhere, its replica's live version runs ahead of the
+            // store's by less than VERSION_GAP.
+            let seen = match st.hub.local(id) {
+                Some(l) => l.snapshot().rec.version,
+                None if rec.status == JobStatus::Running => rec.version + VERSION_GAP,
+                None => 0,
+            };
             let Some(d) = st.store.dismiss(id, now(), seen).await? else {
                 continue;
             };
-            st.queue.remove(id);
+            // Running here: stopped at once. Elsewhere: its replica's lease keeper finds the
+            // claim gone within a second and stops it there.
             if let Some(live) = st.hub.remove(id) {
                 live.request_stop(crate::server::hub::StopReason::Dismissed);
                 live.tx.send_replace(Snapshot::of(d.clone()));

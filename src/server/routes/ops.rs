@@ -18,7 +18,7 @@ pub async fn health() -> Json<Value> {
     Json(json!({"status": "ok"}))
 }
 
-/// `GET /ready`: the store answers and every worker thread is alive.
+/// `GET /ready`: the store (the database) answers and every worker thread is alive.
 pub async fn ready(State(st): State<AppState>) -> Result<Json<Value>, ApiError> {
     if st.is_shutting_down() {
         return Err(ApiError::ShuttingDown);
@@ -32,8 +32,16 @@ pub async fn ready(State(st): State<AppState>) -> Result<Json<Value>, ApiError> 
         "status": "ready",
         "workers": alive,
         "busy": st.workers.busy.load(Ordering::SeqCst),
-        "queued": st.queue.len(),
+        "queued": queued(&st).await?,
+        "database": st.store.kind(),
+        "replica": st.workers.replica,
     })))
+}
+
+/// Jobs waiting in the queue (of every replica, with a shared store).
+async fn queued(st: &AppState) -> Result<u64, ApiError> {
+    let counts = st.store.count_by_status().await?;
+    Ok(counts.iter().find(|(s, _)| *s == JobStatus::Accepted).map_or(0, |(_, n)| *n))
 }
 
 /// `GET /metrics`: Prometheus text format.
@@ -43,7 +51,8 @@ pub async fn metrics(State(st): State<AppState>) -> Result<Response, ApiError> {
         let n = counts.iter().find(|(k, _)| *k == s).map_or(0, |(_, n)| *n);
         metrics::gauge!("powderbed_jobs", "status" => s.as_str()).set(n as f64);
     }
-    metrics::gauge!("powderbed_queue_depth").set(st.queue.len() as f64);
+    let waiting = counts.iter().find(|(s, _)| *s == JobStatus::Accepted).map_or(0, |(_, n)| *n);
+    metrics::gauge!("powderbed_queue_depth").set(waiting as f64);
     metrics::gauge!("powderbed_workers_busy").set(st.workers.busy.load(Ordering::SeqCst) as f64);
     let mut resp = st.metrics.render().into_response();
     resp.headers_mut().insert(

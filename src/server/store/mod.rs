@@ -1,16 +1,27 @@
-//! Where jobs live: the [`JobStore`] trait and its SQLite implementation.
+//! Where jobs live: the [`JobStore`] trait, its SQLite implementation (one machine, the
+//! default) and its PostgreSQL implementation (a job queue shared by any number of replicas).
 //!
-//! Every state change is a conditional update (`... WHERE status = 'running'`), so the
-//! worker that finishes a job and the request that dismisses it cannot both win. The trait
-//! returns boxed futures so the service can hold an `Arc<dyn JobStore>`; a PostgreSQL store
-//! would implement the same operations (claims with `FOR UPDATE SKIP LOCKED`).
+//! The store *is* the queue: a worker claims the oldest accepted job ([`JobStore::claim_next`],
+//! `FOR UPDATE SKIP LOCKED` on PostgreSQL) under a lease that its replica renews every second
+//! ([`JobStore::heartbeat`], which also saves the job's progress for the other replicas). A
+//! claim is named by a token; every later change the worker makes is conditional on it
+//! (`... WHERE id = ? AND lease_token = ? AND status = 'running'`), so a worker whose lease
+//! was taken, a request that dismissed the job and the worker that finishes it cannot both
+//! win. Expired leases are dead attempts ([`JobStore::reap_expired`]).
+//!
+//! The trait returns boxed futures so the service can hold an `Arc<dyn JobStore>`.
 
+mod open;
+mod postgres;
 mod sqlite;
 
+pub use open::{DatabaseUrl, open_store};
+pub use postgres::PgStore;
 pub use sqlite::SqliteStore;
 
-use crate::server::model::{JobRecord, JobStatus};
+use crate::server::model::{JobRecord, JobStatus, Snapshot};
 use futures_util::future::BoxFuture;
+use std::time::Duration;
 use time::OffsetDateTime;
 use uuid::Uuid;
 
@@ -37,6 +48,8 @@ pub struct NewJob {
     /// The request body as sent, re-parsed when the job runs (also after a restart).
     pub spec: Vec<u8>,
     pub idempotency_key: Option<String>,
+    /// Refuse the job if this many jobs are already waiting (accepted) in the whole store.
+    pub max_queued: usize,
 }
 
 /// What an insert did.
@@ -45,6 +58,29 @@ pub enum Inserted {
     Created(JobRecord),
     /// The idempotency key was taken: the job it names, and its stored request.
     Existing(JobRecord, Vec<u8>),
+    /// `max_queued` jobs are waiting: nothing was stored.
+    QueueFull,
+}
+
+/// A worker's claim on the oldest accepted job.
+#[derive(Clone, Debug)]
+pub struct Claim {
+    /// The replica that claims (stored with the lease).
+    pub replica: String,
+    /// Names this claim; every later change by the worker is conditional on it.
+    pub token: Uuid,
+    /// How long the lease lasts unless renewed.
+    pub lease: Duration,
+    /// The job's `started` and `updated`.
+    pub at: OffsetDateTime,
+}
+
+/// A running job's lease renewal, with its progress (what other replicas show).
+#[derive(Clone, Debug)]
+pub struct Heartbeat {
+    pub snap: Snapshot,
+    pub token: Uuid,
+    pub lease: Duration,
 }
 
 /// What start-up recovery did.
@@ -54,6 +90,18 @@ pub struct Recovered {
     pub requeued: u64,
     /// Running jobs that had used up their attempts, now failed.
     pub failed: u64,
+}
+
+/// A job whose lease expired, and what became of it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Reaped {
+    pub id: Uuid,
+    /// The dead claim (its partial results directory is stale).
+    pub token: Option<Uuid>,
+    /// The replica that held it.
+    pub replica: Option<String>,
+    /// It had used up `max_attempts` and is now failed; else it is accepted again.
+    pub failed: bool,
 }
 
 /// A page of the job list.
@@ -66,22 +114,31 @@ pub struct ListQuery {
     pub after: Option<Uuid>,
 }
 
-/// Persistent job storage.
+/// Persistent job storage, and the job queue.
 pub trait JobStore: Send + Sync + 'static {
-    /// Stores a new job (status accepted), unless its idempotency key is taken.
+    /// Which database: `sqlite` or `postgres` (for `/ready` and the logs).
+    fn kind(&self) -> &'static str;
+    /// Other processes may use the same store (PostgreSQL): jobs may run in other replicas,
+    /// and at start-up a running job is not necessarily dead.
+    fn is_shared(&self) -> bool;
+    /// Stores a new job (status accepted), unless its idempotency key is taken or
+    /// `max_queued` jobs are waiting.
     fn insert(&self, job: NewJob) -> BoxFuture<'_, StoreResult<Inserted>>;
     fn get(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<JobRecord>>>;
+    /// The record with the progress its replica last saved (mean height, rate).
+    fn snapshot(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Snapshot>>>;
     /// The job stored under an idempotency key, with its request.
     fn by_idempotency_key(&self, key: String) -> BoxFuture<'_, StoreResult<Option<JobWithSpec>>>;
     fn get_spec(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Vec<u8>>>>;
-    fn list(&self, q: ListQuery) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>>;
-    /// accepted -> running, counting one more attempt (recorded before the job starts);
-    /// `None` if the job is no longer accepted.
-    fn claim(&self, id: Uuid, at: OffsetDateTime) -> BoxFuture<'_, StoreResult<Option<JobRecord>>>;
-    /// Saves progress of a running job.
-    fn save_progress(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<()>>;
-    /// running -> `rec.status` (terminal); false if the job was no longer running.
-    fn finish(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<bool>>;
+    fn list(&self, q: ListQuery) -> BoxFuture<'_, StoreResult<Vec<Snapshot>>>;
+    /// The oldest accepted job -> running under `claim`, counting one more attempt (recorded
+    /// before the job starts); `None` if no job is waiting.
+    fn claim_next(&self, claim: Claim) -> BoxFuture<'_, StoreResult<Option<JobRecord>>>;
+    /// Renews the lease of a job running under `beat.token` and saves its progress; false if
+    /// the claim no longer holds (dismissed, removed, or its lease expired and was taken).
+    fn heartbeat(&self, beat: Heartbeat) -> BoxFuture<'_, StoreResult<bool>>;
+    /// running (under `token`) -> `rec.status` (terminal); false if the claim no longer holds.
+    fn finish(&self, rec: JobRecord, token: Uuid) -> BoxFuture<'_, StoreResult<bool>>;
     /// accepted|running -> dismissed; the new record, or `None` if already finished. The
     /// new version is above both the stored one and `seen` (the live one, which runs ahead
     /// of the store between progress saves).
@@ -91,22 +148,37 @@ pub trait JobStore: Send + Sync + 'static {
         at: OffsetDateTime,
         seen: u64,
     ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>>;
-    /// running -> accepted for a job handed back at shutdown, with the version bumped by
-    /// `bump`; the attempt it used does not count. False if it was not running.
-    fn requeue(&self, id: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>>;
-    /// At start-up, every job still running had its process end with the service's (killed,
-    /// aborted, power cut): back to accepted, or failed with that reason once it has used
-    /// `max_attempts` attempts. Versions bumped by `bump`.
+    /// running (under `token`) -> accepted for a job handed back at shutdown, with the
+    /// version bumped by `bump`; the attempt it used does not count. False if the claim no
+    /// longer holds.
+    fn requeue(&self, id: Uuid, token: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>>;
+    /// At start-up, jobs whose process ended with this replica's previous run (killed,
+    /// aborted, power cut): back to accepted, or failed with that reason once they have used
+    /// `max_attempts` attempts. Versions bumped by `bump`. A store that only this process
+    /// uses (SQLite) counts every running job; a shared one only those held under the name
+    /// `replica` (a replica with a configured `replica_id` recovers its own at once; the
+    /// others wait for their leases to expire).
     fn recover(
         &self,
+        replica: String,
         max_attempts: u32,
         bump: u64,
         at: OffsetDateTime,
     ) -> BoxFuture<'_, StoreResult<Recovered>>;
+    /// Every running job whose lease has expired (its replica died, hung or lost the
+    /// database for longer than the lease): a dead attempt. Back to accepted, or failed once
+    /// it has used `max_attempts`. Versions bumped by `bump`.
+    fn reap_expired(
+        &self,
+        max_attempts: u32,
+        bump: u64,
+        at: OffsetDateTime,
+    ) -> BoxFuture<'_, StoreResult<Vec<Reaped>>>;
+    /// The claims (job, token) of running jobs whose lease has not expired: the partial
+    /// results directories that are being written now.
+    fn live_claims(&self) -> BoxFuture<'_, StoreResult<Vec<(Uuid, Uuid)>>>;
     /// Removes a job; false if there was none.
     fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>>;
-    /// Accepted jobs, oldest first (the queue after a restart).
-    fn pending(&self) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>>;
     fn count_by_status(&self) -> BoxFuture<'_, StoreResult<Vec<(JobStatus, u64)>>>;
     /// The store answers.
     fn ping(&self) -> BoxFuture<'_, StoreResult<()>>;

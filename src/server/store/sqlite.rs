@@ -1,13 +1,18 @@
-//! The embedded store: one SQLite file (`data_dir/powderbed.sqlite3`) in WAL mode.
+//! The embedded store: one SQLite file (`data_dir/powderbed.sqlite3`) in WAL mode, used by
+//! this process alone.
 //!
 //! `synchronous = FULL`: a job is on disk before its `201` leaves, even across a power cut
 //! (NORMAL would survive `kill -9` but not that). Statements are short; nothing holds a
-//! transaction while a response streams.
+//! transaction while a response streams. SQLite serializes writers, so the claim of the
+//! oldest job is one `UPDATE ... WHERE seq = (SELECT ... LIMIT 1)`, and the queue bound one
+//! `INSERT ... SELECT ... WHERE (SELECT COUNT(*) ...) < ?`. Leases are kept in this
+//! process's clock (unix milliseconds).
 
 use super::{
-    Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Recovered, StoreError, StoreResult,
+    Claim, Heartbeat, Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Reaped, Recovered,
+    StoreError, StoreResult,
 };
-use crate::server::model::{JobRecord, JobStatus, parse_rfc3339, rfc3339};
+use crate::server::model::{JobRecord, JobStatus, Snapshot, parse_rfc3339, rfc3339};
 use futures_util::future::BoxFuture;
 use sqlx::migrate::{Migration, MigrationType, Migrator};
 use sqlx::sqlite::{
@@ -22,14 +27,16 @@ use uuid::Uuid;
 
 /// The schema's versions, applied in order by sqlx's migrator (recorded in
 /// `_sqlx_migrations`); embedded, so the binary needs no files beside it.
-const MIGRATIONS: [(i64, &str, &str); 2] = [
+const MIGRATIONS: [(i64, &str, &str); 3] = [
     (1, "jobs", include_str!("../../../migrations/sqlite/0001_jobs.sql")),
     (2, "attempts", include_str!("../../../migrations/sqlite/0002_attempts.sql")),
+    (3, "leases", include_str!("../../../migrations/sqlite/0003_leases.sql")),
 ];
 
-fn migrator() -> Migrator {
+/// The migrator of a list of embedded migrations (also used by the PostgreSQL store).
+pub(super) fn migrator(migrations: &[(i64, &'static str, &'static str)]) -> Migrator {
     Migrator::with_migrations(
-        MIGRATIONS
+        migrations
             .iter()
             .map(|(v, name, sql)| {
                 Migration::new(
@@ -44,10 +51,10 @@ fn migrator() -> Migrator {
     )
 }
 
-/// The columns of a [`JobRecord`], in `from_row`'s names.
+/// The columns of a [`Snapshot`], in `from_row`'s names.
 macro_rules! cols {
     () => {
-        "id, status, message, seed, placed, total, total_is_estimate, created, started, finished, updated, version, attempts"
+        "id, status, message, seed, placed, total, total_is_estimate, created, started, finished, updated, version, attempts, mean_height_um, spheres_per_s"
     };
 }
 
@@ -67,7 +74,7 @@ impl SqliteStore {
             .synchronous(SqliteSynchronous::Full)
             .busy_timeout(Duration::from_secs(5));
         let pool = SqlitePoolOptions::new().max_connections(4).connect_with(opts).await?;
-        migrator()
+        migrator(&MIGRATIONS)
             .run(&pool)
             .await
             .map_err(|e| StoreError(format!("migrating the database: {e}")))?;
@@ -79,7 +86,16 @@ fn to_i64(x: u64) -> i64 {
     x as i64 // bit-preserving: seeds use the whole u64 range
 }
 
-fn from_row(row: &SqliteRow) -> StoreResult<JobRecord> {
+/// Unix milliseconds, the lease clock.
+fn millis(t: OffsetDateTime) -> i64 {
+    (t.unix_timestamp_nanos() / 1_000_000) as i64
+}
+
+fn lease_end(at: OffsetDateTime, lease: Duration) -> i64 {
+    millis(at) + lease.as_millis() as i64
+}
+
+fn from_row(row: &SqliteRow) -> StoreResult<Snapshot> {
     let bad = |what: &str| StoreError(format!("corrupt row: {what}"));
     let time = |col: &str| -> StoreResult<Option<OffsetDateTime>> {
         let s: Option<String> = row.try_get(col)?;
@@ -90,7 +106,7 @@ fn from_row(row: &SqliteRow) -> StoreResult<JobRecord> {
     };
     let id: String = row.try_get("id")?;
     let status: String = row.try_get("status")?;
-    Ok(JobRecord {
+    let rec = JobRecord {
         id: Uuid::parse_str(&id).map_err(|_| bad("id"))?,
         status: JobStatus::parse(&status).ok_or_else(|| bad("status"))?,
         message: row.try_get("message")?,
@@ -104,7 +120,16 @@ fn from_row(row: &SqliteRow) -> StoreResult<JobRecord> {
         updated: time("updated")?.ok_or_else(|| bad("updated"))?,
         version: row.try_get::<i64, _>("version")? as u64,
         attempts: row.try_get::<i64, _>("attempts")? as u32,
+    };
+    Ok(Snapshot {
+        rec,
+        mean_height_um: row.try_get("mean_height_um")?,
+        spheres_per_s: row.try_get("spheres_per_s")?,
     })
+}
+
+fn rec_from_row(row: &SqliteRow) -> StoreResult<JobRecord> {
+    from_row(row).map(|s| s.rec)
 }
 
 macro_rules! sql {
@@ -112,7 +137,7 @@ macro_rules! sql {
 }
 
 impl SqliteStore {
-    async fn get_rec(&self, id: Uuid) -> StoreResult<Option<JobRecord>> {
+    async fn get_snap(&self, id: Uuid) -> StoreResult<Option<Snapshot>> {
         let row = sql!("SELECT ", cols!(), " FROM jobs WHERE id = ?")
             .bind(id.to_string())
             .fetch_optional(&self.pool)
@@ -122,7 +147,9 @@ impl SqliteStore {
 
     async fn insert_job(&self, job: NewJob) -> StoreResult<Inserted> {
         let r = &job.rec;
-        let res = sql!("INSERT INTO jobs (id, idempotency_key, spec, seed, status, message, placed, total, total_is_estimate, created, started, finished, updated, version) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+        // One statement: SQLite runs it under its write lock, so the count and the insert
+        // cannot interleave with another submission.
+        let res = sql!("INSERT INTO jobs (id, idempotency_key, spec, seed, status, message, placed, total, total_is_estimate, created, started, finished, updated, version) SELECT ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ? WHERE (SELECT COUNT(*) FROM jobs WHERE status = 'accepted') < ?")
             .bind(r.id.to_string())
             .bind(job.idempotency_key.clone())
             .bind(job.spec.clone())
@@ -137,14 +164,24 @@ impl SqliteStore {
             .bind(r.finished.map(rfc3339))
             .bind(rfc3339(r.updated))
             .bind(to_i64(r.version))
+            .bind(job.max_queued as i64)
             .execute(&self.pool)
             .await;
+        let existing = |key: Option<String>| async move {
+            match key {
+                Some(k) => self.by_key(k).await,
+                None => Ok(None),
+            }
+        };
         match res {
-            Ok(_) => Ok(Inserted::Created(job.rec)),
+            Ok(done) if done.rows_affected() == 1 => Ok(Inserted::Created(job.rec)),
+            // Full; but a retry of a stored job is answered even then.
+            Ok(_) => Ok(match existing(job.idempotency_key.clone()).await? {
+                Some((rec, spec)) => Inserted::Existing(rec, spec),
+                None => Inserted::QueueFull,
+            }),
             Err(sqlx::Error::Database(e)) if e.is_unique_violation() => {
-                let key = job.idempotency_key.clone().unwrap_or_default();
-                let (rec, spec) = self
-                    .by_key(key)
+                let (rec, spec) = existing(job.idempotency_key.clone())
                     .await?
                     .ok_or_else(|| StoreError("unique violation without a key".into()))?;
                 Ok(Inserted::Existing(rec, spec))
@@ -160,11 +197,11 @@ impl SqliteStore {
             .await?;
         match row {
             None => Ok(None),
-            Some(row) => Ok(Some((from_row(&row)?, row.try_get("spec")?))),
+            Some(row) => Ok(Some((rec_from_row(&row)?, row.try_get("spec")?))),
         }
     }
 
-    async fn list_jobs(&self, q: ListQuery) -> StoreResult<Vec<JobRecord>> {
+    async fn list_jobs(&self, q: ListQuery) -> StoreResult<Vec<Snapshot>> {
         let filter: String = if q.statuses.is_empty() {
             String::new()
         } else {
@@ -191,24 +228,110 @@ impl SqliteStore {
         rows.iter().map(from_row).collect()
     }
 
-    async fn claim_job(&self, id: Uuid, at: OffsetDateTime) -> StoreResult<Option<JobRecord>> {
-        let row = sql!("UPDATE jobs SET status = 'running', message = NULL, started = ?, updated = ?, version = version + 1, attempts = attempts + 1 WHERE id = ? AND status = 'accepted' RETURNING ", cols!())
-            .bind(rfc3339(at))
-            .bind(rfc3339(at))
-            .bind(id.to_string())
+    async fn claim_job(&self, c: Claim) -> StoreResult<Option<JobRecord>> {
+        let row = sql!("UPDATE jobs SET status = 'running', message = NULL, started = ?, updated = ?, version = version + 1, attempts = attempts + 1, replica = ?, lease_token = ?, lease_until = ?, mean_height_um = NULL, spheres_per_s = NULL WHERE seq = (SELECT seq FROM jobs WHERE status = 'accepted' ORDER BY seq LIMIT 1) AND status = 'accepted' RETURNING ", cols!())
+            .bind(rfc3339(c.at))
+            .bind(rfc3339(c.at))
+            .bind(&c.replica)
+            .bind(c.token.to_string())
+            .bind(lease_end(c.at, c.lease))
             .fetch_optional(&self.pool)
             .await?;
-        row.as_ref().map(from_row).transpose()
+        row.as_ref().map(rec_from_row).transpose()
+    }
+
+    async fn heartbeat_job(&self, b: Heartbeat) -> StoreResult<bool> {
+        let r = &b.snap.rec;
+        let res = sql!("UPDATE jobs SET placed = ?, total = ?, total_is_estimate = ?, updated = ?, version = MAX(version, ?), mean_height_um = ?, spheres_per_s = ?, lease_until = ? WHERE id = ? AND lease_token = ? AND status = 'running'")
+            .bind(to_i64(r.placed))
+            .bind(to_i64(r.total))
+            .bind(r.total_is_estimate as i64)
+            .bind(rfc3339(r.updated))
+            .bind(to_i64(r.version))
+            .bind(b.snap.mean_height_um)
+            .bind(b.snap.spheres_per_s)
+            .bind(lease_end(OffsetDateTime::now_utc(), b.lease))
+            .bind(r.id.to_string())
+            .bind(b.token.to_string())
+            .execute(&self.pool)
+            .await?;
+        Ok(res.rows_affected() == 1)
+    }
+
+    /// Running jobs whose lease ends before `before_ms` (every one: `i64::MAX`; a job
+    /// claimed before leases existed has none): failed once they have used `max_attempts`
+    /// (`how` says why they ended), else accepted again; what happened to each.
+    async fn end_attempts(
+        &self,
+        before_ms: i64,
+        how: &'static str,
+        requeued_msg: &'static str,
+        max_attempts: u32,
+        bump: u64,
+        at: OffsetDateTime,
+    ) -> StoreResult<Vec<Reaped>> {
+        let mut tx = self.pool.begin().await?;
+        let fail = format!(
+            "UPDATE jobs SET status = 'failed', message = 'the job''s process ended ' || attempts || ' times before it finished ({how}); not retried (max_attempts = ' || ? || ')', finished = ?, updated = ?, version = version + ?, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE status = 'running' AND attempts >= ? AND IFNULL(lease_until, 0) < ? RETURNING id, lease_token, replica"
+        );
+        let failed = sqlx::query(sqlx::AssertSqlSafe(fail))
+            .bind(i64::from(max_attempts))
+            .bind(rfc3339(at))
+            .bind(rfc3339(at))
+            .bind(to_i64(bump))
+            .bind(i64::from(max_attempts))
+            .bind(before_ms)
+            .fetch_all(&mut *tx)
+            .await?;
+        let requeue = format!(
+            "UPDATE jobs SET status = 'accepted', message = '{requeued_msg}', started = NULL, placed = 0, version = version + ?, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE status = 'running' AND IFNULL(lease_until, 0) < ? RETURNING id, lease_token, replica"
+        );
+        let requeued = sqlx::query(sqlx::AssertSqlSafe(requeue))
+            .bind(to_i64(bump))
+            .bind(before_ms)
+            .fetch_all(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        let reaped = |row: &SqliteRow, failed: bool| -> StoreResult<Reaped> {
+            let id: String = row.try_get("id")?;
+            let token: Option<String> = row.try_get("lease_token")?;
+            Ok(Reaped {
+                id: Uuid::parse_str(&id).map_err(|_| StoreError("corrupt row: id".into()))?,
+                token: token.and_then(|t| Uuid::parse_str(&t).ok()),
+                replica: row.try_get("replica")?,
+                failed,
+            })
+        };
+        let mut out = Vec::with_capacity(failed.len() + requeued.len());
+        for row in &failed {
+            out.push(reaped(row, true)?);
+        }
+        for row in &requeued {
+            out.push(reaped(row, false)?);
+        }
+        Ok(out)
     }
 }
 
 impl JobStore for SqliteStore {
+    fn kind(&self) -> &'static str {
+        "sqlite"
+    }
+
+    fn is_shared(&self) -> bool {
+        false
+    }
+
     fn insert(&self, job: NewJob) -> BoxFuture<'_, StoreResult<Inserted>> {
         Box::pin(self.insert_job(job))
     }
 
     fn get(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
-        Box::pin(self.get_rec(id))
+        Box::pin(async move { Ok(self.get_snap(id).await?.map(|s| s.rec)) })
+    }
+
+    fn snapshot(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Snapshot>>> {
+        Box::pin(self.get_snap(id))
     }
 
     fn by_idempotency_key(&self, key: String) -> BoxFuture<'_, StoreResult<Option<JobWithSpec>>> {
@@ -224,32 +347,21 @@ impl JobStore for SqliteStore {
         })
     }
 
-    fn list(&self, q: ListQuery) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>> {
+    fn list(&self, q: ListQuery) -> BoxFuture<'_, StoreResult<Vec<Snapshot>>> {
         Box::pin(self.list_jobs(q))
     }
 
-    fn claim(&self, id: Uuid, at: OffsetDateTime) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
-        Box::pin(self.claim_job(id, at))
+    fn claim_next(&self, claim: Claim) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
+        Box::pin(self.claim_job(claim))
     }
 
-    fn save_progress(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<()>> {
-        Box::pin(async move {
-            sql!("UPDATE jobs SET placed = ?, total = ?, total_is_estimate = ?, updated = ?, version = ? WHERE id = ? AND status = 'running'")
-                .bind(to_i64(rec.placed))
-                .bind(to_i64(rec.total))
-                .bind(rec.total_is_estimate as i64)
-                .bind(rfc3339(rec.updated))
-                .bind(to_i64(rec.version))
-                .bind(rec.id.to_string())
-                .execute(&self.pool)
-                .await?;
-            Ok(())
-        })
+    fn heartbeat(&self, beat: Heartbeat) -> BoxFuture<'_, StoreResult<bool>> {
+        Box::pin(self.heartbeat_job(beat))
     }
 
-    fn finish(&self, rec: JobRecord) -> BoxFuture<'_, StoreResult<bool>> {
+    fn finish(&self, rec: JobRecord, token: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
-            let done = sql!("UPDATE jobs SET status = ?, message = ?, placed = ?, total = ?, total_is_estimate = ?, finished = ?, updated = ?, version = ? WHERE id = ? AND status = 'running'")
+            let done = sql!("UPDATE jobs SET status = ?, message = ?, placed = ?, total = ?, total_is_estimate = ?, finished = ?, updated = ?, version = ?, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE id = ? AND lease_token = ? AND status = 'running'")
                 .bind(rec.status.as_str())
                 .bind(rec.message.clone())
                 .bind(to_i64(rec.placed))
@@ -259,6 +371,7 @@ impl JobStore for SqliteStore {
                 .bind(rfc3339(rec.updated))
                 .bind(to_i64(rec.version))
                 .bind(rec.id.to_string())
+                .bind(token.to_string())
                 .execute(&self.pool)
                 .await?;
             Ok(done.rows_affected() == 1)
@@ -272,23 +385,24 @@ impl JobStore for SqliteStore {
         seen: u64,
     ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
         Box::pin(async move {
-            let row = sql!("UPDATE jobs SET status = 'dismissed', message = 'dismissed by request', finished = ?, updated = ?, version = MAX(version, ?) + 1 WHERE id = ? AND status IN ('accepted', 'running') RETURNING ", cols!())
+            let row = sql!("UPDATE jobs SET status = 'dismissed', message = 'dismissed by request', finished = ?, updated = ?, version = MAX(version, ?) + 1, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE id = ? AND status IN ('accepted', 'running') RETURNING ", cols!())
                 .bind(rfc3339(at))
                 .bind(rfc3339(at))
                 .bind(to_i64(seen))
                 .bind(id.to_string())
                 .fetch_optional(&self.pool)
                 .await?;
-            row.as_ref().map(from_row).transpose()
+            row.as_ref().map(rec_from_row).transpose()
         })
     }
 
-    fn requeue(&self, id: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>> {
+    fn requeue(&self, id: Uuid, token: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
             // Handed back, not ended by a crash: the attempt does not count.
-            let res = sql!("UPDATE jobs SET status = 'accepted', message = 'requeued at shutdown', started = NULL, placed = 0, version = version + ?, attempts = MAX(attempts - 1, 0) WHERE status = 'running' AND id = ?")
+            let res = sql!("UPDATE jobs SET status = 'accepted', message = 'requeued at shutdown', started = NULL, placed = 0, version = version + ?, attempts = MAX(attempts - 1, 0), lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE status = 'running' AND id = ? AND lease_token = ?")
                 .bind(to_i64(bump))
                 .bind(id.to_string())
+                .bind(token.to_string())
                 .execute(&self.pool)
                 .await?;
             Ok(res.rows_affected() == 1)
@@ -297,28 +411,66 @@ impl JobStore for SqliteStore {
 
     fn recover(
         &self,
+        _replica: String,
         max_attempts: u32,
         bump: u64,
         at: OffsetDateTime,
     ) -> BoxFuture<'_, StoreResult<Recovered>> {
+        // Only this process uses the file: whatever was running died with its last run.
         Box::pin(async move {
-            let mut tx = self.pool.begin().await?;
-            let failed = sql!("UPDATE jobs SET status = 'failed', message = 'the job''s process ended ' || attempts || ' times before it finished (killed, aborted or a power cut); not retried (max_attempts = ' || ? || ')', finished = ?, updated = ?, version = version + ? WHERE status = 'running' AND attempts >= ?")
-                .bind(i64::from(max_attempts))
-                .bind(rfc3339(at))
-                .bind(rfc3339(at))
-                .bind(to_i64(bump))
-                .bind(i64::from(max_attempts))
-                .execute(&mut *tx)
-                .await?
-                .rows_affected();
-            let requeued = sql!("UPDATE jobs SET status = 'accepted', message = 'restarted', started = NULL, placed = 0, version = version + ? WHERE status = 'running'")
-                .bind(to_i64(bump))
-                .execute(&mut *tx)
-                .await?
-                .rows_affected();
-            tx.commit().await?;
-            Ok(Recovered { requeued, failed })
+            let ended = self
+                .end_attempts(
+                    i64::MAX,
+                    "killed, aborted or a power cut",
+                    "restarted",
+                    max_attempts,
+                    bump,
+                    at,
+                )
+                .await?;
+            let failed = ended.iter().filter(|r| r.failed).count() as u64;
+            Ok(Recovered { requeued: ended.len() as u64 - failed, failed })
+        })
+    }
+
+    fn reap_expired(
+        &self,
+        max_attempts: u32,
+        bump: u64,
+        at: OffsetDateTime,
+    ) -> BoxFuture<'_, StoreResult<Vec<Reaped>>> {
+        Box::pin(async move {
+            self.end_attempts(
+                millis(OffsetDateTime::now_utc()),
+                "its lease expired: the service hung or lost its database",
+                "requeued: its lease expired",
+                max_attempts,
+                bump,
+                at,
+            )
+            .await
+        })
+    }
+
+    fn live_claims(&self) -> BoxFuture<'_, StoreResult<Vec<(Uuid, Uuid)>>> {
+        Box::pin(async move {
+            let rows = sql!(
+                "SELECT id, lease_token FROM jobs WHERE status = 'running' AND lease_until >= ?"
+            )
+            .bind(millis(OffsetDateTime::now_utc()))
+            .fetch_all(&self.pool)
+            .await?;
+            let mut out = Vec::with_capacity(rows.len());
+            for r in rows {
+                let id: String = r.try_get("id")?;
+                let token: Option<String> = r.try_get("lease_token")?;
+                if let (Ok(id), Some(Ok(t))) =
+                    (Uuid::parse_str(&id), token.as_deref().map(Uuid::parse_str))
+                {
+                    out.push((id, t));
+                }
+            }
+            Ok(out)
         })
     }
 
@@ -329,16 +481,6 @@ impl JobStore for SqliteStore {
                 .execute(&self.pool)
                 .await?;
             Ok(res.rows_affected() == 1)
-        })
-    }
-
-    fn pending(&self) -> BoxFuture<'_, StoreResult<Vec<JobRecord>>> {
-        Box::pin(async move {
-            let rows =
-                sql!("SELECT ", cols!(), " FROM jobs WHERE status = 'accepted' ORDER BY seq")
-                    .fetch_all(&self.pool)
-                    .await?;
-            rows.iter().map(from_row).collect()
         })
     }
 

@@ -1,0 +1,459 @@
+//! The shared store: PostgreSQL, one job table that is the queue of every replica.
+//!
+//! - A claim takes the oldest accepted job with `FOR UPDATE SKIP LOCKED`, so concurrent
+//!   workers on any number of replicas each get a different job and never wait for each
+//!   other.
+//! - Leases are in the database's clock (`now()`), so the replicas' clocks do not matter.
+//! - The queue bound (`max_queued`) holds across replicas: an insert counts the waiting
+//!   jobs and inserts under one transaction-scoped advisory lock (inserts are serialized;
+//!   claims and everything else are not).
+//! - The schema is versioned (`migrations/postgres/`, embedded); sqlx's migrator takes an
+//!   advisory lock, so replicas starting together migrate once.
+
+use super::{
+    Claim, Heartbeat, Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Reaped, Recovered,
+    StoreError, StoreResult,
+};
+use crate::server::model::{JobRecord, JobStatus, Snapshot};
+use futures_util::future::BoxFuture;
+use sqlx::Row;
+use sqlx::postgres::{PgConnectOptions, PgPool, PgPoolOptions, PgRow};
+use std::str::FromStr;
+use std::time::Duration;
+use time::OffsetDateTime;
+use uuid::Uuid;
+
+const MIGRATIONS: [(i64, &str, &str); 1] =
+    [(1, "jobs", include_str!("../../../migrations/postgres/0001_jobs.sql"))];
+
+/// The advisory lock that serializes inserts (the queue bound); "powder" in ASCII.
+const INSERT_LOCK: i64 = 0x706f_7764_6572;
+
+/// How long a request waits for a connection before it answers 503 (the database is down
+/// or every connection is busy).
+const ACQUIRE_TIMEOUT: Duration = Duration::from_secs(5);
+
+macro_rules! cols {
+    () => {
+        "id, status, message, seed, placed, total, total_is_estimate, created, started, finished, updated, version, attempts, mean_height_um, spheres_per_s"
+    };
+}
+
+/// The running jobs whose claim is dead: `$1` names a replica all of whose claims are dead
+/// (it restarted), or is NULL: every lease that has expired.
+macro_rules! dead {
+    () => {
+        "(CASE WHEN $1::text IS NULL THEN COALESCE(lease_until, '-infinity') < now() ELSE replica = $1 END)"
+    };
+}
+
+macro_rules! sql {
+    ($($part:expr),+ $(,)?) => { sqlx::query(sqlx::AssertSqlSafe(concat!($($part),+))) };
+}
+
+/// PostgreSQL-backed [`JobStore`].
+#[derive(Clone)]
+pub struct PgStore {
+    pool: PgPool,
+}
+
+impl PgStore {
+    /// Connects to `url` (`postgres://user:password@host:port/database?...`) with at most
+    /// `connections` connections, and migrates the schema.
+    pub async fn connect(url: &str, connections: u32) -> StoreResult<Self> {
+        let opts = PgConnectOptions::from_str(url)
+            .map_err(|e| StoreError(format!("database_url: {e}")))?
+            .application_name("powderbed");
+        let pool = PgPoolOptions::new()
+            .max_connections(connections)
+            .acquire_timeout(ACQUIRE_TIMEOUT)
+            .connect_with(opts)
+            .await?;
+        super::sqlite::migrator(&MIGRATIONS)
+            .run(&pool)
+            .await
+            .map_err(|e| StoreError(format!("migrating the database: {e}")))?;
+        Ok(Self { pool })
+    }
+}
+
+fn to_i64(x: u64) -> i64 {
+    x as i64 // bit-preserving: seeds use the whole u64 range
+}
+
+fn secs(d: Duration) -> f64 {
+    d.as_secs_f64()
+}
+
+fn from_row(row: &PgRow) -> StoreResult<Snapshot> {
+    let status: String = row.try_get("status")?;
+    let rec = JobRecord {
+        id: row.try_get("id")?,
+        status: JobStatus::parse(&status)
+            .ok_or_else(|| StoreError(format!("corrupt row: status {status}")))?,
+        message: row.try_get("message")?,
+        seed: row.try_get::<i64, _>("seed")? as u64,
+        placed: row.try_get::<i64, _>("placed")? as u64,
+        total: row.try_get::<i64, _>("total")? as u64,
+        total_is_estimate: row.try_get("total_is_estimate")?,
+        created: row.try_get("created")?,
+        started: row.try_get("started")?,
+        finished: row.try_get("finished")?,
+        updated: row.try_get("updated")?,
+        version: row.try_get::<i64, _>("version")? as u64,
+        attempts: row.try_get::<i32, _>("attempts")? as u32,
+    };
+    Ok(Snapshot {
+        rec,
+        mean_height_um: row.try_get("mean_height_um")?,
+        spheres_per_s: row.try_get("spheres_per_s")?,
+    })
+}
+
+fn rec_from_row(row: &PgRow) -> StoreResult<JobRecord> {
+    from_row(row).map(|s| s.rec)
+}
+
+fn reaped(row: &PgRow, failed: bool) -> StoreResult<Reaped> {
+    Ok(Reaped {
+        id: row.try_get("id")?,
+        token: row.try_get("lease_token")?,
+        replica: row.try_get("replica")?,
+        failed,
+    })
+}
+
+impl PgStore {
+    async fn get_snap(&self, id: Uuid) -> StoreResult<Option<Snapshot>> {
+        let row = sql!("SELECT ", cols!(), " FROM jobs WHERE id = $1")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await?;
+        row.as_ref().map(from_row).transpose()
+    }
+
+    async fn by_key<'c, E>(&self, key: &str, exec: E) -> StoreResult<Option<JobWithSpec>>
+    where
+        E: sqlx::PgExecutor<'c>,
+    {
+        let row = sql!("SELECT ", cols!(), ", spec FROM jobs WHERE idempotency_key = $1")
+            .bind(key)
+            .fetch_optional(exec)
+            .await?;
+        match row {
+            None => Ok(None),
+            Some(row) => Ok(Some((rec_from_row(&row)?, row.try_get("spec")?))),
+        }
+    }
+
+    async fn insert_job(&self, job: NewJob) -> StoreResult<Inserted> {
+        let mut tx = self.pool.begin().await?;
+        sqlx::query("SELECT pg_advisory_xact_lock($1)").bind(INSERT_LOCK).execute(&mut *tx).await?;
+        // A retry of a stored job is answered even when the queue is full.
+        if let Some(k) = &job.idempotency_key
+            && let Some((rec, spec)) = self.by_key(k, &mut *tx).await?
+        {
+            return Ok(Inserted::Existing(rec, spec));
+        }
+        let waiting: i64 =
+            sqlx::query_scalar("SELECT COUNT(*) FROM jobs WHERE status = 'accepted'")
+                .fetch_one(&mut *tx)
+                .await?;
+        if waiting >= job.max_queued as i64 {
+            return Ok(Inserted::QueueFull);
+        }
+        let r = &job.rec;
+        sql!("INSERT INTO jobs (id, idempotency_key, spec, seed, status, message, placed, total, total_is_estimate, created, started, finished, updated, version) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13, $14)")
+            .bind(r.id)
+            .bind(job.idempotency_key.clone())
+            .bind(job.spec.clone())
+            .bind(to_i64(r.seed))
+            .bind(r.status.as_str())
+            .bind(r.message.clone())
+            .bind(to_i64(r.placed))
+            .bind(to_i64(r.total))
+            .bind(r.total_is_estimate)
+            .bind(r.created)
+            .bind(r.started)
+            .bind(r.finished)
+            .bind(r.updated)
+            .bind(to_i64(r.version))
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(Inserted::Created(job.rec))
+    }
+
+    async fn list_jobs(&self, q: ListQuery) -> StoreResult<Vec<Snapshot>> {
+        let statuses: Vec<String> = q.statuses.iter().map(|s| s.as_str().to_string()).collect();
+        let before = match q.after {
+            Some(id) => {
+                let seq: Option<i64> = sqlx::query_scalar("SELECT seq FROM jobs WHERE id = $1")
+                    .bind(id)
+                    .fetch_optional(&self.pool)
+                    .await?;
+                seq.unwrap_or(i64::MAX)
+            }
+            None => i64::MAX,
+        };
+        let rows = sql!("SELECT ", cols!(), " FROM jobs WHERE seq < $1 AND (cardinality($2::text[]) = 0 OR status = ANY($2)) ORDER BY seq DESC LIMIT $3")
+            .bind(before)
+            .bind(statuses)
+            .bind(i64::from(q.limit))
+            .fetch_all(&self.pool)
+            .await?;
+        rows.iter().map(from_row).collect()
+    }
+
+    async fn claim_job(&self, c: Claim) -> StoreResult<Option<JobRecord>> {
+        let row = sql!("UPDATE jobs SET status = 'running', message = NULL, started = $1, updated = $1, version = version + 1, attempts = attempts + 1, replica = $2, lease_token = $3, lease_until = now() + make_interval(secs => $4), mean_height_um = NULL, spheres_per_s = NULL WHERE id = (SELECT id FROM jobs WHERE status = 'accepted' ORDER BY seq LIMIT 1 FOR UPDATE SKIP LOCKED) RETURNING ", cols!())
+            .bind(c.at)
+            .bind(&c.replica)
+            .bind(c.token)
+            .bind(secs(c.lease))
+            .fetch_optional(&self.pool)
+            .await?;
+        row.as_ref().map(rec_from_row).transpose()
+    }
+
+    async fn heartbeat_job(&self, b: Heartbeat) -> StoreResult<bool> {
+        let r = &b.snap.rec;
+        let res = sql!("UPDATE jobs SET placed = $1, total = $2, total_is_estimate = $3, updated = $4, version = GREATEST(version, $5), mean_height_um = $6, spheres_per_s = $7, lease_until = now() + make_interval(secs => $8) WHERE id = $9 AND lease_token = $10 AND status = 'running'")
+            .bind(to_i64(r.placed))
+            .bind(to_i64(r.total))
+            .bind(r.total_is_estimate)
+            .bind(r.updated)
+            .bind(to_i64(r.version))
+            .bind(b.snap.mean_height_um)
+            .bind(b.snap.spheres_per_s)
+            .bind(secs(b.lease))
+            .bind(r.id)
+            .bind(b.token)
+            .execute(&self.pool)
+            .await?;
+        Ok(res.rows_affected() == 1)
+    }
+
+    /// Running jobs whose claim is dead: every claim of `replica`, or (`None`) every expired
+    /// lease. Failed once they have used `max_attempts` (`how` says why they ended), else
+    /// accepted again with `requeued_msg`; what happened to each.
+    async fn end_attempts(
+        &self,
+        replica: Option<&str>,
+        how: &str,
+        requeued_msg: &str,
+        max_attempts: u32,
+        bump: u64,
+        at: OffsetDateTime,
+    ) -> StoreResult<Vec<Reaped>> {
+        let mut tx = self.pool.begin().await?;
+        let failed = sql!("UPDATE jobs SET status = 'failed', message = 'the job''s process ended ' || attempts || ' times before it finished (' || $5 || '); not retried (max_attempts = ' || $2 || ')', finished = $3, updated = $3, version = version + $4, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE status = 'running' AND attempts >= $2 AND ", dead!(), " RETURNING id, lease_token, replica")
+            .bind(replica)
+            .bind(max_attempts as i32)
+            .bind(at)
+            .bind(to_i64(bump))
+            .bind(how)
+            .fetch_all(&mut *tx)
+            .await?;
+        let requeued = sql!("UPDATE jobs SET status = 'accepted', message = $3, started = NULL, placed = 0, version = version + $2, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE status = 'running' AND ", dead!(), " RETURNING id, lease_token, replica")
+            .bind(replica)
+            .bind(to_i64(bump))
+            .bind(requeued_msg)
+            .fetch_all(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        let mut out = Vec::with_capacity(failed.len() + requeued.len());
+        for row in &failed {
+            out.push(reaped(row, true)?);
+        }
+        for row in &requeued {
+            out.push(reaped(row, false)?);
+        }
+        Ok(out)
+    }
+}
+
+impl JobStore for PgStore {
+    fn kind(&self) -> &'static str {
+        "postgres"
+    }
+
+    fn is_shared(&self) -> bool {
+        true
+    }
+
+    fn insert(&self, job: NewJob) -> BoxFuture<'_, StoreResult<Inserted>> {
+        Box::pin(self.insert_job(job))
+    }
+
+    fn get(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
+        Box::pin(async move { Ok(self.get_snap(id).await?.map(|s| s.rec)) })
+    }
+
+    fn snapshot(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Snapshot>>> {
+        Box::pin(self.get_snap(id))
+    }
+
+    fn by_idempotency_key(&self, key: String) -> BoxFuture<'_, StoreResult<Option<JobWithSpec>>> {
+        Box::pin(async move { self.by_key(&key, &self.pool).await })
+    }
+
+    fn get_spec(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Vec<u8>>>> {
+        Box::pin(async move {
+            Ok(sqlx::query_scalar("SELECT spec FROM jobs WHERE id = $1")
+                .bind(id)
+                .fetch_optional(&self.pool)
+                .await?)
+        })
+    }
+
+    fn list(&self, q: ListQuery) -> BoxFuture<'_, StoreResult<Vec<Snapshot>>> {
+        Box::pin(self.list_jobs(q))
+    }
+
+    fn claim_next(&self, claim: Claim) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
+        Box::pin(self.claim_job(claim))
+    }
+
+    fn heartbeat(&self, beat: Heartbeat) -> BoxFuture<'_, StoreResult<bool>> {
+        Box::pin(self.heartbeat_job(beat))
+    }
+
+    fn finish(&self, rec: JobRecord, token: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
+        Box::pin(async move {
+            let done = sql!("UPDATE jobs SET status = $1, message = $2, placed = $3, total = $4, total_is_estimate = $5, finished = $6, updated = $7, version = $8, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE id = $9 AND lease_token = $10 AND status = 'running'")
+                .bind(rec.status.as_str())
+                .bind(rec.message.clone())
+                .bind(to_i64(rec.placed))
+                .bind(to_i64(rec.total))
+                .bind(rec.total_is_estimate)
+                .bind(rec.finished)
+                .bind(rec.updated)
+                .bind(to_i64(rec.version))
+                .bind(rec.id)
+                .bind(token)
+                .execute(&self.pool)
+                .await?;
+            Ok(done.rows_affected() == 1)
+        })
+    }
+
+    fn dismiss(
+        &self,
+        id: Uuid,
+        at: OffsetDateTime,
+        seen: u64,
+    ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
+        Box::pin(async move {
+            let row = sql!("UPDATE jobs SET status = 'dismissed', message = 'dismissed by request', finished = $1, updated = $1, version = GREATEST(version, $2) + 1, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE id = $3 AND status IN ('accepted', 'running') RETURNING ", cols!())
+                .bind(at)
+                .bind(to_i64(seen))
+                .bind(id)
+                .fetch_optional(&self.pool)
+                .await?;
+            row.as_ref().map(rec_from_row).transpose()
+        })
+    }
+
+    fn requeue(&self, id: Uuid, token: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>> {
+        Box::pin(async move {
+            // Handed back, not ended by a crash: the attempt does not count.
+            let res = sql!("UPDATE jobs SET status = 'accepted', message = 'requeued: its replica shut down', started = NULL, placed = 0, version = version + $1, attempts = GREATEST(attempts - 1, 0), lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE status = 'running' AND id = $2 AND lease_token = $3")
+                .bind(to_i64(bump))
+                .bind(id)
+                .bind(token)
+                .execute(&self.pool)
+                .await?;
+            Ok(res.rows_affected() == 1)
+        })
+    }
+
+    fn recover(
+        &self,
+        replica: String,
+        max_attempts: u32,
+        bump: u64,
+        at: OffsetDateTime,
+    ) -> BoxFuture<'_, StoreResult<Recovered>> {
+        // Other replicas' jobs may be running: only this replica's name is known dead.
+        Box::pin(async move {
+            let ended = self
+                .end_attempts(
+                    Some(&replica),
+                    "its replica was killed, aborted or lost power",
+                    "requeued: its replica restarted",
+                    max_attempts,
+                    bump,
+                    at,
+                )
+                .await?;
+            let failed = ended.iter().filter(|r| r.failed).count() as u64;
+            Ok(Recovered { requeued: ended.len() as u64 - failed, failed })
+        })
+    }
+
+    fn reap_expired(
+        &self,
+        max_attempts: u32,
+        bump: u64,
+        at: OffsetDateTime,
+    ) -> BoxFuture<'_, StoreResult<Vec<Reaped>>> {
+        Box::pin(async move {
+            self.end_attempts(
+                None,
+                "its replica died or lost the database for longer than its lease",
+                "requeued: the lease of its replica expired",
+                max_attempts,
+                bump,
+                at,
+            )
+            .await
+        })
+    }
+
+    fn live_claims(&self) -> BoxFuture<'_, StoreResult<Vec<(Uuid, Uuid)>>> {
+        Box::pin(async move {
+            let rows = sqlx::query(
+                "SELECT id, lease_token FROM jobs WHERE status = 'running' AND lease_until >= now() AND lease_token IS NOT NULL",
+            )
+            .fetch_all(&self.pool)
+            .await?;
+            rows.iter()
+                .map(|r| Ok((r.try_get("id")?, r.try_get("lease_token")?)))
+                .collect::<Result<_, sqlx::Error>>()
+                .map_err(Into::into)
+        })
+    }
+
+    fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
+        Box::pin(async move {
+            let res =
+                sqlx::query("DELETE FROM jobs WHERE id = $1").bind(id).execute(&self.pool).await?;
+            Ok(res.rows_affected() == 1)
+        })
+    }
+
+    fn count_by_status(&self) -> BoxFuture<'_, StoreResult<Vec<(JobStatus, u64)>>> {
+        Box::pin(async move {
+            let rows = sqlx::query("SELECT status, COUNT(*) AS n FROM jobs GROUP BY status")
+                .fetch_all(&self.pool)
+                .await?;
+            let mut out = Vec::new();
+            for r in rows {
+                let s: String = r.try_get("status")?;
+                let n: i64 = r.try_get("n")?;
+                if let Some(s) = JobStatus::parse(&s) {
+                    out.push((s, n as u64));
+                }
+            }
+            Ok(out)
+        })
+    }
+
+    fn ping(&self) -> BoxFuture<'_, StoreResult<()>> {
+        Box::pin(async move {
+            sqlx::query_scalar::<_, i32>("SELECT 1").fetch_one(&self.pool).await?;
+            Ok(())
+        })
+    }
+}
