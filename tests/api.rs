@@ -16,6 +16,10 @@
 //! - `limits`: jobs over the memory or work limit refused naming their field; a job out of
 //!   memory, past `max_job_seconds` or dismissed ends alone in its own process.
 //! - `load`: 50 concurrent clients polling while jobs run.
+//! - `replicas`: several processes of the built binary sharing one PostgreSQL queue (a
+//!   throwaway cluster the test starts, `support::postgres`) and one data directory: jobs
+//!   round-robin, SIGKILL mid-job, lease expiry, cancel and events across replicas, a
+//!   poisoned job, the database restarted. Skipped, loudly, without the Debian package.
 
 mod support;
 
@@ -41,3 +45,5 @@ mod load;
 mod openapi;
 #[path = "server/recovery.rs"]
 mod recovery;
+#[path = "server/replicas.rs"]
+mod replicas;

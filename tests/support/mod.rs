@@ -3,6 +3,8 @@
 
 #![allow(dead_code)] // each module uses a different subset
 
+pub mod postgres;
+pub mod replica;
 pub mod runners;
 pub mod schema;
 pub mod sse;
@@ -168,6 +170,25 @@ impl TestApp {
             t.await.unwrap().unwrap();
         }
     }
+}
+
+/// Runs the real `powderbed run JOB.json --out DIR` on `job` and returns DIR.
+pub fn cli_run(job: &Value) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("job.json");
+    std::fs::write(&file, serde_json::to_vec(job).unwrap()).unwrap();
+    let out = dir.path().join("out");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_powderbed"))
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success(), "powderbed run: {status:?}");
+    dir
 }
 
 /// The partial results directories of job `id` under `data_dir` (`jobs/{id}.partial-*`).
