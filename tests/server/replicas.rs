@@ -48,7 +48,7 @@ async fn wait_mid_job(pg: &TestPostgres, id: &str, attempt: Option<u32>) -> Stri
 
 /// The sum of a Prometheus counter's samples on a replica.
 async fn metric(r: &Replica, name: &str) -> f64 {
-    let text = r.get(&"/metrics".to_string()).await.text().await.unwrap();
+    let text = r.get("/metrics").await.text().await.unwrap();
     text.lines()
         .filter(|l| l.starts_with(name) && l[name.len()..].starts_with([' ', '{']))
         .filter_map(|l| l.rsplit(' ').next()?.parse::<f64>().ok())
