@@ -316,7 +316,7 @@ paths:
     get:
       tags: [operations]
       operationId: ready
-      summary: "Readiness: the store answers and every worker thread is alive"
+      summary: "Readiness: the job store (the database) answers and every worker thread is alive"
       responses:
         "200":
           description: Ready.
@@ -331,9 +331,15 @@ paths:
       operationId: metrics
       summary: Prometheus metrics
       description: |
-        `powderbed_jobs{status}`, `powderbed_queue_depth`, `powderbed_workers_busy`,
+        `powderbed_jobs{status}`, `powderbed_queue_depth` (accepted jobs in the store: with
+        PostgreSQL, of every replica), `powderbed_workers_busy`,
         `powderbed_spheres_placed_total`, `powderbed_jobs_submitted_total`,
         `powderbed_jobs_finished_total{status}`, `powderbed_jobs_rejected_total{reason}`,
+        `powderbed_job_attempts_total` (jobs started here, reruns included),
+        `powderbed_jobs_requeued_total{reason}` (`shutdown`, `lease_expired`),
+        `powderbed_leases_renewed_total`, `powderbed_leases_expired_total` (dead attempts
+        this replica requeued or failed), `powderbed_leases_lost_total` (jobs stopped here
+        because their lease had expired),
         `powderbed_http_request_duration_seconds{method,route,status}` (histogram).
       responses:
         "200":
@@ -669,9 +675,11 @@ components:
         status: {type: string, const: ok}
     Ready:
       type: object
-      required: [status, workers, busy, queued]
+      required: [status, workers, busy, queued, database, replica]
       properties:
         status: {type: string, const: ready}
         workers: {type: integer}
         busy: {type: integer}
-        queued: {type: integer}
+        queued: {type: integer, description: "accepted jobs waiting in the store (every replica's)"}
+        database: {type: string, enum: [sqlite, postgres]}
+        replica: {type: string, description: "this process's name in the job store (replica_id)"}

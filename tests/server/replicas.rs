@@ -227,6 +227,11 @@ async fn a_cancel_an_event_stream_and_an_idempotency_key_across_replicas() {
     // The job stops on the replica that ran it: its worker is free again.
     let stopped = loop {
         let ready = runner.get_json("/ready").await;
+        crate::support::schema::assert_valid("Ready", &ready);
+        assert_eq!(
+            (&ready["database"], &ready["replica"]),
+            (&json!("postgres"), &json!(runner.name))
+        );
         if ready["busy"] == 0 {
             break t.elapsed();
         }
