@@ -88,6 +88,7 @@ async fn assert_same_files(r: &Replica, id: &str, cli: &Path) {
     for v in [&mut served, &mut written] {
         v.as_object_mut().unwrap().remove("elapsed_s");
         v.as_object_mut().unwrap().remove("spheres_per_s");
+        v.as_object_mut().unwrap().remove("timings_s");
     }
     assert_eq!(served, written, "job {id}: summary");
 }
