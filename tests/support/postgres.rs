@@ -69,7 +69,10 @@ impl TestPostgres {
     /// Starts a cluster, or prints [`SKIPPED`] and returns `None` if the package is missing.
     pub fn start() -> Option<Self> {
         let Some(bin) = find_bin() else {
-            eprintln!("{SKIPPED}");
+            // Straight to the process's stderr: `eprintln!` would be captured by the test
+            // harness and shown only for failing tests.
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "\n{SKIPPED}");
             return None;
         };
         let user = is_root().then(|| "postgres".to_string());
