@@ -18,6 +18,10 @@
 //! - `load`: 50 concurrent clients polling while jobs run.
 //! - `figures`: viewer formats and figures made on first request, equal to the CLI's,
 //!   cached across a restart; their problem documents.
+//! - `replicas`: several processes of the built binary sharing one PostgreSQL queue (a
+//!   throwaway cluster the test starts, `support::postgres`) and one data directory: jobs
+//!   round-robin, SIGKILL mid-job, lease expiry, cancel and events across replicas, a
+//!   poisoned job, the database restarted. Skipped, loudly, without the Debian package.
 
 mod support;
 
@@ -45,3 +49,5 @@ mod load;
 mod openapi;
 #[path = "server/recovery.rs"]
 mod recovery;
+#[path = "server/replicas.rs"]
+mod replicas;
