@@ -6,8 +6,9 @@
 //! profiles with the height over the bin width, the segment cubes with the volume over the
 //! cube edge cubed. [`Footprint::of`] sizes every structure of the two processes a job runs
 //! in (the job itself: deposition, then analysis and the files; and the rendering of its
-//! figures) from the engine's and the analysis's own estimates (`engine::footprint`,
-//! `analysis::footprint`), each an upper bound. [`Footprint::check`] refuses a job whose
+//! figures: the packing read back, analysed again, drawn) from the engine's, the analysis's
+//! and the figures' own estimates (`engine::footprint`, `analysis::footprint`,
+//! `figures::peak_bytes`), each an upper bound. [`Footprint::check`] refuses a job whose
 //! peak exceeds `max_memory_bytes`, or whose analysis would do more work than depositing
 //! `max_particles` spheres, naming the field that drives the excess.
 //!
@@ -27,8 +28,6 @@ use crate::spec::{Drop, FieldError, JobSpec, Limits, ValidationErrors};
 pub const BASELINE_BYTES: u64 = 16 << 20;
 /// Buffers of the result writers (the packing CSV is written in chunks of about 0.5 MB).
 const WRITE_BUFFER_BYTES: u64 = 4 << 20;
-/// What the figures need besides the packing, until the figure renderer states its own bound.
-const FIGURE_RASTER_BYTES: u64 = 96 << 20;
 /// The loosest bed a job can build: ballistic deposition (every sphere sticks where it first
 /// touches) settles at a packing fraction near 0.15 (docs/model.md 6); with margin.
 pub const PHI_MIN_ADHESIVE: f64 = 0.1;
@@ -96,7 +95,16 @@ pub fn human_bytes(b: u64) -> String {
 /// The least memory any job needs, bytes: a job of one sphere and its figures. A limit below
 /// it admits nothing (the service refuses to start with one).
 pub fn least_peak_bytes() -> u64 {
-    BASELINE_BYTES + WRITE_BUFFER_BYTES.max(FIGURE_RASTER_BYTES)
+    let empty = BedGeometry {
+        lx: 1.0,
+        ly: 1.0,
+        d_min: 1.0,
+        d_max: 1.0,
+        boundary: crate::packing::Boundary::Periodic,
+        spheres: 0,
+        height_um: 0.0,
+    };
+    BASELINE_BYTES + WRITE_BUFFER_BYTES.max(crate::figures::peak_bytes(&empty))
 }
 
 fn saturate(x: f64) -> u64 {
@@ -193,7 +201,12 @@ impl Footprint {
                 count_pointer,
                 packing_bytes,
             ),
-            part(Phase::Figures, "the figures' rasters".into(), "", FIGURE_RASTER_BYTES),
+            part(
+                Phase::Figures,
+                format!("the figures' rasters and per-sphere lists ({spheres} spheres)"),
+                count_pointer,
+                crate::figures::peak_bytes(&bed),
+            ),
         ];
         Footprint { bed, parts, crossings: a.crossings, count_pointer }
     }
@@ -212,9 +225,10 @@ impl Footprint {
         BASELINE_BYTES.saturating_add(self.sum(&[Phase::Job])).saturating_add(phases)
     }
 
-    /// Peak resident memory of the process that renders the figures, bytes.
+    /// Peak resident memory of the process that renders the figures, bytes: it reads the
+    /// packing back, analyses it again and draws one figure at a time.
     pub fn figures_peak_bytes(&self) -> u64 {
-        BASELINE_BYTES.saturating_add(self.sum(&[Phase::Figures]))
+        BASELINE_BYTES.saturating_add(self.sum(&[Phase::Figures, Phase::Analysis]))
     }
 
     /// The larger of the two processes' peaks (the job's alone without `figures`): what
@@ -240,7 +254,7 @@ impl Footprint {
         let in_peak = |p: &&Part| match p.phase {
             Phase::Job => job,
             Phase::Deposition => job && dep,
-            Phase::Analysis => job && !dep,
+            Phase::Analysis => !job || !dep,
             Phase::Figures => !job,
         };
         self.parts.iter().filter(in_peak).max_by_key(|p| p.bytes).expect("every process has parts")

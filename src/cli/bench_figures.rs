@@ -74,11 +74,11 @@ pub fn bench_figures(n: u64) -> ExitCode {
             );
         }
         println!("| every figure, SVG and PNG | {:.3} | |", all.elapsed().as_secs_f64());
+        let bound = crate::budget::Footprint::of(&spec, None).figures_peak_bytes();
         println!(
-            "\npeak RSS {:.0} MB; figures::peak_bytes({}) = {:.0} MB",
+            "\npeak RSS {:.0} MB; the budget's bound of a figures process {:.0} MB",
             crate::machine::peak_rss_bytes().unwrap_or(0) as f64 / 1e6,
-            n,
-            figures::peak_bytes(n) as f64 / 1e6
+            bound as f64 / 1e6
         );
         Ok(())
     })();

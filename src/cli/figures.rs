@@ -126,7 +126,13 @@ pub fn figures(a: FiguresArgs) -> ExitCode {
     let list = if a.only.is_empty() { Figure::ALL.to_vec() } else { a.only.clone() };
     match write_figures(&a.dir, &run.packing, &analysis, run.job.as_ref(), &list, &opts) {
         Ok(files) => {
-            eprintln!("{} files -> {}", files.len(), figures_dir(&a.dir).display());
+            let peak =
+                crate::machine::peak_rss_bytes().map_or("n/a".into(), crate::budget::human_bytes);
+            eprintln!(
+                "{} files, peak memory {peak} -> {}",
+                files.len(),
+                figures_dir(&a.dir).display()
+            );
             ExitCode::SUCCESS
         }
         Err(e) => {

@@ -277,23 +277,31 @@ pub fn render_svg(
     }
 }
 
-/// An upper bound of the bytes that rendering every figure of a bed of `spheres` spheres
-/// allocates beyond the packing and analysis themselves, for the memory budget of a job.
+/// An upper bound of the bytes that rendering any figure of `bed` allocates beyond the
+/// packing and analysis themselves, for the memory budget of a job. Figures are drawn one at
+/// a time, so the terms of different figures do not add up; each term is the worst figure's.
 ///
-/// The terms: the two rasters (`view` and `surface`), each at most `WIDTH x 2 HEIGHT` pixels
-/// at 2 x 2 samples of [`impostor::BYTES_PER_SAMPLE`] bytes, plus their RGBA frame, PNG and
-/// base64 copies; resvg's canvas and the decoded embedded image for the PNG (RGBA, twice);
-/// and per sphere the renderer's sorted list (`impostor::BYTES_PER_SPHERE`, counted twice:
-/// periodic images) and at most 192 bytes more: the section's disc (a `Disc` and its
-/// `<circle>` text, every sphere in the worst case of a bed one sphere thick) and the SVG
-/// string's growth. Figures are drawn one at a time, so these do not add up.
-pub fn peak_bytes(spheres: u64) -> u64 {
-    let px = u64::from(WIDTH) * 2 * u64::from(HEIGHT);
-    let samples = 4 * px * impostor::BYTES_PER_SAMPLE;
-    let rgba = 4 * px;
-    // RGBA frame, PNG (at most the RGBA plus zlib overhead), base64 (4/3), SVG copy.
-    let embedded = rgba + rgba + rgba * 4 / 3 + rgba * 4 / 3;
-    let resvg = 2 * rgba;
-    let fixed = samples + embedded + resvg + (16 << 20);
-    fixed + (192 + 2 * impostor::BYTES_PER_SPHERE) * spheres
+/// - The largest raster (the view's viewport, at most `WIDTH x HEIGHT`, or the surface's plot,
+///   at most `WIDTH x 1200`) at 2 x 2 samples of [`impostor::BYTES_PER_SAMPLE`] bytes, its RGB
+///   frame and that frame's PNG, base64 and SVG copies (each at most the frame plus a third).
+/// - resvg's canvas (RGBA, at most `WIDTH x 2 HEIGHT`: `chart::canvas_height` clamps there)
+///   and the embedded raster it decodes (RGBA).
+/// - Per sphere, the renderer's sorted list ([`impostor::BYTES_PER_SPHERE`], twice: periodic
+///   images).
+/// - The section's discs, 192 bytes each (a `Disc` and its `<circle>` text): spheres cut by a
+///   plane lie inside a slab `2 d_max` thick, so at most `2 d_max Lx H / v_min` of them (`v_min`
+///   the smallest sphere's volume: spheres do not overlap), and never more than all of them.
+/// - 16 MB for plotters' and resvg's own working sets.
+pub fn peak_bytes(bed: &crate::packing::BedGeometry) -> u64 {
+    let raster = u64::from(WIDTH) * u64::from(HEIGHT.max(1200));
+    let canvas = u64::from(WIDTH) * 2 * u64::from(HEIGHT);
+    let samples = 4 * raster * impostor::BYTES_PER_SAMPLE;
+    let rgb = 3 * raster;
+    let copies = rgb + rgb + rgb * 4 / 3 + rgb * 4 / 3;
+    let resvg = 4 * canvas + 4 * raster;
+    let fixed = samples + copies + resvg + (16 << 20);
+    let v_min = std::f64::consts::PI / 6.0 * bed.d_min * bed.d_min * bed.d_min;
+    let cut = (2.0 * bed.d_max * bed.lx * bed.height_um / v_min).min(bed.spheres as f64);
+    let cut = if cut.is_finite() { cut.max(0.0) as u64 } else { bed.spheres };
+    fixed + 2 * impostor::BYTES_PER_SPHERE * bed.spheres + 192 * cut
 }

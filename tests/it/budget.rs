@@ -17,13 +17,18 @@ fn powderbed() -> Command {
 /// Runs `powderbed run` on `job` with `args`; returns (exit code, stderr).
 fn run(job: &str, args: &[&str]) -> (i32, String) {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("job.json");
+    run_in(dir.path(), job, args)
+}
+
+/// [`run`], writing into `dir/out`.
+fn run_in(dir: &std::path::Path, job: &str, args: &[&str]) -> (i32, String) {
+    let path = dir.join("job.json");
     std::fs::write(&path, job).unwrap();
     let out = powderbed()
         .arg("run")
         .arg(&path)
         .arg("--out")
-        .arg(dir.path().join("out"))
+        .arg(dir.join("out"))
         .args(args)
         .output()
         .unwrap();
@@ -88,25 +93,35 @@ fn the_estimate_bounds_the_measured_peak_within_its_factor() {
         // The analysis dominates: two million x bins.
         r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":200,"y_um":200},"particles":100,"seed":1,"analysis":{"bin_um":1e-4}}"#.to_string(),
     ];
-    for job in &jobs {
-        let spec =
-            powderbed::spec::JobSpec::from_json(job.as_bytes(), &Default::default()).unwrap();
-        let estimate = Footprint::of(&spec, None).job_peak_bytes() as f64;
-        let (code, err) = run(job, &[]);
-        assert_eq!(code, 0, "{err}");
-        let measured = measured_peak(&err);
+    let check = |what: &str, estimate: f64, measured: f64, job: &str| {
         eprintln!(
-            "estimate {:.1} MB, measured {:.1} MB: {job:.60}",
+            "{what}: estimate {:.1} MB, measured {:.1} MB: {job:.60}",
             estimate / 1e6,
             measured / 1e6
         );
         assert!(
             estimate >= measured,
-            "the estimate {estimate} is below the peak {measured}: {job}"
+            "{what}: the estimate {estimate} is below the peak {measured}: {job}"
         );
         assert!(
             estimate <= ESTIMATE_FACTOR * measured,
-            "the estimate {estimate} is over {ESTIMATE_FACTOR} times the peak {measured}: {job}"
+            "{what}: the estimate {estimate} is over {ESTIMATE_FACTOR} times the peak {measured}: {job}"
         );
+    };
+    for (i, job) in jobs.iter().enumerate() {
+        let spec =
+            powderbed::spec::JobSpec::from_json(job.as_bytes(), &Default::default()).unwrap();
+        let footprint = Footprint::of(&spec, None);
+        let dir = tempfile::tempdir().unwrap();
+        let (code, err) = run_in(dir.path(), job, &[]);
+        assert_eq!(code, 0, "{err}");
+        check("job", footprint.job_peak_bytes() as f64, measured_peak(&err), job);
+        // The process that draws the figures, for the larger beds.
+        if i == 1 || i == 3 {
+            let out = powderbed().arg("figures").arg(dir.path().join("out")).output().unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(out.status.success(), "{err}");
+            check("figures", footprint.figures_peak_bytes() as f64, measured_peak(&err), job);
+        }
     }
 }

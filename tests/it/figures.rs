@@ -233,9 +233,18 @@ fn option_file_names_and_the_memory_bound() {
     assert!(Options { section_y_um: Some(11.0), ..d }.validate(p.ly).is_err());
     assert!(o.validate(p.ly).is_ok());
     // The bound grows with the bed and covers at least the z-buffer of the largest raster.
-    assert!(figures::peak_bytes(1_000_000) > figures::peak_bytes(1000));
-    let zbuf = 4 * u64::from(figures::WIDTH) * 2 * u64::from(figures::HEIGHT) * 9;
-    assert!(figures::peak_bytes(0) > zbuf);
+    let bed = |spheres: u64| powderbed::packing::BedGeometry {
+        lx: 1000.0,
+        ly: 1000.0,
+        d_min: 10.0,
+        d_max: 10.0,
+        boundary: powderbed::packing::Boundary::Periodic,
+        spheres,
+        height_um: 100.0,
+    };
+    assert!(figures::peak_bytes(&bed(1_000_000)) > figures::peak_bytes(&bed(1000)));
+    let zbuf = 4 * u64::from(figures::WIDTH) * 1200 * 9;
+    assert!(figures::peak_bytes(&bed(0)) > zbuf);
 }
 
 fn powderbed() -> Command {
