@@ -75,7 +75,7 @@ fn refused_jobs() -> Vec<(Value, &'static str, &'static str)> {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn jobs_over_the_limits_are_refused_naming_their_field_and_the_service_serves_on() {
-    let app = spawn_app_with(|s| s.max_job_memory_mb = 600, None).await;
+    let app = spawn_app_with(|s| s.max_job_memory_mb = 400, None).await;
     for (j, pointer, phrase) in refused_jobs() {
         let r = app.post_job(&j).await;
         let p = assert_problem(r, 422, "invalid-job").await;
@@ -94,7 +94,7 @@ async fn jobs_over_the_limits_are_refused_naming_their_field_and_the_service_ser
     let r = app.post_job(&refused_jobs()[0].0).await;
     let p: Value = r.json().await.unwrap();
     let detail = p["errors"][0]["detail"].as_str().unwrap();
-    assert!(detail.contains("the limit is 600 MB (max_job_memory_mb)"), "{detail}");
+    assert!(detail.contains("the limit is 400 MB (max_job_memory_mb)"), "{detail}");
     let id = app.submit(&job(300, 1)).await;
     assert_eq!(app.wait_finished(&id).await["status"], "successful");
     app.shutdown().await;
