@@ -26,7 +26,7 @@ pub struct JobOutput {
 /// (on submission, and again when a stored job starts) admit jobs through here alone.
 pub fn admit_job(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecError> {
     let spec = JobSpec::from_json(bytes, limits)?;
-    Footprint::of(&spec, None).check(limits).map_err(SpecError::Invalid)?;
+    Footprint::of(&spec, spec.drops.as_deref()).check(limits).map_err(SpecError::Invalid)?;
     Ok(spec)
 }
 
@@ -49,7 +49,8 @@ impl From<EngineError> for JobError {
     }
 }
 
-/// Runs `spec` with `seed` (and the explicit `drops`, if any) to its results.
+/// Runs `spec` with `seed` (and the explicit `drops`, if any; else the job's own) to its
+/// results.
 pub fn run_job(
     spec: &JobSpec,
     seed: u64,

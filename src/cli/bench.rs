@@ -54,6 +54,7 @@ fn case_spec(name: &str) -> Option<JobSpec> {
             adhesion: None,
             seed: Some(1),
             analysis: AnalysisParams::default(),
+            drops: None,
         }
     };
     match name {

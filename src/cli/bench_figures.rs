@@ -27,6 +27,7 @@ pub fn bench_figures(n: u64) -> ExitCode {
         adhesion: None,
         seed: Some(1),
         analysis: AnalysisParams::default(),
+        drops: None,
     };
     let t = Instant::now();
     let packing = match deposit_with_stats(&spec, 1, None, &mut NoObserver) {

@@ -85,6 +85,13 @@ pub fn run(a: RunArgs) -> ExitCode {
     };
     let drops = match &a.drops {
         None => None,
+        Some(path) if spec.drops.is_some() => {
+            return usage_error(format_args!(
+                "{} carries its own drops; leave out --drops {}",
+                a.job.display(),
+                path.display()
+            ));
+        }
         Some(path) => {
             let file = match std::fs::File::open(path) {
                 Ok(f) => f,

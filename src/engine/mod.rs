@@ -40,8 +40,9 @@ use surface::SurfaceTracker;
 pub struct Progress {
     /// Spheres placed so far.
     pub placed: u64,
-    /// Spheres the job will drop: exact when it names a count (or gives drops), an estimate
-    /// from the layer height otherwise (`total_is_estimate`).
+    /// The job's total, `JobSpec::planned_total`: the same in every report of a run. Exact
+    /// when it names a count (or gives drops); an estimate from the layer height otherwise
+    /// (`total_is_estimate`), which the spheres placed may pass.
     pub total: u64,
     pub total_is_estimate: bool,
     /// Current mean surface height, micrometres (docs/model.md 5).
@@ -104,6 +105,7 @@ pub fn deposit_with_stats(
     drops: Option<&[Drop]>,
     observer: &mut dyn Observer,
 ) -> Result<(Packing, RunStats), EngineError> {
+    let drops = drops.or(spec.drops.as_deref());
     let (lx, ly) = (spec.lx_um, spec.ly_um);
     let (mut d_min, mut d_max) = (spec.psd.d_min(), spec.psd.d_max());
     if let Some(ds) = drops {
@@ -114,12 +116,14 @@ pub fn deposit_with_stats(
     }
     let periodic = spec.boundary == Boundary::Periodic;
     let estimate = spec.estimated_spheres().max(1);
-    let (limit, total_is_estimate) = match (drops, spec.particles, spec.layer_height_um) {
-        (Some(ds), _, _) => (ds.len() as u64, false),
-        (None, Some(n), _) => (n, false),
-        (None, None, _) => (estimate.saturating_mul(HEIGHT_JOB_CAP_FACTOR), true),
+    let limit = match (drops, spec.particles) {
+        (Some(ds), _) => ds.len() as u64,
+        (None, Some(n)) => n,
+        (None, None) => estimate.saturating_mul(HEIGHT_JOB_CAP_FACTOR),
     };
-    let progress_total = if total_is_estimate { estimate } else { limit };
+    // The job's total, decided in one place: the same from submission to the end, even
+    // when the spheres placed pass an estimate.
+    let (progress_total, total_is_estimate) = spec.planned_total(drops);
     let adhesion = spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold));
     let mut rng = JobRng::new(seed);
     let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic);
@@ -132,7 +136,7 @@ pub fn deposit_with_stats(
     let report = |placed: u64, surface: &SurfaceTracker, observer: &mut dyn Observer| {
         observer.on_progress(&Progress {
             placed,
-            total: progress_total.max(placed),
+            total: progress_total,
             total_is_estimate,
             mean_height_um: surface.mean(),
         });

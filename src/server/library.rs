@@ -20,10 +20,10 @@ pub fn parse_job(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecError> {
 }
 
 /// The number of spheres the job will drop and whether that is an estimate (a layer-height
-/// job, or a count larger than the height is expected to need).
-pub fn estimated_total(spec: &JobSpec) -> (u64, bool) {
-    let n = spec.estimated_spheres();
-    (n, spec.particles != Some(n))
+/// job, or a count larger than the height is expected to need): `JobSpec::planned_total`,
+/// which the engine reports too, so a job's total never changes.
+pub fn planned_total(spec: &JobSpec) -> (u64, bool) {
+    spec.planned_total(None)
 }
 
 /// JSON Schema of a job, for `/processes/deposition`.
@@ -31,7 +31,7 @@ pub fn job_schema() -> Value {
     crate::spec::job_json_schema()
 }
 
-/// Runs the job to its results (deposition, analysis, summary).
+/// Runs the job to its results (deposition, analysis, summary), with its own drops if any.
 pub fn run(spec: &JobSpec, seed: u64, observer: &mut dyn Observer) -> Result<JobOutput, JobError> {
     crate::job::run_job(spec, seed, None, observer)
 }

@@ -187,7 +187,6 @@ fn run_job(ctx: &WorkerCtx, rec: JobRecord, token: Uuid) {
         Outcome::Done => {
             fin.status = JobStatus::Successful;
             fin.message = Some(format!("placed {} spheres", fin.placed));
-            fin.total = fin.total.max(fin.placed);
         }
         Outcome::TimedOut | Outcome::Failed(_) => {
             let msg = match outcome {
@@ -347,9 +346,9 @@ impl Observer for JobObserver<'_> {
     fn on_progress(&mut self, p: &Progress) {
         metrics::counter!("powderbed_spheres_placed_total")
             .increment(p.placed.saturating_sub(self.rec.placed));
+        // The total stays the one recorded at submission (`JobSpec::planned_total`, which
+        // the engine reports too).
         self.rec.placed = p.placed;
-        self.rec.total = p.total;
-        self.rec.total_is_estimate = p.total_is_estimate;
         self.mean_height_um = Some(p.mean_height_um);
         let t = Instant::now();
         if t - self.last_publish < PUBLISH_EVERY {

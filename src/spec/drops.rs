@@ -122,11 +122,41 @@ fn check_row(
             Err(_) => p.push(ptr, format!("is not a number: `{}`", &rec[k])),
         }
     }
-    let d_max = spec.psd.d_max();
+    let bed = DropBed::of(spec);
+    let ok = check_drop(row, v, &bed, p) && p.0.len() == before;
+    match (ok, v) {
+        (true, [Some(d), Some(x), Some(y)]) => Some(Drop { diameter_um: d, x_um: x, y_um: y }),
+        _ => None,
+    }
+}
+
+/// What a drop is checked against: the distribution's largest diameter and the box.
+pub(crate) struct DropBed {
+    pub d_max: f64,
+    pub lx: f64,
+    pub ly: f64,
+    pub boundary: Boundary,
+}
+
+impl DropBed {
+    fn of(spec: &JobSpec) -> DropBed {
+        DropBed { d_max: spec.psd.d_max(), lx: spec.lx_um, ly: spec.ly_um, boundary: spec.boundary }
+    }
+}
+
+/// Checks one drop (`diameter_um`, `x_um`, `y_um`; `None` for a field already reported as
+/// unreadable) of row `row`, the same for a CSV row and an element of a job's `drops`:
+/// `0 < diameter_um <= d_max`; periodic: `x_um` in `[0, Lx)`, `y_um` in `[0, Ly)`; walls:
+/// `x_um` in `[r, Lx - r]`, `y_um` in `[r, Ly - r]`. Returns whether it found no problem.
+pub(crate) fn check_drop(row: usize, v: [Option<f64>; 3], bed: &DropBed, p: &mut Problems) -> bool {
+    let before = p.0.len();
     let mut r = 0.0;
     if let Some(d) = v[0] {
         let ptr = format!("/drops/{row}/diameter_um");
-        if d <= 0.0 {
+        let d_max = bed.d_max;
+        if !d.is_finite() {
+            p.push(ptr, "must be a finite number");
+        } else if d <= 0.0 {
             p.push(ptr, format!("must be positive (got {d})"));
         } else if d > d_max {
             p.push(ptr, format!("must not exceed the distribution's d_max = {d_max} um (got {d})"));
@@ -134,10 +164,11 @@ fn check_row(
             r = 0.5 * d;
         }
     }
-    for (k, name, l) in [(1, "x_um", spec.lx_um), (2, "y_um", spec.ly_um)] {
+    for (k, name, l) in [(1, "x_um", bed.lx), (2, "y_um", bed.ly)] {
         let Some(c) = v[k] else { continue };
         let ptr = format!("/drops/{row}/{name}");
-        match spec.boundary {
+        match bed.boundary {
+            _ if !c.is_finite() => p.push(ptr, "must be a finite number"),
             Boundary::Periodic if !(0.0..l).contains(&c) => {
                 p.push(ptr, format!("must lie in [0, {l}) (got {c})"))
             }
@@ -148,10 +179,7 @@ fn check_row(
             _ => {}
         }
     }
-    match (p.0.len() == before, v) {
-        (true, [Some(d), Some(x), Some(y)]) => Some(Drop { diameter_um: d, x_um: x, y_um: y }),
-        _ => None,
-    }
+    p.0.len() == before
 }
 
 #[cfg(test)]

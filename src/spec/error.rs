@@ -1,5 +1,5 @@
-//! Why a job could not be read: malformed JSON or the wrong shape (the HTTP service answers
-//! 400), or a well-formed job with invalid values (422).
+//! Why a job could not be read: not JSON (the HTTP service answers 400), or JSON that is
+//! not a valid job, its shape or its values (422).
 
 use super::validate::ValidationErrors;
 
@@ -7,12 +7,13 @@ use super::validate::ValidationErrors;
 /// `/pointer: sentence` (a problem with the document as a whole shows the sentence alone).
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum SpecError {
-    /// Not JSON, or JSON of the wrong shape (unknown kind or field, missing field, wrong
-    /// type). `pointer` locates the value serde stopped at when it can be told (`""`
-    /// otherwise); `message` is serde's, with line and column.
+    /// Not JSON (a syntax error, a truncated document, a number out of range, trailing
+    /// characters). `pointer` locates the value the parser stopped in when it can be told
+    /// (`""` otherwise); `message` is serde_json's, with line and column.
     #[error("{}", line(pointer, message))]
     Malformed { pointer: String, message: String },
-    /// Well-formed but with values out of range: every problem at once.
+    /// JSON, but not a valid job: every problem of its shape (an unknown or missing field, a
+    /// wrong type, a value out of the schema's range) and of its values, at once.
     #[error("{0}")]
     Invalid(ValidationErrors),
 }
@@ -24,23 +25,27 @@ fn line(pointer: &str, message: &str) -> String {
 impl SpecError {
     /// Builds the malformed case from serde's error and the path it stopped at.
     pub(crate) fn malformed(err: serde_path_to_error::Error<serde_json::Error>) -> SpecError {
-        let mut pointer = to_pointer(err.path());
-        let message = err.inner().to_string();
-        // serde reports an unknown or a missing field at its parent object; point at the
-        // field itself.
-        if let Some(rest) = message
-            .strip_prefix("unknown field `")
-            .or_else(|| message.strip_prefix("missing field `"))
-            && let Some(end) = rest.find('`')
-        {
-            let field = &rest[..end];
-            if !pointer.ends_with(&format!("/{}", escape(field))) {
-                pointer.push('/');
-                pointer.push_str(&escape(field));
-            }
-        }
+        let (pointer, message) = located(&err);
         SpecError::Malformed { pointer, message }
     }
+}
+
+/// The pointer and message of a serde error. serde reports an unknown or a missing field at
+/// its parent object; the pointer names the field itself.
+pub(crate) fn located(err: &serde_path_to_error::Error<serde_json::Error>) -> (String, String) {
+    let mut pointer = to_pointer(err.path());
+    let message = err.inner().to_string();
+    if let Some(rest) =
+        message.strip_prefix("unknown field `").or_else(|| message.strip_prefix("missing field `"))
+        && let Some(end) = rest.find('`')
+    {
+        let field = &rest[..end];
+        if !pointer.ends_with(&format!("/{}", escape(field))) {
+            pointer.push('/');
+            pointer.push_str(&escape(field));
+        }
+    }
+    (pointer, message)
 }
 
 fn escape(key: &str) -> String {

@@ -1,11 +1,13 @@
 //! The job specification: the wire format (`JobRequest`, serde, in `request.rs`), its JSON
 //! Schema (`schema.rs`), and the validated domain value (`JobSpec`) the engine runs.
-//! Validation (`validate.rs`) returns every problem at once, each with a JSON pointer to its
-//! field; `drops.rs` reads an explicit list of drops from CSV the same way.
+//! A job is read in three steps, each reporting every problem at once with a JSON pointer
+//! to its field: JSON (`SpecError::Malformed` when it is not), its shape against the
+//! schema (`shape.rs`: unknown, missing or mistyped fields, the simple ranges), and its
+//! values (`validate.rs`: the rules across fields); the last two are `SpecError::Invalid`.
+//! `drops.rs` reads an explicit list of drops from CSV the same way.
 //!
-//! Entry points: `JobSpec::from_json` (bytes to spec: `SpecError::Malformed` for bad JSON or
-//! shape, `SpecError::Invalid` for bad values) and `JobSpec::from_request` (an already
-//! parsed request).
+//! Entry points: `JobSpec::from_json` (bytes to spec), `JobSpec::from_value` (parsed JSON)
+//! and `JobSpec::from_request` (an already deserialised request, values only).
 //!
 //! Defaults: boundary periodic; adhesion off unless asked for, then `DEFAULT_HAMAKER_J`,
 //! `DEFAULT_GAP_NM`, `DEFAULT_DENSITY_KG_M3`, `DEFAULT_BOND_THRESHOLD`; psd basis volume;
@@ -16,6 +18,7 @@ mod error;
 mod record;
 mod request;
 mod schema;
+mod shape;
 #[cfg(test)]
 pub(crate) mod tests;
 mod validate;
@@ -24,6 +27,7 @@ pub use drops::{DROPS_HEADER, Drop, MAX_REPORTED_PROBLEMS, read_drops_csv};
 pub use error::SpecError;
 pub use request::*;
 pub use schema::job_json_schema;
+pub use shape::check_shape;
 pub use validate::{DEFAULT_MAX_PARTICLES, FieldError, Limits, ValidationErrors};
 
 pub use crate::packing::Boundary;
@@ -88,26 +92,82 @@ pub struct JobSpec {
     /// The seed the job named; `None` means draw one and record it.
     pub seed: Option<u64>,
     pub analysis: AnalysisParams,
+    /// Explicit drops the job carries, in order (each checked against the distribution's
+    /// `d_max` and the box); `None`: sample from `psd`. They fix the sphere count.
+    pub drops: Option<Vec<Drop>>,
 }
 
 impl JobSpec {
-    /// Parses and validates a job sent as JSON.
+    /// Parses and validates a job sent as JSON: `Malformed` if it is not JSON, else every
+    /// problem of its shape and values (`from_value`).
     pub fn from_json(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecError> {
         let mut de = serde_json::Deserializer::from_slice(bytes);
-        let req: JobRequest =
+        let value: serde_json::Value =
             serde_path_to_error::deserialize(&mut de).map_err(SpecError::malformed)?;
         // serde_json leaves trailing characters to `end`.
         de.end()
             .map_err(|e| SpecError::Malformed { pointer: String::new(), message: e.to_string() })?;
-        JobSpec::from_request(&req, limits).map_err(SpecError::Invalid)
+        JobSpec::from_value(&value, limits).map_err(SpecError::Invalid)
+    }
+
+    /// Validates a parsed job: its shape against the job's JSON Schema (`check_shape`), and
+    /// its values (`from_request`) whenever it can be deserialised, so that a wrong type in
+    /// one field and a bad value in another are reported together. A value problem at a
+    /// pointer the shape check already named is left out (the same range, said once).
+    pub fn from_value(
+        value: &serde_json::Value,
+        limits: &Limits,
+    ) -> Result<JobSpec, ValidationErrors> {
+        let mut problems = check_shape(value);
+        match serde_path_to_error::deserialize::<_, JobRequest>(value) {
+            Ok(req) => match JobSpec::from_request(&req, limits) {
+                Ok(spec) if problems.is_empty() => return Ok(spec),
+                Ok(_) => {}
+                Err(e) => {
+                    for f in e.0 {
+                        if !problems.iter().any(|p| p.pointer == f.pointer) {
+                            problems.push(f);
+                        }
+                    }
+                }
+            },
+            // The schema is looser than serde nowhere it allows (`tests`), so a failure here
+            // comes with shape problems; if it ever did not, serde's is the problem.
+            Err(e) if problems.is_empty() => {
+                let (pointer, detail) = error::located(&e);
+                problems.push(FieldError { pointer, detail });
+            }
+            Err(_) => {}
+        }
+        Err(ValidationErrors::capped(problems))
     }
 
     /// The number of spheres the job will drop: `particles` if given; otherwise the count
     /// that fills `Lx Ly z` at solid fraction `PACKING_FRACTION_ESTIMATE`,
     /// `ceil(0.6 Lx Ly z / mean_volume)`; the smaller of the two when both are given (the job
-    /// stops at whichever comes first). At least 1; saturates at `u64::MAX`.
+    /// stops at whichever comes first); the number of drops when it has drops. At least 1;
+    /// saturates at `u64::MAX`.
     pub fn estimated_spheres(&self) -> u64 {
-        estimate_spheres(&self.psd, self.lx_um, self.ly_um, self.layer_height_um, self.particles).0
+        self.planned_total(None).0
+    }
+
+    /// The total a job's progress counts towards, and whether it is an estimate: with
+    /// drops (`drops`, else the job's own), their number, exact; else
+    /// [`JobSpec::estimated_spheres`], an estimate when the layer height gives it (a height
+    /// job, or a count larger than the height is expected to need). The one place the total
+    /// is decided: the service records it at submission and the engine reports it.
+    pub fn planned_total(&self, drops: Option<&[Drop]>) -> (u64, bool) {
+        if let Some(d) = drops.or(self.drops.as_deref()) {
+            return ((d.len() as u64).max(1), false);
+        }
+        let (n, from_count) = estimate_spheres(
+            &self.psd,
+            self.lx_um,
+            self.ly_um,
+            self.layer_height_um,
+            self.particles,
+        );
+        (n, !from_count)
     }
 }
 

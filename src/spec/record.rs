@@ -44,6 +44,7 @@ impl JobSpec {
             }),
             seed: Some(seed),
             analysis,
+            drops: self.drops.clone(),
         }
     }
 }

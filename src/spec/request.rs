@@ -3,7 +3,7 @@
 //! is omitted when serialising, so a request echoes back as it came (with its defaults
 //! still implicit). `schema.rs` describes the same format as JSON Schema.
 
-use super::Boundary;
+use super::{Boundary, Drop};
 use crate::psd::{Basis, Bin, CurvePoint};
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -16,8 +16,8 @@ pub struct JobRequest {
     /// The domain (`"box"` on the wire).
     #[serde(rename = "box")]
     pub bed: BoxRequest,
-    /// Number of spheres to drop; at least one of this and `box.z_um` is required.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Number of spheres to drop; at least one of this, `box.z_um` and `drops` is required.
+    #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
     pub particles: Option<u64>,
     /// Lateral boundary; default periodic.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -26,11 +26,31 @@ pub struct JobRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub adhesion: Option<AdhesionRequest>,
     /// Seed of the job's generator; absent: the service draws one and records it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
     /// Analysis parameters, each optional.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub analysis: Option<AnalysisRequest>,
+    /// Explicit drops, in order, instead of sampling (the command line's `--drops`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drops: Option<Vec<Drop>>,
+}
+
+/// An optional `u64` written as JSON Schema's `integer`: `10` or `10.0` (an integral
+/// number), as the schema, which the shape check enforces first, allows.
+fn integer<'de, D: Deserializer<'de>>(de: D) -> Result<Option<u64>, D::Error> {
+    use serde::de::Error;
+    let Some(n) = Option::<serde_json::Number>::deserialize(de)? else { return Ok(None) };
+    if let Some(u) = n.as_u64() {
+        return Ok(Some(u));
+    }
+    match n.as_f64() {
+        // Below 2^64 and integral: exact as a u64.
+        Some(f) if f.fract() == 0.0 && (0.0..1.8446744073709552e19).contains(&f) => {
+            Ok(Some(f as u64))
+        }
+        _ => Err(D::Error::custom(format!("expected a non-negative integer, not {n}"))),
+    }
 }
 
 /// A size distribution, tagged by `kind`. Sizes in micrometres; `basis` (default volume)

@@ -94,6 +94,25 @@ fn psd_schema() -> Value {
     })
 }
 
+/// `drops`: explicit drops instead of sampling (the command line's `--drops`).
+fn drops_schema() -> Value {
+    json!({
+        "type": "array",
+        "description": "Explicit drops in order, instead of sampling from psd: each diameter in (0, d_max of psd]; periodic: x in [0, box.x_um), y in [0, box.y_um); walls: the centre a radius from each wall. At most max_particles drops; particles, if given, must equal their number.",
+        "minItems": 1,
+        "items": {
+            "type": "object",
+            "properties": {
+                "diameter_um": positive("Diameter, micrometres."),
+                "x_um": {"type": "number", "minimum": 0, "description": "Drop point x, micrometres."},
+                "y_um": {"type": "number", "minimum": 0, "description": "Drop point y, micrometres."}
+            },
+            "required": ["diameter_um", "x_um", "y_um"],
+            "additionalProperties": false
+        }
+    })
+}
+
 /// The JSON Schema of a job (`JobRequest`).
 pub fn job_json_schema() -> Value {
     let adhesion_params = json!({
@@ -129,13 +148,15 @@ pub fn job_json_schema() -> Value {
                 "required": ["x_um", "y_um"],
                 "additionalProperties": false
             },
-            "particles": {"type": "integer", "minimum": 1, "description": "Spheres to drop."},
+            "particles": {"type": "integer", "minimum": 1, "maximum": u64::MAX,
+                          "description": "Spheres to drop (at most the deployment's max_particles; with drops, their number)."},
             "boundary": {"enum": ["periodic", "walls"], "default": "periodic"},
             "adhesion": {
                 "description": "false or absent: none; true: the defaults; an object: the given parameters.",
                 "oneOf": [{"type": "boolean"}, {"type": "null"}, adhesion_params]
             },
             "seed": {"type": "integer", "minimum": 0, "maximum": u64::MAX},
+            "drops": drops_schema(),
             "analysis": {
                 "type": "object",
                 "properties": {
@@ -148,7 +169,7 @@ pub fn job_json_schema() -> Value {
             }
         },
         "required": ["psd", "box"],
-        "anyOf": [{"required": ["particles"]}, {"properties": {"box": {"required": ["z_um"]}}}],
+        "anyOf": [{"required": ["particles"]}, {"properties": {"box": {"required": ["z_um"]}}}, {"required": ["drops"]}],
         "additionalProperties": false
     })
 }
@@ -219,8 +240,12 @@ mod tests {
         let full: Value = serde_json::from_str(crate::spec::tests::EXAMPLE).unwrap();
         // The example sets every optional field of every object.
         let req: JobRequest = serde_json::from_value(full.clone()).unwrap();
-        let echoed = serde_json::to_value(&req).unwrap();
+        let mut echoed = serde_json::to_value(&req).unwrap();
+        // Drops replace the distribution's draws, so the example has none.
+        echoed["drops"] = json!([{"diameter_um": 1.0, "x_um": 0.0, "y_um": 0.0}]);
         assert_eq!(keys(&echoed), schema_keys(&schema));
+        let drop = &schema["properties"]["drops"]["items"];
+        assert_eq!(keys(&echoed["drops"][0]), schema_keys(drop));
         assert_eq!(keys(&echoed["box"]), schema_keys(&schema["properties"]["box"]));
         assert_eq!(keys(&echoed["analysis"]), schema_keys(&schema["properties"]["analysis"]));
         let adhesion = &schema["properties"]["adhesion"]["oneOf"][2];

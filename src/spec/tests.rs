@@ -97,11 +97,9 @@ fn adhesion_forms() {
     assert_eq!(with(json!({"gap_nm": 5.0})), Some(Adhesion { gap_nm: 5.0, ..defaults }));
     let mut v = minimal();
     v["adhesion"] = json!({"gap": 5.0});
-    let (ptr, msg) = malformed(&v.to_string());
-    assert_eq!(ptr, "/adhesion/gap", "{msg}");
+    assert_eq!(invalid(&v).pointers(), ["/adhesion/gap"]);
     v["adhesion"] = json!("yes");
-    let (ptr, msg) = malformed(&v.to_string());
-    assert_eq!(ptr, "/adhesion", "{msg}");
+    assert_eq!(invalid(&v).pointers(), ["/adhesion"]);
 }
 
 #[test]
@@ -228,37 +226,58 @@ fn psd_errors_carry_their_pointer() {
 }
 
 #[test]
-fn wrong_shapes_are_malformed_with_a_pointer() {
+fn wrong_shapes_are_invalid_with_a_pointer_at_the_field() {
+    let one = |v: &Value| {
+        let e = invalid(v);
+        assert_eq!(e.0.len(), 1, "{e}");
+        e.0[0].clone()
+    };
     let mut v = minimal();
     v["psd"]["kind"] = json!("gamma");
-    let (ptr, msg) = malformed(&v.to_string());
-    assert!(ptr.starts_with("/psd"), "{ptr}");
-    assert!(msg.contains("gamma"), "{msg}");
+    let e = one(&v);
+    assert_eq!(e.pointer, "/psd/kind");
+    assert!(e.detail.contains("gamma"), "{e}");
     let mut v = minimal();
     v["psd"]["colour"] = json!("red");
-    assert_eq!(malformed(&v.to_string()).0, "/psd/colour");
+    assert_eq!(one(&v).pointer, "/psd/colour");
     let mut v = minimal();
     v["box"]["w_um"] = json!(3.0);
-    assert_eq!(malformed(&v.to_string()).0, "/box/w_um");
+    assert_eq!(one(&v).pointer, "/box/w_um");
     let mut v = minimal();
     v["extra"] = json!(1);
-    assert_eq!(malformed(&v.to_string()).0, "/extra");
+    assert_eq!(one(&v).pointer, "/extra");
     let mut v = minimal();
     v["particles"] = json!(-3);
-    assert_eq!(malformed(&v.to_string()).0, "/particles");
+    assert_eq!(one(&v).to_string(), "/particles: must be at least 1 (got -3)");
     let mut v = minimal();
     v["boundary"] = json!("open");
-    assert_eq!(malformed(&v.to_string()).0, "/boundary");
+    assert_eq!(one(&v).pointer, "/boundary");
     let mut v = minimal();
     v["psd"] =
         json!({"kind": "table", "bins": [{"min_um": 1.0, "max_um": 2.0, "fraction": 1.0, "x": 1}]});
-    assert!(malformed(&v.to_string()).0.starts_with("/psd"));
+    assert_eq!(one(&v).pointer, "/psd/bins/0/x");
+    v["psd"]["diameter_um"] = json!("x");
+    assert_eq!(invalid(&v).pointers(), ["/psd/bins/0/x", "/psd/diameter_um"]);
     // A missing field is located at the field, not at its parent.
-    assert_eq!(malformed("{}").0, "/psd");
+    assert_eq!(invalid(&json!({})).pointers(), ["/psd", "/box"]);
     let mut v = minimal();
     v["box"].as_object_mut().unwrap().remove("y_um");
-    assert_eq!(malformed(&v.to_string()).0, "/box/y_um");
-    // Truncated input: the pointer says where serde stopped.
+    assert_eq!(one(&v).to_string(), "/box/y_um: is required");
+    // A wrong type and a bad value elsewhere are reported together.
+    let mut v = minimal();
+    v["psd"]["diameter_um"] = json!("x");
+    v["box"]["x_um"] = json!(-5);
+    v["analysis"] = json!({"profile_y_um": 500});
+    let e = invalid(&v);
+    assert_eq!(e.pointers(), ["/psd/diameter_um", "/box/x_um"], "{e}");
+    assert_eq!(e.0[0].to_string(), r#"/psd/diameter_um: must be a number, not "x""#);
+    // Shape and cross-field problems together, each pointer once.
+    let mut v = minimal();
+    v["box"]["x_um"] = json!(-5);
+    v["analysis"] = json!({"profile_y_um": 500, "bin_um": 0});
+    let e = invalid(&v);
+    assert_eq!(e.pointers(), ["/box/x_um", "/analysis/bin_um", "/analysis/profile_y_um"], "{e}");
+    // Not JSON: malformed, the pointer says where the parser stopped.
     let (ptr, msg) = malformed("{\"psd\": ");
     assert_eq!(ptr, "/psd");
     assert!(msg.contains("line 1"), "{msg}");
@@ -267,9 +286,38 @@ fn wrong_shapes_are_malformed_with_a_pointer() {
         r#"{"psd": {"kind": "monodisperse", "diameter_um": 10}, "box": {"x_um": 1e400, "y_um": 100}}"#,
     );
     assert_eq!(ptr, "/box/x_um", "{msg}");
-    // Display of a malformed job: `/pointer: message`.
+    // Display: `/pointer: message`.
     let e = JobSpec::from_json(br#"{"psd": 3}"#, &Limits::default()).unwrap_err();
-    assert!(e.to_string().starts_with("/psd: invalid type"), "{e}");
+    assert!(e.to_string().starts_with("/psd: must be an object, not 3"), "{e}");
+}
+
+#[test]
+fn drops_in_the_job() {
+    let mut v = minimal();
+    v.as_object_mut().unwrap().remove("particles");
+    v["drops"] = json!([{"diameter_um": 10, "x_um": 0, "y_um": 0}, {"diameter_um": 5, "x_um": 50, "y_um": 99.5}]);
+    let spec = parse(&v).unwrap();
+    assert_eq!(spec.drops.as_ref().unwrap().len(), 2);
+    assert_eq!(spec.planned_total(None), (2, false));
+    assert_eq!(spec.to_request(1).drops, spec.drops);
+    // Checked as the command line's drops file is, at the same pointers.
+    v["drops"] = json!([{"diameter_um": 11, "x_um": 100, "y_um": 0}, {"diameter_um": 5, "x_um": 1, "y_um": 100}]);
+    v["particles"] = json!(3);
+    let e = invalid(&v);
+    assert_eq!(
+        e.pointers(),
+        ["/particles", "/drops/0/diameter_um", "/drops/0/x_um", "/drops/1/y_um"],
+        "{e}"
+    );
+    v["drops"] = json!([]);
+    assert!(invalid(&v).has("/drops"));
+    let few = Limits { max_particles: 1, ..Limits::default() };
+    v["drops"] = json!([{"diameter_um": 10, "x_um": 0, "y_um": 0}, {"diameter_um": 5, "x_um": 50, "y_um": 9}]);
+    v.as_object_mut().unwrap().remove("particles");
+    match JobSpec::from_json(v.to_string().as_bytes(), &few) {
+        Err(SpecError::Invalid(e)) => assert_eq!(e.pointers(), ["/drops"], "{e}"),
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Validation of a `JobRequest` into a `JobSpec`: every problem found at once, each located
 //! by a JSON pointer to its field (RFC 6901), so a client can fix them all in one go.
 
+use super::drops::{DropBed, check_drop};
 use super::request::{AdhesionRequest, JobRequest, PsdRequest};
 use super::{
     Adhesion, AnalysisParams, Boundary, DEFAULT_BOND_THRESHOLD, DEFAULT_DENSITY_KG_M3,
@@ -68,6 +69,23 @@ fn render(errors: &[FieldError]) -> String {
 }
 
 impl ValidationErrors {
+    /// `problems` in the order of the job's fields (psd, box, particles, boundary, adhesion,
+    /// seed, analysis, drops; elements by index), at most `MAX_REPORTED_PROBLEMS` of them
+    /// and a last line counting the rest.
+    pub fn capped(mut problems: Vec<FieldError>) -> ValidationErrors {
+        problems.sort_by_cached_key(|e| order_key(&e.pointer));
+        let max = super::drops::MAX_REPORTED_PROBLEMS;
+        if problems.len() > max {
+            let rest = problems.split_off(max);
+            let field = rest[0].pointer.split('/').take(2).collect::<Vec<_>>().join("/");
+            problems.push(FieldError {
+                pointer: field,
+                detail: format!("and {} more problems not listed", rest.len()),
+            });
+        }
+        ValidationErrors(problems)
+    }
+
     /// Whether some problem is at exactly `pointer`.
     pub fn has(&self, pointer: &str) -> bool {
         self.0.iter().any(|e| e.pointer == pointer)
@@ -76,6 +94,27 @@ impl ValidationErrors {
     pub fn pointers(&self) -> Vec<&str> {
         self.0.iter().map(|e| e.pointer.as_str()).collect()
     }
+}
+
+/// Sort key of a pointer: its top-level field by the order of the job's fields, then each
+/// segment, indices by number.
+fn order_key(pointer: &str) -> Vec<(usize, u64, String)> {
+    const FIELDS: [&str; 8] =
+        ["psd", "box", "particles", "boundary", "adhesion", "seed", "analysis", "drops"];
+    pointer
+        .split('/')
+        .skip(1)
+        .enumerate()
+        .map(|(depth, seg)| {
+            let rank = if depth == 0 {
+                FIELDS.iter().position(|f| *f == seg).unwrap_or(FIELDS.len())
+            } else {
+                0
+            };
+            let index = seg.parse::<u64>().unwrap_or(u64::MAX);
+            (rank, index, seg.to_string())
+        })
+        .collect()
 }
 
 /// Collects problems.
@@ -202,11 +241,15 @@ impl JobSpec {
             }
         }
         let z_ok = b.z_um.is_none_or(|z| p.positive("/box/z_um", z));
-        match req.particles {
-            Some(0) => p.push("/particles", "must be at least 1"),
-            None if b.z_um.is_none() => p.push(
+        match (req.particles, &req.drops) {
+            (Some(0), _) => p.push("/particles", "must be at least 1"),
+            (None, None) if b.z_um.is_none() => p.push(
                 "/particles",
-                "give particles, box.z_um or both: the job needs a rule to stop",
+                "give particles, box.z_um or drops: the job needs a rule to stop",
+            ),
+            (Some(n), Some(ds)) if n != ds.len() as u64 => p.push(
+                "/particles",
+                format!("must equal the number of drops ({}), or be left out", ds.len()),
             ),
             _ => {}
         }
@@ -232,7 +275,32 @@ impl JobSpec {
                 &format!("must lie in [0, box.y_um = {}]", b.y_um),
             );
         }
-        if let Some(d) = &dist
+        if let Some(ds) = &req.drops {
+            if ds.is_empty() {
+                p.push("/drops", "must have at least 1 element (has 0)");
+            } else if ds.len() as u64 > limits.max_particles {
+                p.push(
+                    "/drops",
+                    format!(
+                        "has {} drops, more than the limit of {}",
+                        ds.len(),
+                        limits.max_particles
+                    ),
+                );
+            } else if let Some(d) = &dist
+                && side_ok == [true; 2]
+            {
+                let bed = DropBed { d_max: d.d_max(), lx: b.x_um, ly: b.y_um, boundary };
+                for (row, x) in ds.iter().enumerate() {
+                    check_drop(
+                        row,
+                        [Some(x.diameter_um), Some(x.x_um), Some(x.y_um)],
+                        &bed,
+                        &mut p,
+                    );
+                }
+            }
+        } else if let Some(d) = &dist
             && side_ok == [true; 2]
             && z_ok
             && req.particles != Some(0)
@@ -261,6 +329,7 @@ impl JobSpec {
             adhesion,
             seed: req.seed,
             analysis,
+            drops: req.drops.clone(),
         })
     }
 }

@@ -81,6 +81,24 @@ fn bad_job_exits_2_naming_every_field() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("/psd/min_um"), "{err}");
     assert!(err.contains("/box/x_um"), "{err}");
+    // JSON of the wrong shape: every problem, as the service's 422 lists them.
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"monodisperse","diameter_um":"x"},"box":{"x_um":-5},"colour":1,"particles":10}"#,
+    )
+    .unwrap();
+    let o =
+        powderbed().arg("run").arg(&job).arg("--out").arg(dir.path().join("o")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    for line in [
+        r#"/psd/diameter_um: must be a number, not "x""#,
+        "/box/x_um: must be positive (got -5)",
+        "/box/y_um: is required",
+        "/colour: is not a field here",
+    ] {
+        assert!(err.lines().any(|l| l.starts_with(line)), "{line} missing from\n{err}");
+    }
     // Malformed JSON too.
     std::fs::write(&job, "{ not json").unwrap();
     let o = powderbed().arg("run").arg(&job).output().unwrap();

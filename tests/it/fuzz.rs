@@ -1,10 +1,12 @@
 //! The job specification fuzzed from a fixed seed: a few thousand random and mutated jobs
-//! through the admission (validation and memory budget) and, when admitted, a run capped by
-//! small limits. Nothing panics or aborts, and every rejection names a field.
+//! through the admission (shape, values and memory budget) and, when admitted, a run capped
+//! by small limits. Nothing panics or aborts, every rejection names a field, and the shape
+//! check agrees with an independent JSON Schema validator (the `jsonschema` crate) on every
+//! job: the schema the service publishes is exactly what it enforces.
 
 use powderbed::engine::NoObserver;
 use powderbed::job::{admit_job, run_job};
-use powderbed::spec::{Limits, SpecError};
+use powderbed::spec::{Limits, SpecError, check_shape, job_json_schema};
 use serde_json::{Map, Value, json};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -217,7 +219,8 @@ fn thousands_of_random_and_mutated_jobs_never_panic_and_every_rejection_names_a_
     };
     let mut rng = Rng(0x005E_ED0F_F022);
     let bases = seeds();
-    let (mut admitted, mut refused, mut malformed) = (0, 0, 0);
+    let schema = jsonschema::validator_for(&job_json_schema()).expect("the job schema compiles");
+    let (mut admitted, mut shape, mut values) = (0, 0, 0);
     for case in 0..3000 {
         let job = if case % 4 == 3 {
             random_job(&mut rng)
@@ -229,11 +232,18 @@ fn thousands_of_random_and_mutated_jobs_never_panic_and_every_rejection_names_a_
             j
         };
         let text = job.to_string();
+        let shape_problems = check_shape(&job);
+        assert_eq!(
+            shape_problems.is_empty(),
+            schema.is_valid(&job),
+            "case {case}: the shape check ({shape_problems:?}) and jsonschema disagree: {text}"
+        );
         let admitted_job = catch_unwind(AssertUnwindSafe(|| admit_job(text.as_bytes(), &limits)))
             .unwrap_or_else(|_| panic!("admission panicked on case {case}: {text}"));
         match admitted_job {
             Ok(spec) => {
                 admitted += 1;
+                assert!(shape_problems.is_empty(), "case {case}: admitted a misshapen job: {text}");
                 let ran = catch_unwind(AssertUnwindSafe(|| {
                     run_job(&spec, case as u64, None, &mut NoObserver)
                         .map(|o| o.packing.spheres.len())
@@ -246,16 +256,19 @@ fn thousands_of_random_and_mutated_jobs_never_panic_and_every_rejection_names_a_
                     Err(_) => panic!("case {case}: the run panicked: {text}"),
                 }
             }
-            Err(SpecError::Malformed { pointer, message }) => {
-                malformed += 1;
-                assert!(
-                    pointer.starts_with('/'),
-                    "case {case}: `{message}` names no field: {text}"
-                );
+            Err(SpecError::Malformed { message, .. }) => {
+                panic!("case {case}: JSON refused as not JSON ({message}): {text}")
             }
             Err(SpecError::Invalid(errs)) => {
-                refused += 1;
+                if shape_problems.is_empty() {
+                    values += 1
+                } else {
+                    shape += 1
+                }
                 assert!(!errs.0.is_empty());
+                for e in &shape_problems {
+                    assert!(errs.0.contains(e), "case {case}: {e} not reported: {text}");
+                }
                 for e in &errs.0 {
                     assert!(
                         e.pointer.starts_with('/'),
@@ -267,8 +280,10 @@ fn thousands_of_random_and_mutated_jobs_never_panic_and_every_rejection_names_a_
             }
         }
     }
-    eprintln!("fuzz: {admitted} admitted and run, {refused} refused, {malformed} malformed");
+    eprintln!(
+        "fuzz: {admitted} admitted and run, {shape} refused for their shape, {values} for their values"
+    );
     // The fuzzer reaches every outcome often (at least one case in twenty each): a change that
     // made it reach only one would test nothing.
-    assert!(admitted > 150 && refused > 150 && malformed > 150, "{admitted} {refused} {malformed}");
+    assert!(admitted > 150 && shape > 150 && values > 150, "{admitted} {shape} {values}");
 }

@@ -13,11 +13,32 @@ async fn client_errors_are_problem_documents() {
     // 400: not JSON.
     let r = post(b"{\"psd\": ".to_vec(), "application/json").await.unwrap();
     assert_problem(r, 400, "malformed-json").await;
-    // 400: JSON of the wrong shape (an unknown field).
+    // 422: JSON of the wrong shape (an unknown field, a wrong type, a missing field),
+    // every problem at its field, with the bad values elsewhere.
     let mut bad = job(10, 1);
     bad["colour"] = "blue".into();
+    bad["psd"]["diameter_um"] = "x".into();
+    bad["box"].as_object_mut().unwrap().remove("y_um");
+    bad["particles"] = 0.into();
     let r = post(serde_json::to_vec(&bad).unwrap(), "application/json").await.unwrap();
-    assert_problem(r, 400, "malformed-json").await;
+    let p = assert_problem(r, 422, "invalid-job").await;
+    let errors: Vec<String> = p["errors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| format!("{}: {}", e["pointer"].as_str().unwrap(), e["detail"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        errors,
+        [
+            r#"/psd/diameter_um: must be a number, not "x""#,
+            "/box/y_um: is required",
+            "/particles: must be at least 1 (got 0)",
+            "/colour: is not a field here (the fields are adhesion, analysis, boundary, box, \
+             drops, particles, psd, seed)",
+        ],
+        "{p}"
+    );
     // 413: over 64 KiB, announced by Content-Length.
     let big = format!("{{\"pad\": \"{}\"}}", "x".repeat(70_000));
     let r = post(big.into_bytes(), "application/json").await.unwrap();

@@ -88,7 +88,7 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
         return replay(st, rec, &spec, &body).await;
     }
     let spec = library::parse_job(&body, &st.settings.limits())?;
-    let (total, total_is_estimate) = library::estimated_total(&spec);
+    let (total, total_is_estimate) = library::planned_total(&spec);
     let seed = spec.seed.unwrap_or_else(crate::rng::fresh_seed);
     let t = now();
     let rec = JobRecord {
