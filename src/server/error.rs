@@ -30,8 +30,13 @@ pub enum ApiError {
     RenderFailed(String),
     #[error("method not allowed")]
     MethodNotAllowed,
+    /// `Accept` names none of the media types the resource has (listed).
     #[error("not acceptable")]
-    NotAcceptable(&'static str),
+    NotAcceptable(String),
+    /// A request the framework refused before a handler ran (a query string or path
+    /// parameter that does not parse, a body it could not read), with its status and why.
+    #[error("rejected ({status}): {detail}")]
+    Rejected { status: StatusCode, detail: String },
     #[error("results not ready")]
     ResultNotReady,
     #[error("job failed: {0}")]
@@ -153,6 +158,27 @@ impl IntoResponse for ApiError {
                 None,
                 None,
             ),
+            Rejected { status, detail } => {
+                let (ty, title) = match *status {
+                    StatusCode::NOT_FOUND => ("not-found", "Not found"),
+                    StatusCode::METHOD_NOT_ALLOWED => ("method-not-allowed", "Method not allowed"),
+                    StatusCode::NOT_ACCEPTABLE => ("not-acceptable", "Not acceptable"),
+                    StatusCode::PAYLOAD_TOO_LARGE => ("payload-too-large", "Payload too large"),
+                    StatusCode::UNSUPPORTED_MEDIA_TYPE => {
+                        ("unsupported-media-type", "Unsupported media type")
+                    }
+                    StatusCode::UNPROCESSABLE_ENTITY => ("unprocessable", "Unprocessable request"),
+                    s if s.is_server_error() => ("internal", "Internal error"),
+                    _ => ("bad-request", "Bad request"),
+                };
+                let detail = if status.is_server_error() {
+                    tracing::error!(cause = %detail, status = %status, "request failed");
+                    "an internal error occurred; it has been logged".to_string()
+                } else {
+                    detail.clone()
+                };
+                (*status, format!("{OURS}{ty}"), title, detail, None, None)
+            }
             ResultNotReady => (
                 StatusCode::NOT_FOUND,
                 format!("{OGC}result-not-ready"),
@@ -276,4 +302,40 @@ impl IntoResponse for ApiError {
         }
         resp
     }
+}
+
+/// Middleware: every error response is a problem document. The handlers' errors already are
+/// (`ApiError`); what the framework answers by itself before a handler runs (axum's plain-text
+/// rejections of a query string, a path parameter or a body, a status from a layer) is turned
+/// into one here, its text kept as the `detail`.
+pub async fn problem_for_every_error(
+    req: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> Response {
+    let resp = next.run(req).await;
+    let status = resp.status();
+    let is_problem = resp
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.starts_with("application/problem+json"));
+    if status.as_u16() < 400 || is_problem {
+        return resp;
+    }
+    let (parts, body) = resp.into_parts();
+    let text = axum::body::to_bytes(body, 4096).await.unwrap_or_default();
+    let detail = String::from_utf8_lossy(&text).trim().to_string();
+    let detail = if detail.is_empty() {
+        status.canonical_reason().unwrap_or("error").to_lowercase()
+    } else {
+        detail
+    };
+    let mut problem = ApiError::Rejected { status, detail }.into_response();
+    // Keep what the framework said besides the body (`Allow` of a 405, for one).
+    for (name, value) in &parts.headers {
+        if name != header::CONTENT_TYPE && name != header::CONTENT_LENGTH {
+            problem.headers_mut().entry(name).or_insert(value.clone());
+        }
+    }
+    problem
 }

@@ -104,6 +104,78 @@ async fn client_errors_are_problem_documents() {
     app.shutdown().await;
 }
 
+/// What axum refuses before a handler runs, and an `Accept` no route can serve: problem
+/// documents too, with the framework's reason as the detail.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn framework_rejections_and_unacceptable_accepts_are_problem_documents() {
+    let app = spawn_app().await;
+    let unknown = "0193a000-0000-7000-8000-000000000000";
+    // A query string that does not parse: a repeated `f`, a repeated figure option.
+    let r = app.get(&format!("/jobs/{unknown}/results/packing?f=csv&f=json")).await;
+    let p = assert_problem(r, 400, "bad-request").await;
+    assert!(p["detail"].as_str().unwrap().contains("duplicate field `f`"), "{p}");
+    let r = app.get(&format!("/jobs/{unknown}/results/figures/view.png?azimuth=1&azimuth=2")).await;
+    assert_problem(r, 400, "bad-request").await;
+    // A path parameter that is not UTF-8.
+    let r = app.get("/jobs/%FF/results").await;
+    assert_problem(r, 400, "bad-request").await;
+    // A method the route lacks: 405 with `Allow`.
+    let r = app.client.patch(app.url("/jobs")).send().await.unwrap();
+    let allow = r.headers().get("allow").map(|v| v.to_str().unwrap().to_string());
+    assert_problem(r, 405, "method-not-allowed").await;
+    let allow = allow.expect("a 405 names the methods there are");
+    assert!(allow.contains("GET") && allow.contains("POST"), "{allow}");
+    let r = app.client.delete(app.url("/jobs")).send().await.unwrap();
+    assert_problem(r, 405, "method-not-allowed").await;
+
+    // `Accept` that admits nothing the resource has: 406, and a POST refused that way
+    // creates no job.
+    let id = app.submit(&job(20, 1)).await;
+    for (path, accept) in [
+        (format!("/jobs/{id}"), "text/csv"),
+        ("/jobs".to_string(), "image/png"),
+        ("/".to_string(), "application/json;q=0"),
+        (format!("/jobs/{id}/events"), "application/json"),
+        ("/openapi.yaml".to_string(), "application/json"),
+    ] {
+        let r = app.client.get(app.url(&path)).header("accept", accept).send().await.unwrap();
+        assert_problem(r, 406, "not-acceptable").await;
+    }
+    let r = app
+        .client
+        .post(app.url("/jobs"))
+        .header("accept", "text/csv")
+        .json(&job(20, 2))
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 406, "not-acceptable").await;
+    let listed: Value = app.get("/jobs").await.json().await.unwrap();
+    assert_eq!(listed["jobs"].as_array().unwrap().len(), 1, "the refused POST made a job");
+    // What a browser or curl sends is served.
+    for accept in ["*/*", "application/json", "text/html,application/xhtml+xml,*/*;q=0.8"] {
+        let r = app
+            .client
+            .get(app.url(&format!("/jobs/{id}")))
+            .header("accept", accept)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 200, "{accept}");
+    }
+    app.wait_status(&id, "successful").await;
+    // `?f=` overrides `Accept`.
+    let r = app
+        .client
+        .get(app.url(&format!("/jobs/{id}/results/packing?f=json")))
+        .header("accept", "text/csv")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    app.shutdown().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn results_of_unfinished_jobs_are_not_ready_and_a_full_queue_is_503() {
     let gate = Gate::default();

@@ -69,6 +69,8 @@ pub fn router(st: AppState) -> Router {
         .fallback(|| async { ApiError::NotFound })
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
         .layer(DefaultBodyLimit::max(st.settings.body_limit_bytes))
+        .layer(middleware::from_fn(crate::server::accept::check_accept))
+        .layer(middleware::from_fn(crate::server::error::problem_for_every_error))
         .layer(middleware::from_fn_with_state(st.clone(), auth))
         .layer(middleware::from_fn(record_latency))
         // Event streams are never compressed (the default predicate skips them). The fastest

@@ -77,7 +77,7 @@ fn negotiate(q: &ResultQuery, headers: &HeaderMap, default: Format) -> Result<Fo
             _ => {}
         }
     }
-    Err(ApiError::NotAcceptable("text/csv, application/json"))
+    Err(ApiError::NotAcceptable("text/csv, application/json".into()))
 }
 
 /// `GET /jobs/{id}/results`: the summary inline plus links to every result.
