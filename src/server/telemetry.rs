@@ -2,14 +2,19 @@
 
 use crate::server::settings::LogFormat;
 use metrics_exporter_prometheus::{Matcher, PrometheusBuilder, PrometheusHandle};
+use std::io::IsTerminal;
 use std::sync::OnceLock;
 use tracing_subscriber::EnvFilter;
 
-/// Starts logging to stderr; `RUST_LOG` filters (default `info`). A second call (tests that
-/// start several services) keeps the first subscriber.
+/// Starts logging to stderr; `RUST_LOG` filters (default `info`). Colour codes only when
+/// stderr is a terminal: a log written to a file or a pipe (a journal, a collector) stays
+/// plain text. A second call (tests that start several services) keeps the first subscriber.
 pub fn init_logging(format: LogFormat) {
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
-    let b = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr);
+    let b = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_ansi(std::io::stderr().is_terminal())
+        .with_writer(std::io::stderr);
     let _ = match format {
         LogFormat::Text => b.try_init(),
         LogFormat::Json => b.json().try_init(),

@@ -13,6 +13,8 @@ struct Server {
     child: Child,
     base: String,
     client: reqwest::Client,
+    /// Every line of its stderr so far.
+    log: std::sync::Arc<std::sync::Mutex<Vec<String>>>,
 }
 
 impl Server {
@@ -26,11 +28,11 @@ impl Server {
         let mut child = Command::new(env!("CARGO_BIN_EXE_powderbed"))
             .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
             .arg(data_dir)
-            .envs(env.iter().copied())
             .env("POWDERBED_WORKERS", "1")
             .env("POWDERBED_SHUTDOWN_DEADLINE_S", "5")
             .env("POWDERBED_LOG_FORMAT", "json")
             .env("RUST_LOG", "info")
+            .envs(env.iter().copied())
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
@@ -60,6 +62,7 @@ impl Server {
         });
         Server {
             child,
+            log,
             base: format!("http://{addr}"),
             client: reqwest::Client::builder().no_proxy().build().unwrap(),
         }
@@ -282,4 +285,18 @@ async fn a_job_whose_process_keeps_dying_fails_after_max_attempts_and_the_server
         })
         .collect();
     assert!(orphans.is_empty(), "job processes outlived their service: {orphans:?}");
+}
+
+/// Text logs into a pipe (or a file) carry no terminal colour codes.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn text_logs_into_a_pipe_have_no_colour_codes() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::start_with(dir.path(), &[("POWDERBED_LOG_FORMAT", "text")]);
+    let id = server.submit(&job(200, 3)).await;
+    server.wait_for(&id, |d| d["status"] == "successful").await;
+    let log = server.log.lock().unwrap().clone();
+    assert!(log.iter().any(|l| l.contains("job accepted")), "{log:#?}");
+    assert!(log.iter().any(|l| l.contains("INFO")), "not the text format: {log:#?}");
+    let coloured: Vec<&String> = log.iter().filter(|l| l.contains('\u{1b}')).collect();
+    assert!(coloured.is_empty(), "escape codes in a piped log: {coloured:#?}");
 }
