@@ -70,6 +70,21 @@ impl DataDir {
         remove_dir_if_exists(&self.job_dir(id))
     }
 
+    /// [`DataDir::remove`] from async code: in a blocking thread, so that removing the
+    /// directory of a large job never holds a runtime thread.
+    pub async fn remove_off_runtime(&self, id: Uuid) -> io::Result<()> {
+        let data = self.clone();
+        tokio::task::spawn_blocking(move || data.remove(id)).await.map_err(io::Error::other)?
+    }
+
+    /// [`DataDir::remove_partial`] from async code, in a blocking thread.
+    pub async fn remove_partial_off_runtime(&self, id: Uuid, claim: Uuid) -> io::Result<()> {
+        let data = self.clone();
+        tokio::task::spawn_blocking(move || data.remove_partial(id, claim))
+            .await
+            .map_err(io::Error::other)?
+    }
+
     /// Removes every partial directory whose attempt is not among the `live` claims (job,
     /// claim token): left by a crash mid-write, on this machine or another replica. The
     /// directory is listed before the store is asked for `live` (by the caller), and an

@@ -120,7 +120,7 @@ async fn reap(ctx: Arc<WorkerCtx>, stop: CancellationToken) {
                         failed = r.failed, "lease expired: the job's attempt is dead; {}",
                         if r.failed { "it has used max_attempts and is failed" } else { "requeued" });
                     if let Some(token) = r.token
-                        && let Err(e) = ctx.data.remove_partial(r.id, token)
+                        && let Err(e) = ctx.data.remove_partial_off_runtime(r.id, token).await
                     {
                         tracing::warn!(job = %r.id, error = %e, "could not remove a dead attempt's partial results");
                     }

@@ -304,7 +304,8 @@ pub async fn dismiss(
             return Ok(status_response(&Snapshot::of(d), StatusCode::OK));
         }
         st.data
-            .remove(id)
+            .remove_off_runtime(id)
+            .await
             .map_err(|e| ApiError::StoreUnavailable(format!("removing results: {e}")))?;
         st.store.delete(id).await?;
         tracing::info!(job = %id, "job removed with its results");

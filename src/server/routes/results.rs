@@ -22,7 +22,6 @@ use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 use serde_json::{Value, json};
-use std::hash::{Hash, Hasher};
 use tokio_util::io::ReaderStream;
 use uuid::Uuid;
 
@@ -247,13 +246,17 @@ pub(super) async fn serve_path(
         .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
         .map(|d| d.as_nanos())
         .unwrap_or(0);
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    (id, &served.tag_name, meta.len(), mtime).hash(&mut h);
+    let hash = stable_hash(&[
+        id.as_bytes(),
+        served.tag_name.as_bytes(),
+        &meta.len().to_le_bytes(),
+        &mtime.to_le_bytes(),
+    ]);
     let gzip_ok = headers
         .get(header::ACCEPT_ENCODING)
         .and_then(|v| v.to_str().ok())
         .is_some_and(|v| v.contains("gzip"));
-    let tag = format!("{}\"{:016x}\"", if gzip_ok { "W/" } else { "" }, h.finish());
+    let tag = format!("{}\"{hash:016x}\"", if gzip_ok { "W/" } else { "" });
     let mut resp = if none_match(headers, &tag) {
         StatusCode::NOT_MODIFIED.into_response()
     } else {
@@ -273,4 +276,35 @@ pub(super) async fn serve_path(
     h.insert(header::VARY, HeaderValue::from_static("accept, accept-encoding"));
     h.insert(header::CACHE_CONTROL, HeaderValue::from_static("private, max-age=0"));
     Ok(resp)
+}
+
+/// FNV-1a (64 bits) of the parts, each followed by its length: a hash fixed by its
+/// definition, so a result's ETag is the same across restarts, replicas and toolchains (the
+/// standard library's `DefaultHasher` promises none of that).
+fn stable_hash(parts: &[&[u8]]) -> u64 {
+    parts
+        .iter()
+        .fold(FNV_OFFSET, |h, part| fnv1a(fnv1a(h, part), &(part.len() as u64).to_le_bytes()))
+}
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// FNV-1a, 64 bits, continued from `h` over `bytes`.
+fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_etag_hash_is_fnv_1a() {
+        // The published FNV-1a 64 test vectors.
+        assert_eq!(fnv1a(FNV_OFFSET, b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(FNV_OFFSET, b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a(FNV_OFFSET, b"foobar"), 0x8594_4171_f739_67e8);
+        // Parts are delimited: moving a byte between them changes the tag.
+        assert_ne!(stable_hash(&[b"ab", b"c"]), stable_hash(&[b"a", b"bc"]));
+    }
 }
