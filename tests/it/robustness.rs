@@ -33,7 +33,19 @@ fn walls_with_adhesion_and_a_broad_distribution() {
                 "adhesion":{{"gap_nm":40,"bond_threshold":1.5}}}}"#
         ));
         let out = run(&job, seed);
-        assert_eq!(out.packing.spheres.len(), 5000);
+        // Adhesion acted: some spheres stuck where they first touched.
+        let k = out.packing.rest_counts();
+        assert!(k[RestKind::Stuck as usize] > 0, "seed {seed}: nothing stuck: {k:?}");
+        // Every centre keeps its radius from each wall (the walls' contact rule).
+        for (i, s) in out.packing.spheres.iter().enumerate() {
+            let r = s.radius * (1.0 - 1e-9);
+            let (x, y) = (s.center.x, s.center.y);
+            assert!(
+                x >= r && x <= 120.0 - r && y >= r && y <= 90.0 - r,
+                "seed {seed}: sphere {i} (r {}) at ({x}, {y}) crosses a wall",
+                s.radius
+            );
+        }
     }
 }
 
