@@ -204,3 +204,42 @@ async fn ogc_discovery_and_execute() {
     assert_eq!(p["errors"][0]["pointer"], "/inputs");
     app.shutdown().await;
 }
+
+/// A job with both a count and a layer height: its total (the height's estimate, smaller
+/// than the count) is decided at submission and stays the same in every status document
+/// and progress event until the end, even when more spheres than estimated are placed.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_jobs_total_is_the_same_from_the_201_to_the_end() {
+    let app = spawn_app().await;
+    let mut spec = job(5000, 3);
+    spec["box"]["z_um"] = json!(30);
+    let r = app.post_job(&spec).await;
+    assert_eq!(r.status(), 201);
+    let first: Value = r.json().await.unwrap();
+    // 0.6 * 200 * 200 * 30 / (pi/6 * 1000) = 1375.1: the height stops it first.
+    assert_eq!(
+        (first["total"].clone(), first["total_is_estimate"].clone()),
+        (json!(1376), json!(true))
+    );
+    let id = first["jobID"].as_str().unwrap().to_string();
+    let events = app.client.get(app.url(&format!("/jobs/{id}/events"))).send().await.unwrap();
+    let mut seen = vec![(first["total"].clone(), first["total_is_estimate"].clone())];
+    let done = loop {
+        let doc = app.status(&id).await;
+        seen.push((doc["total"].clone(), doc["total_is_estimate"].clone()));
+        if doc["status"] == "successful" {
+            break doc;
+        }
+        assert_ne!(doc["status"], "failed", "{doc}");
+        tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+    };
+    let stream = events.text().await.unwrap();
+    for data in stream.lines().filter_map(|l| l.strip_prefix("data: ")) {
+        let d: Value = serde_json::from_str(data).unwrap();
+        seen.push((d["total"].clone(), d.get("total_is_estimate").cloned().unwrap_or(json!(true))));
+    }
+    assert!(seen.iter().all(|s| *s == seen[0]), "the total changed: {seen:?}");
+    assert!(done["placed"].as_u64().unwrap() < 5000, "{done}");
+    assert_eq!(done["progress"], 100);
+    app.shutdown().await;
+}
