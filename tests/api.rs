@@ -5,6 +5,8 @@
 //! - `lifecycle`: POST -> poll -> results; CSV/JSON/porosity equal the library's run
 //!   directory for the same spec and seed; listing; OGC discovery and execute.
 //! - `errors`: every error status with its problem+json body; queue-full 503; panics.
+//! - `drops`: explicit drops in the job or uploaded as CSV, the same bytes as `powderbed run
+//!   --drops`; bad drops refused at their pointers.
 //! - `events`: the SSE sequence and `Last-Event-ID` resumption.
 //! - `cancel`: DELETE of queued, running and finished jobs.
 //! - `caching`: idempotent POST, ETag/304 on status and results, gzip.
@@ -33,6 +35,8 @@ mod binary;
 mod caching;
 #[path = "server/cancel.rs"]
 mod cancel;
+#[path = "server/drops.rs"]
+mod drops;
 #[path = "server/errors.rs"]
 mod errors;
 #[path = "server/events.rs"]

@@ -6,7 +6,9 @@ use crate::export::{ResultFile, write_packing_file, write_run_dir};
 use crate::figures::Figure;
 use crate::job::{admit_job, run_job};
 use crate::rng::fresh_seed;
-use crate::spec::{Limits, read_drops_csv};
+use crate::spec::{
+    FieldError, Limits, ValidationErrors, job_for_drops, parse_json, read_drops_csv,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -72,6 +74,18 @@ fn usage_error(msg: impl std::fmt::Display) -> ExitCode {
     ExitCode::from(2)
 }
 
+/// A job's `particles`, if it gives one, must be its number of drops (as for drops the
+/// job carries itself).
+fn check_count(particles: Option<u64>, drops: usize) -> Result<(), ValidationErrors> {
+    match particles {
+        Some(n) if n != drops as u64 => Err(ValidationErrors(vec![FieldError {
+            pointer: "/particles".into(),
+            detail: format!("must equal the number of drops ({drops}), or be left out"),
+        }])),
+        _ => Ok(()),
+    }
+}
+
 /// Runs the command; see the module doc for exit statuses.
 pub fn run(a: RunArgs) -> ExitCode {
     let limits = a.limits();
@@ -79,7 +93,14 @@ pub fn run(a: RunArgs) -> ExitCode {
         Ok(b) => b,
         Err(e) => return usage_error(format_args!("cannot read {}: {e}", a.job.display())),
     };
-    let spec = match admit_job(&bytes, &limits) {
+    // With a drops file the job needs no count or height of its own (its drops stop it);
+    // its memory is checked below, with the drops.
+    let admitted = match &a.drops {
+        None => admit_job(&bytes, &limits),
+        Some(_) => parse_json(&bytes)
+            .and_then(|v| job_for_drops(&v, &limits).map_err(crate::spec::SpecError::Invalid)),
+    };
+    let spec = match admitted {
         Ok(s) => s,
         Err(e) => return usage_error(format_args!("{}:\n{e}", a.job.display())),
     };
@@ -98,6 +119,7 @@ pub fn run(a: RunArgs) -> ExitCode {
                 Err(e) => return usage_error(format_args!("cannot read {}: {e}", path.display())),
             };
             match read_drops_csv(file, &spec, &limits).and_then(|d| {
+                check_count(spec.particles, d.len())?;
                 Footprint::of(&spec, Some(&d)).check(&limits)?;
                 Ok(d)
             }) {

@@ -215,7 +215,9 @@ impl IntoResponse for ApiError {
                 StatusCode::UNSUPPORTED_MEDIA_TYPE,
                 format!("{OURS}unsupported-media-type"),
                 "Unsupported media type",
-                "send the job as `Content-Type: application/json`".into(),
+                "send the job as `Content-Type: application/json` (to `POST /jobs` also \
+                 `multipart/form-data`: the part `job`, and its drops as the CSV part `drops`)"
+                    .into(),
                 None,
                 None,
             ),

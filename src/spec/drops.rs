@@ -99,6 +99,28 @@ pub fn read_drops_csv(
     p.into_result(|| drops)
 }
 
+/// The job a drops file goes with (`powderbed run --drops`, the service's CSV upload),
+/// checked on its own as `JobSpec::from_value` checks a job, except that it needs no
+/// `particles` or `box.z_um`: its drops say when it stops. The file is then read against it
+/// by [`read_drops_csv`].
+pub fn job_for_drops(
+    job: &serde_json::Value,
+    limits: &Limits,
+) -> Result<JobSpec, ValidationErrors> {
+    let stops = job.get("particles").is_some()
+        || job.get("box").and_then(|b| b.get("z_um")).is_some()
+        || job.get("drops").is_some();
+    if stops || !job.is_object() {
+        return JobSpec::from_value(job, limits);
+    }
+    // A provisional count to pass the rule, taken out again.
+    let mut counted = job.clone();
+    counted["particles"] = serde_json::json!(1);
+    let mut spec = JobSpec::from_value(&counted, limits)?;
+    spec.particles = None;
+    Ok(spec)
+}
+
 /// Parses and checks one row; reports each of its problems and returns the drop when it
 /// has none. A field that does not parse is reported alone; the others are still checked
 /// (walls with an unreadable diameter: against `[0, L]`).

@@ -23,7 +23,7 @@ mod shape;
 pub(crate) mod tests;
 mod validate;
 
-pub use drops::{DROPS_HEADER, Drop, MAX_REPORTED_PROBLEMS, read_drops_csv};
+pub use drops::{DROPS_HEADER, Drop, MAX_REPORTED_PROBLEMS, job_for_drops, read_drops_csv};
 pub use error::SpecError;
 pub use request::*;
 pub use schema::job_json_schema;
@@ -101,12 +101,7 @@ impl JobSpec {
     /// Parses and validates a job sent as JSON: `Malformed` if it is not JSON, else every
     /// problem of its shape and values (`from_value`).
     pub fn from_json(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecError> {
-        let mut de = serde_json::Deserializer::from_slice(bytes);
-        let value: serde_json::Value =
-            serde_path_to_error::deserialize(&mut de).map_err(SpecError::malformed)?;
-        // serde_json leaves trailing characters to `end`.
-        de.end()
-            .map_err(|e| SpecError::Malformed { pointer: String::new(), message: e.to_string() })?;
+        let value = parse_json(bytes)?;
         JobSpec::from_value(&value, limits).map_err(SpecError::Invalid)
     }
 
@@ -169,6 +164,18 @@ impl JobSpec {
         );
         (n, !from_count)
     }
+}
+
+/// The first step of reading a job: its bytes as JSON (`SpecError::Malformed` if they are
+/// not: a syntax error, a truncated document, a number out of range, trailing characters).
+pub fn parse_json(bytes: &[u8]) -> Result<serde_json::Value, SpecError> {
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let value: serde_json::Value =
+        serde_path_to_error::deserialize(&mut de).map_err(SpecError::malformed)?;
+    // serde_json leaves trailing characters to `end`.
+    de.end()
+        .map_err(|e| SpecError::Malformed { pointer: String::new(), message: e.to_string() })?;
+    Ok(value)
 }
 
 /// `estimated_spheres` for parts of a spec, and whether the count (rather than the height)

@@ -117,4 +117,27 @@ fn bad_drops_file_exits_2() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("/drops/0/diameter_um"), "{err}");
     assert!(err.contains("/drops/1/x_um"), "{err}");
+    // A count that is not the file's; then no count at all, which the drops make up for.
+    std::fs::write(&drops, "diameter_um,x_um,y_um\n2,20,20\n").unwrap();
+    let o = powderbed().arg("run").arg(&job).arg("--drops").arg(&drops).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("/particles: must equal the number of drops (1)"), "{err}");
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"monodisperse","diameter_um":2},"box":{"x_um":40,"y_um":40}}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = powderbed()
+        .arg("run")
+        .arg(&job)
+        .arg("--drops")
+        .arg(&drops)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(out.join("packing.csv")).unwrap().lines().count(), 2);
 }

@@ -17,14 +17,30 @@ use uuid::Uuid;
 /// Longest accepted `Idempotency-Key`.
 const MAX_KEY_LEN: usize = 255;
 
-/// `POST /jobs`.
+/// `POST /jobs`: the job as JSON, or `multipart/form-data` with the job (part `job`) and
+/// its drops as CSV (part `drops`, `powderbed run --drops`'s file).
 pub async fn create(
     State(st): State<AppState>,
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
+    if let Some(boundary) = multipart_boundary(&headers) {
+        let body = readable_body(&st, body)?;
+        let job = super::upload::job_with_drops(&body, boundary, &st.settings.limits()).await?;
+        return submit(&st, &headers, job).await;
+    }
     let body = checked_body(&st, &headers, body)?;
     submit(&st, &headers, body.to_vec()).await
+}
+
+/// The boundary of a `multipart/form-data` body.
+fn multipart_boundary(headers: &HeaderMap) -> Option<String> {
+    let ct = headers.get(header::CONTENT_TYPE).and_then(|v| v.to_str().ok())?;
+    let essence = ct.split(';').next().unwrap_or("").trim();
+    if !essence.eq_ignore_ascii_case("multipart/form-data") {
+        return None;
+    }
+    multer::parse_boundary(ct).ok()
 }
 
 /// `POST /processes/deposition/execution` with `{"inputs": <job>}`.
@@ -59,6 +75,14 @@ fn checked_body(
     let essence = ct.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
     if essence != "application/json" && !essence.ends_with("+json") {
         return Err(ApiError::UnsupportedMediaType);
+    }
+    readable_body(st, body)
+}
+
+/// The body, or why it could not be read (over `body_limit_bytes`: 413).
+fn readable_body(st: &AppState, body: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
+    if st.is_shutting_down() {
+        return Err(ApiError::ShuttingDown);
     }
     body.map_err(|r| {
         if r.status() == StatusCode::PAYLOAD_TOO_LARGE {

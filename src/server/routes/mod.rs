@@ -7,6 +7,7 @@ pub(crate) mod jobs;
 mod ogc;
 mod ops;
 mod results;
+mod upload;
 
 use crate::server::error::ApiError;
 use crate::server::state::AppState;
