@@ -36,6 +36,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/LandingPage"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
   /conformance:
     get:
       tags: [discovery]
@@ -48,6 +49,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Conformance"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
   /processes:
     get:
       tags: [discovery]
@@ -60,6 +62,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/ProcessList"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
   /processes/deposition:
     get:
       tags: [discovery]
@@ -72,6 +75,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Process"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
   /processes/deposition/execution:
     post:
       tags: [jobs]
@@ -88,6 +92,7 @@ paths:
         "201": {$ref: "#/components/responses/Created"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "413": {$ref: "#/components/responses/PayloadTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Invalid"}
@@ -101,7 +106,10 @@ paths:
         - name: status
           in: query
           description: Comma-separated statuses to keep (`succeeded` is read as `successful`).
-          schema: {type: string, examples: ["running,accepted"]}
+          schema:
+            type: string
+            pattern: "^((accepted|running|successful|succeeded|failed|dismissed)(,(accepted|running|successful|succeeded|failed|dismissed))*)?$"
+            examples: ["running,accepted"]
         - name: limit
           in: query
           schema: {type: integer, minimum: 1, maximum: 1000, default: 20}
@@ -117,6 +125,7 @@ paths:
               schema: {$ref: "#/components/schemas/JobList"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "503": {$ref: "#/components/responses/Unavailable"}
     post:
       tags: [jobs]
@@ -135,10 +144,29 @@ paths:
               box: {x_um: 200, y_um: 200}
               particles: 20000
               seed: 1
+          multipart/form-data:
+            schema:
+              type: object
+              description: |
+                The job and its explicit drops as the CSV file `powderbed run --drops` reads
+                (`curl -F job=@job.json -F drops=@drops.csv`). The job is checked on its own
+                (it needs no `particles` or `box.z_um`: its drops stop it), then the CSV
+                against it, every bad row at `/drops/ROW/FIELD`; the drops are stored as the
+                job's `drops` array.
+              required: [job]
+              properties:
+                job: {$ref: "#/components/schemas/Job"}
+                drops:
+                  type: string
+                  description: "CSV: the header `diameter_um,x_um,y_um`, then one row per sphere in drop order."
+            encoding:
+              job: {contentType: application/json}
+              drops: {contentType: text/csv}
       responses:
         "201": {$ref: "#/components/responses/Created"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "413": {$ref: "#/components/responses/PayloadTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Invalid"}
@@ -168,6 +196,7 @@ paths:
           headers:
             ETag: {$ref: "#/components/headers/WeakETag"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "404": {$ref: "#/components/responses/NoSuchJob"}
         "503": {$ref: "#/components/responses/Unavailable"}
     delete:
@@ -185,6 +214,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/StatusInfo"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "404": {$ref: "#/components/responses/NoSuchJob"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /jobs/{jobId}/events:
@@ -213,7 +243,9 @@ paths:
           content:
             text/event-stream:
               schema: {type: string}
+              itemSchema: {$ref: "#/components/schemas/Event"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "404": {$ref: "#/components/responses/NoSuchJob"}
   /jobs/{jobId}/results:
     parameters:
@@ -229,6 +261,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Results"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "404": {$ref: "#/components/responses/NotReady"}
         "409": {$ref: "#/components/responses/JobFailed"}
         "410": {$ref: "#/components/responses/JobDismissed"}
@@ -331,6 +364,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/FigureList"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "404": {$ref: "#/components/responses/NotReady"}
         "409": {$ref: "#/components/responses/JobFailed"}
         "410": {$ref: "#/components/responses/JobDismissed"}
@@ -387,6 +421,7 @@ paths:
         "304": {description: Unchanged.}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "404":
           description: |
             No such figure (type `urn:powderbed:problem:no-such-figure`, `detail` names every
@@ -421,6 +456,7 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Ready"}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /metrics:
     get:
@@ -445,6 +481,7 @@ paths:
             text/plain:
               schema: {type: string}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /openapi.yaml:
     get:
@@ -458,6 +495,7 @@ paths:
             application/yaml:
               schema: {type: string}
         "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
 
 components:
   securitySchemes:
@@ -508,8 +546,41 @@ components:
       content:
         application/json:
           schema: {$ref: "#/components/schemas/StatusInfo"}
+      links:
+        status:
+          operationId: getStatus
+          parameters: {jobId: "$response.body#/jobID"}
+          description: The job's status document (poll it until the job has finished).
+        events:
+          operationId: jobEvents
+          parameters: {jobId: "$response.body#/jobID"}
+          description: The job's status and progress as Server-Sent Events.
+        results:
+          operationId: getResults
+          parameters: {jobId: "$response.body#/jobID"}
+          description: The summary and links to every result, once the job is successful (404 result-not-ready before).
+        packing:
+          operationId: getPacking
+          parameters: {jobId: "$response.body#/jobID"}
+          description: Every sphere, once the job is successful.
+        porosity:
+          operationId: getPorosity
+          parameters: {jobId: "$response.body#/jobID"}
+          description: The porosity profiles, once the job is successful.
+        figures:
+          operationId: listFigures
+          parameters: {jobId: "$response.body#/jobID"}
+          description: The figures, once the job is successful.
+        dismiss:
+          operationId: dismiss
+          parameters: {jobId: "$response.body#/jobID"}
+          description: Dismiss the job (or, once finished, remove it with its files).
     BadRequest:
-      description: Malformed JSON (type `urn:powderbed:problem:malformed-json`) or a bad parameter.
+      description: |
+        A body that is not JSON (type `urn:powderbed:problem:malformed-json`, `detail` with the
+        line and column), or a query string, header or path parameter that does not parse
+        (`urn:powderbed:problem:bad-request`: a repeated parameter, an unknown value, a bad
+        multipart body).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -543,7 +614,10 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     NotAcceptable:
-      description: The `Accept` header names no format this resource has.
+      description: |
+        The `Accept` header admits no media type this resource answers with (type
+        `urn:powderbed:problem:not-acceptable`; `detail` lists the types there are). A `POST`
+        or `DELETE` refused so has no effect.
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -553,12 +627,20 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     UnsupportedMediaType:
-      description: The body is not `application/json`.
+      description: The body is not `application/json` (nor, for `POST /jobs`, `multipart/form-data`).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     Invalid:
-      description: The job is well-formed JSON but invalid; `errors` lists every problem.
+      description: |
+        The body is JSON but not a valid job (type `urn:powderbed:problem:invalid-job`):
+        `errors` lists every problem, each at the JSON pointer of its field, both of the
+        shape (an unknown or missing field, a wrong type, a value outside the schema's range)
+        and of the values (the rules across fields: bounds in order, the box against the
+        largest diameter, the deployment's sphere and memory limits). For
+        `/processes/deposition/execution` the pointers are into the request (`/inputs/...`).
+        An `Idempotency-Key` reused with another body is a 422 too
+        (`urn:powderbed:problem:idempotency-key-reused`).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -613,22 +695,468 @@ components:
               pointer: {type: string}
               detail: {type: string}
 
+    # BEGIN generated: spec::job_json_schema() (tests/server/openapi.rs checks it;
+    # POWDERBED_BLESS=1 cargo test --test api openapi rewrites it)
     Job:
-      description: |
-        A job specification (the engine's JSON). Its full JSON Schema is served as
-        `jobSchema` by `GET /processes/deposition`.
-      type: object
-      required: [psd, box]
-      properties:
-        psd: {type: object}
+      additionalProperties: false
+      anyOf:
+      - required:
+        - particles
+      - properties:
+          box:
+            required:
+            - z_um
+      - required:
+        - drops
+      description: 'A poured powder layer: spheres drawn from psd dropped into box until particles or box.z_um is reached.'
+      examples:
+      - box:
+          x_um: 200
+          y_um: 200
+        particles: 2000
+        psd:
+          diameter_um: 10
+          kind: monodisperse
+        seed: 1
+      - boundary: walls
         box:
-          type: object
+          x_um: 200
+          y_um: 200
+        particles: 1000
+        psd:
+          basis: number
+          kind: uniform
+          max_um: 15
+          min_um: 5
+      - adhesion: true
+        box:
+          x_um: 150
+          y_um: 150
+          z_um: 30
+        psd:
+          kind: normal
+          max_um: 15
+          mean_um: 10
+          min_um: 5
+          std_um: 2
+      - adhesion:
+          bond_threshold: 1
+          density_kg_m3: 8000
+          enabled: true
+          gap_nm: 100
+          hamaker_j: 1e-19
+        analysis:
+          bin_um: 2
+          profile_y_um: 100
+          segment_um: 40
+        boundary: periodic
+        box:
+          x_um: 250
+          y_um: 250
+        particles: 3000
+        psd:
+          basis: volume
+          kind: lognormal
+          max_um: 16
+          median_um: 8
+          min_um: 1
+          sigma: 0.5
+        seed: 42
+      - box:
+          x_um: 200
+          y_um: 200
+        particles: 1500
+        psd:
+          d10_um: 4
+          d50_um: 8
+          d90_um: 14
+          kind: percentiles
+          max_um: 20
+          min_um: 2
+      - box:
+          x_um: 200
+          y_um: 200
+        particles: 1500
+        psd:
+          bins:
+          - fraction: 0.4
+            max_um: 8
+            min_um: 4
+          - fraction: 0.6
+            max_um: 12
+            min_um: 8
+          kind: table
+      - box:
+          x_um: 200
+          y_um: 200
+        particles: 1500
+        psd:
+          kind: cumulative
+          points:
+          - d_um: 3
+            passing_pct: 0
+          - d_um: 8
+            passing_pct: 50
+          - d_um: 16
+            passing_pct: 100
+      - boundary: walls
+        box:
+          x_um: 60
+          y_um: 60
+        drops:
+        - diameter_um: 10
+          x_um: 30
+          y_um: 30
+        - diameter_um: 10
+          x_um: 33
+          y_um: 30
+        - diameter_um: 8
+          x_um: 20
+          y_um: 40
+        psd:
+          diameter_um: 10
+          kind: monodisperse
+      properties:
+        adhesion:
+          description: 'false or absent: none; true: the defaults; an object: the given parameters.'
+          oneOf:
+          - type: boolean
+          - type: 'null'
+          - additionalProperties: false
+            properties:
+              bond_threshold:
+                default: 1.0
+                description: A sphere sticks when the sum of its contacts' Bond numbers reaches this.
+                minimum: 0
+                type: number
+              density_kg_m3:
+                default: 8000.0
+                description: Particle density, kg/m^3.
+                exclusiveMinimum: 0
+                type: number
+              enabled:
+                default: true
+                type: boolean
+              gap_nm:
+                default: 100.0
+                description: Surface gap of the force law, nanometres.
+                exclusiveMinimum: 0
+                type: number
+              hamaker_j:
+                default: 1e-19
+                description: Hamaker constant, J.
+                exclusiveMinimum: 0
+                type: number
+            type: object
+        analysis:
+          additionalProperties: false
           properties:
-            x_um: {type: number}
-            y_um: {type: number}
-        particles: {type: integer, minimum: 1}
-        layer_height_um: {type: number}
-        seed: {type: integer, minimum: 0}
+            bin_um:
+              description: Profile bin width, micrometres (default d_max / 4).
+              exclusiveMinimum: 0
+              type: number
+            profile_y_um:
+              description: y of the reported row of segments, in [0, box.y_um] (default box.y_um / 2).
+              minimum: 0
+              type: number
+            segment_um:
+              description: Segment cube edge, micrometres (default 4 d_max).
+              exclusiveMinimum: 0
+              type: number
+          type: object
+        boundary:
+          default: periodic
+          enum:
+          - periodic
+          - walls
+        box:
+          additionalProperties: false
+          description: 'Domain, micrometres. Periodic: each side > 4 d_max; walls: > d_max.'
+          properties:
+            x_um:
+              description: Side along x, micrometres.
+              exclusiveMinimum: 0
+              type: number
+            y_um:
+              description: Side along y, micrometres.
+              exclusiveMinimum: 0
+              type: number
+            z_um:
+              description: Layer height to fill, micrometres.
+              exclusiveMinimum: 0
+              type: number
+          required:
+          - x_um
+          - y_um
+          type: object
+        drops:
+          description: 'Explicit drops in order, instead of sampling from psd: each diameter in (0, d_max of psd]; periodic: x in [0, box.x_um), y in [0, box.y_um); walls: the centre a radius from each wall. At most max_particles drops; particles, if given, must equal their number.'
+          items:
+            additionalProperties: false
+            properties:
+              diameter_um:
+                description: Diameter, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              x_um:
+                description: Drop point x, micrometres.
+                minimum: 0
+                type: number
+              y_um:
+                description: Drop point y, micrometres.
+                minimum: 0
+                type: number
+            required:
+            - diameter_um
+            - x_um
+            - y_um
+            type: object
+          minItems: 1
+          type: array
+        particles:
+          description: Spheres to drop (at most the deployment's max_particles; with drops, their number).
+          maximum: 18446744073709551615
+          minimum: 1
+          type: integer
+        psd:
+          description: Particle size distribution, tagged by kind.
+          oneOf:
+          - additionalProperties: false
+            description: Every sphere of one diameter.
+            properties:
+              basis:
+                default: volume
+                description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                enum:
+                - volume
+                - number
+              diameter_um:
+                description: Diameter, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              kind:
+                const: monodisperse
+            required:
+            - kind
+            - diameter_um
+            title: monodisperse
+            type: object
+          - additionalProperties: false
+            description: Density uniform in d between the bounds.
+            properties:
+              basis:
+                default: volume
+                description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                enum:
+                - volume
+                - number
+              kind:
+                const: uniform
+              max_um:
+                description: Upper truncation bound, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              min_um:
+                description: Lower truncation bound, micrometres.
+                exclusiveMinimum: 0
+                type: number
+            required:
+            - kind
+            - min_um
+            - max_um
+            title: uniform
+            type: object
+          - additionalProperties: false
+            description: Normal in d, truncated to [min_um, max_um].
+            properties:
+              basis:
+                default: volume
+                description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                enum:
+                - volume
+                - number
+              kind:
+                const: normal
+              max_um:
+                description: Upper truncation bound, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              mean_um:
+                description: Mean, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              min_um:
+                description: Lower truncation bound, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              std_um:
+                description: Standard deviation, micrometres.
+                exclusiveMinimum: 0
+                type: number
+            required:
+            - kind
+            - mean_um
+            - std_um
+            - min_um
+            - max_um
+            title: normal
+            type: object
+          - additionalProperties: false
+            description: Normal in ln d, truncated; bounds default to median exp(-+4 sigma).
+            properties:
+              basis:
+                default: volume
+                description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                enum:
+                - volume
+                - number
+              kind:
+                const: lognormal
+              max_um:
+                description: Upper truncation bound, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              median_um:
+                description: Median, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              min_um:
+                description: Lower truncation bound, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              sigma:
+                description: Standard deviation of ln d.
+                exclusiveMinimum: 0
+                type: number
+            required:
+            - kind
+            - median_um
+            - sigma
+            title: lognormal
+            type: object
+          - additionalProperties: false
+            description: A truncated lognormal fitted to d10, d50, d90 (least squares in ln d).
+            properties:
+              basis:
+                default: volume
+                description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                enum:
+                - volume
+                - number
+              d10_um:
+                description: 10th percentile, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              d50_um:
+                description: Median, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              d90_um:
+                description: 90th percentile, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              kind:
+                const: percentiles
+              max_um:
+                description: Upper truncation bound, micrometres.
+                exclusiveMinimum: 0
+                type: number
+              min_um:
+                description: Lower truncation bound, micrometres.
+                exclusiveMinimum: 0
+                type: number
+            required:
+            - kind
+            - d10_um
+            - d50_um
+            - d90_um
+            title: percentiles
+            type: object
+          - additionalProperties: false
+            description: Bins with density uniform in d inside each; fractions sum to 1 within 1e-6.
+            properties:
+              basis:
+                default: volume
+                description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                enum:
+                - volume
+                - number
+              bins:
+                items:
+                  additionalProperties: false
+                  properties:
+                    fraction:
+                      maximum: 1
+                      minimum: 0
+                      type: number
+                    max_um:
+                      description: Upper edge, micrometres (> min_um).
+                      exclusiveMinimum: 0
+                      type: number
+                    min_um:
+                      description: Lower edge, micrometres.
+                      exclusiveMinimum: 0
+                      type: number
+                  required:
+                  - min_um
+                  - max_um
+                  - fraction
+                  type: object
+                maxItems: 10000
+                minItems: 1
+                type: array
+              kind:
+                const: table
+            required:
+            - kind
+            - bins
+            title: table
+            type: object
+          - additionalProperties: false
+            description: Cumulative passing curve, linear in d between points, from 0 % to 100 %.
+            properties:
+              basis:
+                default: volume
+                description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                enum:
+                - volume
+                - number
+              kind:
+                const: cumulative
+              points:
+                items:
+                  additionalProperties: false
+                  properties:
+                    d_um:
+                      description: Diameter, micrometres, strictly increasing.
+                      exclusiveMinimum: 0
+                      type: number
+                    passing_pct:
+                      maximum: 100
+                      minimum: 0
+                      type: number
+                  required:
+                  - d_um
+                  - passing_pct
+                  type: object
+                maxItems: 10000
+                minItems: 2
+                type: array
+            required:
+            - kind
+            - points
+            title: cumulative
+            type: object
+        seed:
+          maximum: 18446744073709551615
+          minimum: 0
+          type: integer
+      required:
+      - psd
+      - box
+      title: powderbed job
+      type: object
+    # END generated
     Execute:
       type: object
       required: [inputs]
@@ -662,6 +1190,17 @@ components:
         seed: {type: integer, minimum: 0, description: The effective seed (named or drawn).}
         attempts: {type: integer, minimum: 0, description: "Times the job was started; a job whose process keeps ending with the service's is failed after max_attempts."}
         links: {$ref: "#/components/schemas/Links"}
+    Event:
+      description: |
+        One Server-Sent Event of a job's stream (OpenAPI 3.2 `itemSchema`): `data` is JSON,
+        a StatusInfo for `status` and the terminal events, a ProgressEvent for `progress`.
+      type: object
+      required: [event, id, data]
+      properties:
+        event: {type: string, enum: [status, progress, successful, failed, dismissed]}
+        id: {type: string, pattern: "^[0-9]+$", description: The job's version.}
+        data: {type: string, contentMediaType: application/json}
+        retry: {type: integer, minimum: 0}
     ProgressEvent:
       description: Data of an SSE `progress` event.
       type: object

@@ -113,6 +113,32 @@ fn drops_schema() -> Value {
     })
 }
 
+/// Jobs that show the format, one per feature: every distribution kind, both boundaries,
+/// adhesion as a flag and as parameters, a layer height, analysis parameters, explicit
+/// drops. Each is small enough to run in a moment; the tests submit every one.
+fn examples() -> Value {
+    let b = json!({"x_um": 200, "y_um": 200});
+    json!([
+        {"psd": {"kind": "monodisperse", "diameter_um": 10}, "box": b, "particles": 2000, "seed": 1},
+        {"psd": {"kind": "uniform", "min_um": 5, "max_um": 15, "basis": "number"}, "box": b, "particles": 1000,
+         "boundary": "walls"},
+        {"psd": {"kind": "normal", "mean_um": 10, "std_um": 2, "min_um": 5, "max_um": 15},
+         "box": {"x_um": 150, "y_um": 150, "z_um": 30}, "adhesion": true},
+        {"psd": {"kind": "lognormal", "median_um": 8, "sigma": 0.5, "min_um": 1, "max_um": 16, "basis": "volume"},
+         "box": {"x_um": 250, "y_um": 250}, "particles": 3000, "boundary": "periodic",
+         "adhesion": {"enabled": true, "hamaker_j": 1e-19, "gap_nm": 100, "density_kg_m3": 8000, "bond_threshold": 1},
+         "seed": 42, "analysis": {"bin_um": 2, "segment_um": 40, "profile_y_um": 100}},
+        {"psd": {"kind": "percentiles", "d10_um": 4, "d50_um": 8, "d90_um": 14, "min_um": 2, "max_um": 20}, "box": b, "particles": 1500},
+        {"psd": {"kind": "table", "bins": [{"min_um": 4, "max_um": 8, "fraction": 0.4}, {"min_um": 8, "max_um": 12, "fraction": 0.6}]},
+         "box": b, "particles": 1500},
+        {"psd": {"kind": "cumulative", "points": [{"d_um": 3, "passing_pct": 0}, {"d_um": 8, "passing_pct": 50}, {"d_um": 16, "passing_pct": 100}]},
+         "box": b, "particles": 1500},
+        {"psd": {"kind": "monodisperse", "diameter_um": 10}, "box": {"x_um": 60, "y_um": 60}, "boundary": "walls",
+         "drops": [{"diameter_um": 10, "x_um": 30, "y_um": 30}, {"diameter_um": 10, "x_um": 33, "y_um": 30},
+                   {"diameter_um": 8, "x_um": 20, "y_um": 40}]}
+    ])
+}
+
 /// The JSON Schema of a job (`JobRequest`).
 pub fn job_json_schema() -> Value {
     let adhesion_params = json!({
@@ -133,6 +159,7 @@ pub fn job_json_schema() -> Value {
     json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": "powderbed job",
+        "examples": examples(),
         "description": "A poured powder layer: spheres drawn from psd dropped into box until particles or box.z_um is reached.",
         "type": "object",
         "properties": {

@@ -202,6 +202,18 @@ async fn ogc_discovery_and_execute() {
         .unwrap();
     let p = support::assert_problem(r, 422, "invalid-job").await;
     assert_eq!(p["errors"][0]["pointer"], "/inputs");
+    // The job's problems are located in the request: under `/inputs`.
+    let mut bad = job(100, 3);
+    bad["box"]["x_um"] = json!(-1);
+    let r = app
+        .client
+        .post(app.url("/processes/deposition/execution"))
+        .json(&json!({"inputs": bad}))
+        .send()
+        .await
+        .unwrap();
+    let p = support::assert_problem(r, 422, "invalid-job").await;
+    assert_eq!(p["errors"][0]["pointer"], "/inputs/box/x_um", "{p}");
     app.shutdown().await;
 }
 

@@ -1,7 +1,10 @@
-//! `openapi.yaml` and the router agree, and the document is served.
+//! `openapi.yaml` and the router agree, the document is served, its `Job` schema is the one
+//! the service enforces (`spec::job_json_schema()`), and the schema's examples are jobs the
+//! service accepts.
 
-use crate::support::schema::openapi;
+use crate::support::schema::{assert_valid, openapi};
 use crate::support::spawn_app;
+use serde_json::Value;
 use std::collections::BTreeSet;
 
 #[test]
@@ -39,5 +42,66 @@ async fn every_listed_route_is_served_and_the_spec_is_the_file() {
     let file =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml")).unwrap();
     assert_eq!(served, file);
+    app.shutdown().await;
+}
+
+/// The `Job` schema of `openapi.yaml`: the job's JSON Schema less its `$schema`.
+fn job_schema_for_openapi() -> Value {
+    let mut s = powderbed::spec::job_json_schema();
+    s.as_object_mut().unwrap().remove("$schema");
+    s
+}
+
+/// `openapi.yaml`'s `Job` is `spec::job_json_schema()`, the schema the shape check
+/// interprets, so the two cannot drift. `POWDERBED_BLESS=1` rewrites the generated region.
+#[test]
+fn the_job_schema_of_openapi_yaml_is_the_one_enforced() {
+    let want = job_schema_for_openapi();
+    if openapi()["components"]["schemas"]["Job"] == want {
+        return;
+    }
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let begin =
+        text.find("    # BEGIN generated: spec::job_json_schema()").expect("the BEGIN marker");
+    let end = text[begin..].find("    # END generated").expect("the END marker") + begin;
+    let head_end = text[begin..].find("\n    Job:").expect("the Job key") + begin + 1;
+    let yaml = serde_yaml_ng::to_string(&serde_json::json!({"Job": want})).unwrap();
+    let indented: String = yaml.lines().map(|l| format!("    {l}\n")).collect();
+    let blessed = format!("{}{indented}{}", &text[..head_end], &text[end..]);
+    if std::env::var_os("POWDERBED_BLESS").is_some() {
+        std::fs::write(path, &blessed).unwrap();
+        return;
+    }
+    panic!(
+        "openapi.yaml's Job schema is not spec::job_json_schema(); run \
+         `POWDERBED_BLESS=1 cargo test --test api openapi` to regenerate it"
+    );
+}
+
+/// Every example of the schema validates against `openapi.yaml` and the service accepts it:
+/// a schema-driven tool starting from them starts from jobs that run.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_example_of_the_job_schema_is_accepted() {
+    let schema = job_schema_for_openapi();
+    let examples = schema["examples"].as_array().unwrap();
+    assert!(examples.len() >= 8);
+    let kinds: std::collections::BTreeSet<&str> =
+        examples.iter().map(|e| e["psd"]["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds.len(), powderbed::spec::PsdRequest::KINDS.len(), "an example per kind");
+    let app = spawn_app().await;
+    for ex in examples {
+        assert_valid("Job", ex);
+        let r = app.post_job(ex).await;
+        assert_eq!(r.status(), 201, "{ex}: {}", r.text().await.unwrap());
+    }
+    let r = app
+        .client
+        .post(app.url("/processes/deposition/execution"))
+        .json(&serde_json::json!({"inputs": examples[0]}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 201);
     app.shutdown().await;
 }

@@ -59,7 +59,15 @@ pub async fn execute(
         }]));
     };
     let job = serde_json::to_vec(inputs).map_err(|e| ApiError::Internal(e.to_string()))?;
-    submit(&st, &headers, job).await
+    // The problems of the job, located in the request sent: under `/inputs`.
+    submit(&st, &headers, job).await.map_err(|e| match e {
+        ApiError::Invalid(errs) => ApiError::Invalid(
+            errs.into_iter()
+                .map(|f| crate::spec::FieldError { pointer: format!("/inputs{}", f.pointer), ..f })
+                .collect(),
+        ),
+        e => e,
+    })
 }
 
 /// Content type and size checks shared by both submissions.
