@@ -154,11 +154,15 @@ paths:
                 against it, every bad row at `/drops/ROW/FIELD`; the drops are stored as the
                 job's `drops` array.
               required: [job]
+              additionalProperties: false
               properties:
                 job: {$ref: "#/components/schemas/Job"}
                 drops:
                   type: string
                   description: "CSV: the header `diameter_um,x_um,y_um`, then one row per sphere in drop order."
+              dependentSchemas:
+                # Drops in one place: a job sent with a drops file carries none itself.
+                drops: {properties: {job: {not: {required: [drops]}}}}
             encoding:
               job: {contentType: application/json}
               drops: {contentType: text/csv}
@@ -242,7 +246,6 @@ paths:
               schema: {type: string, const: "no"}
           content:
             text/event-stream:
-              schema: {type: string}
               itemSchema: {$ref: "#/components/schemas/Event"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "406": {$ref: "#/components/responses/NotAcceptable"}
@@ -403,7 +406,7 @@ paths:
         - name: y
           in: query
           description: "`section`: the plane y, micrometres, in [0, Ly] (default the job's profile_y, else Ly/2)."
-          schema: {type: number}
+          schema: {type: number, minimum: 0}
         - name: If-None-Match
           in: header
           schema: {type: string}

@@ -351,6 +351,10 @@ fn nasty_inputs_do_not_panic() {
         r#"{"psd": {"kind": "cumulative", "points": []}, "box": {"x_um": 100, "y_um": 100}, "particles": 1}"#,
         r#"{"psd": {"kind": "cumulative", "points": [{"d_um": 1, "passing_pct": 0}, {"d_um": 1, "passing_pct": 100}]}, "box": {"x_um": 100, "y_um": 100}, "particles": 1}"#,
         r#"{"psd": {"kind": "lognormal", "median_um": 8, "sigma": -1}, "box": {"x_um": 100, "y_um": 100}, "particles": 1, "analysis": {"profile_y_um": -1}}"#,
+        // Found by schemathesis: sizes near f64::MAX overflowed the tabulation's node count
+        // (a capacity overflow panic, a 500).
+        r#"{"psd": {"kind": "normal", "mean_um": 1.4497092851286766e+307, "std_um": 1.7471435408232293e+308, "min_um": 9.658848322950222e+306, "max_um": 2.2912235416960007e+307}, "box": {"x_um": 1.7846493832899324e+307, "y_um": 2.333545784487921e+287}, "particles": 1}"#,
+        r#"{"psd": {"kind": "uniform", "min_um": 1e307, "max_um": 1.7e308}, "box": {"x_um": 1e308, "y_um": 1e308}, "particles": 1}"#,
     ];
     for s in inputs {
         let r = JobSpec::from_json(s.as_bytes(), &Limits::default());

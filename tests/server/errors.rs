@@ -93,6 +93,9 @@ async fn client_errors_are_problem_documents() {
     assert_problem(r, 400, "bad-request").await;
     let r = app.get(&format!("/jobs/{id}/results/porosity?f=csv&axis=y")).await;
     assert_problem(r, 400, "bad-request").await;
+    // An axis outside the schema's enum is refused even where it would be ignored (JSON).
+    let r = app.get(&format!("/jobs/{id}/results/porosity?axis=y")).await;
+    assert_problem(r, 400, "bad-request").await;
     let r = app
         .client
         .get(app.url(&format!("/jobs/{id}/results/packing")))

@@ -181,6 +181,9 @@ pub async fn porosity(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let id = parse_id(&id)?;
+    if let Some(a) = q.axis.as_deref().filter(|a| !matches!(*a, "z" | "x")) {
+        return Err(ApiError::BadRequest(format!("axis must be z or x, not `{a}`")));
+    }
     let file = match negotiate(&q, &headers, Format::Json)? {
         Format::Json => ResultFile::PorosityJson,
         Format::Csv => match q.axis.as_deref().unwrap_or("z") {
