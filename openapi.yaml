@@ -28,13 +28,17 @@ paths:
     get:
       tags: [discovery]
       operationId: landingPage
-      summary: Landing page
+      summary: Landing page (JSON), or the web page's new-job form (HTML) by negotiation
+      parameters:
+        - $ref: "#/components/parameters/PageFormat"
       responses:
         "200":
           description: Links to the API definition, conformance, processes and jobs.
           content:
             application/json:
               schema: {$ref: "#/components/schemas/LandingPage"}
+            text/html:
+              schema: {$ref: "#/components/schemas/PageShell"}
         "401": {$ref: "#/components/responses/Unauthorized"}
   /conformance:
     get:
@@ -96,8 +100,9 @@ paths:
     get:
       tags: [jobs]
       operationId: listJobs
-      summary: List jobs, newest first
+      summary: List jobs, newest first (the web page's jobs list by negotiation)
       parameters:
+        - $ref: "#/components/parameters/PageFormat"
         - name: status
           in: query
           description: Comma-separated statuses to keep (`succeeded` is read as `successful`).
@@ -115,6 +120,8 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/JobList"}
+            text/html:
+              schema: {$ref: "#/components/schemas/PageShell"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -149,8 +156,9 @@ paths:
     get:
       tags: [jobs]
       operationId: getStatus
-      summary: The job's status document
+      summary: The job's status document (the web page's job page by negotiation)
       parameters:
+        - $ref: "#/components/parameters/PageFormat"
         - name: If-None-Match
           in: header
           schema: {type: string}
@@ -163,6 +171,8 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/StatusInfo"}
+            text/html:
+              schema: {$ref: "#/components/schemas/PageShell"}
         "304":
           description: Unchanged since the ETag given in `If-None-Match`.
           headers:
@@ -255,7 +265,15 @@ paths:
         - name: f
           in: query
           description: Output format; overrides `Accept`. Any other value is a 400 naming these.
-          schema: {type: string, enum: [csv, json, vtp, lammps, xyz]}
+          schema: {type: string, enum: [csv, json, vtp, lammps, xyz, f32]}
+        - name: max
+          in: query
+          description: |
+            `f=f32` only: at most this many spheres. A larger bed comes as every k-th sphere
+            in drop order (k = ceil(spheres / max), spread evenly over the bed), its header
+            saying `spheres`, `bed_spheres` and `stride`; deterministic, so cached like the
+            whole file (strong ETag, Content-Length). With another format: 400.
+          schema: {type: integer, minimum: 1}
         - name: If-None-Match
           in: header
           schema: {type: string}
@@ -275,6 +293,16 @@ paths:
               schema: {type: string, description: "VTK XML PolyData (`f=vtp`)"}
             text/plain:
               schema: {type: string, description: "LAMMPS dump (`f=lammps`) or extended XYZ (`f=xyz`)"}
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
+                description: |
+                  `f=f32`: `PBF1`, a u32 (little-endian) header length H, H bytes of JSON
+                  header (`spheres`, `bed_spheres`, `stride`, `box_um`, `boundary`,
+                  `d_min_um`, `d_max_um`, `record_bytes` 20, `fields`, `rest_kinds`), then one
+                  20-byte record per sphere: x, y, z, radius as float32, rest as u8, a zero
+                  byte, contacts as u16, all little-endian (src/export/f32.rs).
         "304": {description: Unchanged.}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
@@ -315,6 +343,27 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotReady"}
         "406": {$ref: "#/components/responses/NotAcceptable"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
+  /jobs/{jobId}/results/job:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [results]
+      operationId: getJobAsRun
+      summary: The job as it ran, with its seed (the run directory's job.json)
+      description: Posted back to `/jobs`, it makes the same bed, byte for byte.
+      responses:
+        "200":
+          description: The job specification.
+          headers:
+            ETag: {$ref: "#/components/headers/StrongETag"}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Job"}
+        "304": {description: Unchanged.}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotReady"}
         "409": {$ref: "#/components/responses/JobFailed"}
         "410": {$ref: "#/components/responses/JobDismissed"}
   /jobs/{jobId}/results/figures:
@@ -397,6 +446,75 @@ paths:
         "409": {$ref: "#/components/responses/JobFailed"}
         "410": {$ref: "#/components/responses/JobDismissed"}
         "503": {$ref: "#/components/responses/RenderFailed"}
+  /processes/deposition/preview:
+    post:
+      tags: [jobs]
+      operationId: previewJob
+      summary: A job's problems, size curves and estimated cost, without submitting it
+      description: |
+        The body is a job, as for `POST /jobs`; nothing is stored. The answer lists every
+        problem a submission would be refused for (`problems`, the `errors` of a 422, or the
+        one pointer of a 400 for JSON of the wrong shape), the size distribution's number and
+        volume curves when `psd` is valid on its own, and, when the job is valid apart from
+        the memory and work limits, its sphere count, peak memory and run time (work over
+        `reference_spheres_per_s`). Cheap: the web page calls it as the user types.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/Job"}
+      responses:
+        "200":
+          description: The preview.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Preview"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+  /assets/{version}/{path}:
+    get:
+      tags: [operations]
+      operationId: asset
+      summary: The web page's files (ES modules, style sheet, three.js), embedded in the binary
+      description: |
+        `version` is a hash of every asset of this build (the page's HTML names it); `path`
+        may contain slashes (`vendor/three/three.module.js`). Served without a token (they
+        hold no data), with a strong ETag, `Cache-Control: public, max-age=31536000,
+        immutable`, and a gzip variant (its own strong tag) when the client accepts gzip.
+        Another version or an unknown path: 404 `urn:powderbed:problem:no-such-asset`.
+      security:
+        - {}
+      parameters:
+        - name: version
+          in: path
+          required: true
+          schema: {type: string, pattern: "^[0-9a-f]{16}$"}
+        - name: path
+          in: path
+          required: true
+          schema: {type: string}
+        - name: If-None-Match
+          in: header
+          schema: {type: string}
+      responses:
+        "200":
+          description: The file.
+          headers:
+            ETag: {$ref: "#/components/headers/StrongETag"}
+            Cache-Control: {schema: {type: string}}
+          content:
+            text/javascript: {schema: {type: string}}
+            text/css: {schema: {type: string}}
+            application/json: {schema: {type: object}}
+            text/plain: {schema: {type: string}}
+        "304": {description: Unchanged.}
+        "404":
+          description: No such asset in this build (type `urn:powderbed:problem:no-such-asset`).
+          content:
+            application/problem+json:
+              schema: {$ref: "#/components/schemas/Problem"}
   /health:
     get:
       tags: [operations]
@@ -479,6 +597,15 @@ components:
         A retried POST with the same key and the same body returns the same job (201,
         `Idempotent-Replayed: true`); the same key with another body is a 422.
       schema: {type: string, minLength: 1, maxLength: 255}
+    PageFormat:
+      name: f
+      in: query
+      description: |
+        `html`: the web page; `json`: the API's document. Without it, `Accept` decides: the
+        page when it names `text/html` (or `application/xhtml+xml`) above `application/json`,
+        as browsers do; JSON otherwise (`*/*`, `application/json`, none). The page's HTML is
+        a static shell without data, served without a token. Any other value: 400.
+      schema: {type: string, enum: [html, json]}
     Format:
       name: f
       in: query
@@ -802,6 +929,60 @@ components:
             outputs: {type: object}
             jobSchema: {type: object, description: JSON Schema of a job.}
 
+    PageShell:
+      type: string
+      description: |
+        The web page's HTML shell (the same bytes for every page path; `Cache-Control:
+        no-cache`): its ES modules read the API's JSON documents.
+    Preview:
+      type: object
+      required: [valid, problems, psd, estimate]
+      properties:
+        valid: {type: boolean, description: "No problems: POST /jobs would accept the job."}
+        problems:
+          type: array
+          items:
+            type: object
+            required: [pointer, detail]
+            properties:
+              pointer: {type: string}
+              detail: {type: string}
+        psd:
+          description: The size distribution, when `psd` is valid on its own.
+          oneOf:
+            - type: "null"
+            - type: object
+              required: [d_min_um, d_max_um, mean_diameter_um, d_um, number_pct, volume_pct, number, volume]
+              properties:
+                d_min_um: {type: number}
+                d_max_um: {type: number}
+                mean_diameter_um: {type: number}
+                d_um: {type: array, items: {type: number}, description: "121 diameters, evenly spaced."}
+                number_pct: {type: array, items: {type: number}, description: "% of spheres at or below each diameter."}
+                volume_pct: {type: array, items: {type: number}, description: "% of the volume at or below each diameter."}
+                number: {$ref: "#/components/schemas/Quantiles"}
+                volume: {$ref: "#/components/schemas/Quantiles"}
+        estimate:
+          description: Size and cost, when the job is valid apart from the memory and work limits.
+          oneOf:
+            - type: "null"
+            - type: object
+              required: [spheres, spheres_is_estimate, peak_memory_bytes, memory_limit_bytes, work_spheres, seconds, reference_spheres_per_s]
+              properties:
+                spheres: {type: integer, minimum: 1}
+                spheres_is_estimate: {type: boolean}
+                peak_memory_bytes: {type: integer}
+                memory_limit_bytes: {type: integer}
+                work_spheres: {type: number}
+                seconds: {type: number}
+                reference_spheres_per_s: {type: number}
+    Quantiles:
+      type: object
+      required: [d10_um, d50_um, d90_um]
+      properties:
+        d10_um: {type: number}
+        d50_um: {type: number}
+        d90_um: {type: number}
     Health:
       type: object
       required: [status]

@@ -30,7 +30,9 @@
 //! - [`budget`]: a job's peak memory and work, estimated from the job alone, against the
 //!   deployment's limits;
 //! - [`machine`]: the memory the machine offers;
-//! - [`job`]: one job from specification to results.
+//! - [`job`]: one job from specification to results;
+//! - [`preview`]: a job's problems, size curves and estimated cost before it is submitted
+//!   (what the web page's form shows as the user types).
 
 pub mod adhesion;
 pub mod analysis;
@@ -43,6 +45,7 @@ pub mod job;
 pub mod machine;
 pub mod math;
 pub mod packing;
+pub mod preview;
 pub mod psd;
 pub mod rng;
 #[cfg(feature = "server")]

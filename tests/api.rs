@@ -18,6 +18,11 @@
 //! - `load`: 50 concurrent clients polling while jobs run.
 //! - `figures`: viewer formats and figures made on first request, equal to the CLI's,
 //!   cached across a restart; their problem documents.
+//! - `page`: the web page over HTTP: negotiation, versioned assets, the preview, the binary
+//!   packing and its subsets, what tokens leave open.
+//! - `browser`: the page in headless Chromium over WebDriver (`support::browser`): the 904L
+//!   preset from the form to its figures and 3D view, a wrong field, cancel, tokens; no
+//!   console errors. Skipped, loudly, without the Debian chromium and chromium-driver.
 //! - `replicas`: several processes of the built binary sharing one PostgreSQL queue (a
 //!   throwaway cluster the test starts, `support::postgres`) and one data directory: jobs
 //!   round-robin, SIGKILL mid-job, lease expiry, cancel and events across replicas, a
@@ -29,6 +34,8 @@ mod support;
 mod auth;
 #[path = "server/binary.rs"]
 mod binary;
+#[path = "server/browser.rs"]
+mod browser;
 #[path = "server/caching.rs"]
 mod caching;
 #[path = "server/cancel.rs"]
@@ -47,6 +54,8 @@ mod limits;
 mod load;
 #[path = "server/openapi.rs"]
 mod openapi;
+#[path = "server/page.rs"]
+mod page;
 #[path = "server/recovery.rs"]
 mod recovery;
 #[path = "server/replicas.rs"]

@@ -9,7 +9,7 @@ use crate::export::{ResultFile, write_packing_file};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// A packing format by its name (`csv`, `json`, `vtp`, `lammps`, `xyz`).
+/// A packing format by its name (`csv`, `json`, `vtp`, `lammps`, `xyz`, `f32`).
 pub fn parse_format(s: &str) -> Result<ResultFile, String> {
     ResultFile::packing_format(s).ok_or_else(|| {
         format!("unknown format `{s}`; formats: {}", ResultFile::packing_format_names())
@@ -21,7 +21,7 @@ pub fn parse_format(s: &str) -> Result<ResultFile, String> {
 pub struct ExportArgs {
     /// A run directory (written by `powderbed run` or the service).
     pub dir: PathBuf,
-    /// Formats to write (comma-separated): csv, json, vtp, lammps, xyz.
+    /// Formats to write (comma-separated): csv, json, vtp, lammps, xyz, f32.
     #[arg(long, value_delimiter = ',', value_parser = parse_format, required = true)]
     pub format: Vec<ResultFile>,
 }

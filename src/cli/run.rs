@@ -24,7 +24,7 @@ pub struct RunArgs {
     /// Explicit drops (CSV header `diameter_um,x_um,y_um`) instead of sampling.
     #[arg(long)]
     pub drops: Option<PathBuf>,
-    /// More formats of the packing (comma-separated: csv, json, vtp, lammps, xyz); CSV is
+    /// More formats of the packing (comma-separated: csv, json, vtp, lammps, xyz, f32); CSV is
     /// always written.
     #[arg(long, value_delimiter = ',', value_parser = super::parse_format)]
     pub format: Vec<ResultFile>,

@@ -15,13 +15,16 @@
 //! The viewer formats print floats with `ryu` (shortest round trip too, exponent allowed:
 //! every reader of those formats parses it) because `Display` is slow over a million rows.
 //!
-//! Files, one idea each: `packing_csv`, `packing_json`, `vtp`, `lammps`, `xyz` (one writer
+//! `f32` writes the packing as little-endian binary records for the web page's 3D viewer.
+//!
+//! Files, one idea each: `packing_csv`, `packing_json`, `vtp`, `lammps`, `xyz`, `f32` (one writer
 //! per format, each with its grammar and specification in its doc), `porosity` (profiles),
 //! `summary`, `atomic` (write-to-temp, fsync, rename), `run_dir`, `read` (a run directory
 //! back into memory).
 
 mod atomic;
 mod decimal;
+mod f32;
 mod lammps;
 mod packing_csv;
 mod packing_json;
@@ -35,6 +38,7 @@ mod vtp;
 mod xyz;
 
 pub use atomic::write_atomic;
+pub use f32::{F32_MAGIC, F32_RECORD_BYTES, F32Field, F32Header, write_f32};
 pub use lammps::write_lammps;
 pub use packing_csv::{packing_csv_header, packing_csv_rows, write_packing_csv};
 pub use packing_json::{

@@ -2,7 +2,7 @@
 //! the one list of result files, their names and media types (the service serves by it).
 
 use super::{
-    Axis, Summary, write_atomic, write_lammps, write_packing_csv, write_packing_json,
+    Axis, Summary, write_atomic, write_f32, write_lammps, write_packing_csv, write_packing_json,
     write_porosity_csv, write_porosity_json, write_vtp, write_xyz,
 };
 use crate::analysis::Analysis;
@@ -29,6 +29,8 @@ pub enum ResultFile {
     PackingVtp,
     PackingLammps,
     PackingXyz,
+    /// The packing as binary float32 records (`export::f32`), for the web page's viewer.
+    PackingF32,
 }
 
 /// The files [`write_run_dir`] writes, in the order it writes them: the summary last, with
@@ -44,12 +46,13 @@ pub const RUN_DIR_FILES: [ResultFile; 6] = [
 
 /// Every format of the packing, in the order the docs list them; each one's name is
 /// [`ResultFile::format_name`] (`--format`, `?f=`).
-pub const PACKING_FORMATS: [ResultFile; 5] = [
+pub const PACKING_FORMATS: [ResultFile; 6] = [
     ResultFile::PackingCsv,
     ResultFile::PackingJson,
     ResultFile::PackingVtp,
     ResultFile::PackingLammps,
     ResultFile::PackingXyz,
+    ResultFile::PackingF32,
 ];
 
 impl ResultFile {
@@ -66,6 +69,7 @@ impl ResultFile {
             ResultFile::PackingVtp => "packing.vtp",
             ResultFile::PackingLammps => "packing.dump",
             ResultFile::PackingXyz => "packing.xyz",
+            ResultFile::PackingF32 => "packing.f32",
         }
     }
 
@@ -78,6 +82,7 @@ impl ResultFile {
             ResultFile::PackingVtp => Some("vtp"),
             ResultFile::PackingLammps => Some("lammps"),
             ResultFile::PackingXyz => Some("xyz"),
+            ResultFile::PackingF32 => Some("f32"),
             _ => None,
         }
     }
@@ -106,6 +111,7 @@ impl ResultFile {
             ResultFile::PackingVtp => write_vtp(packing, w),
             ResultFile::PackingLammps => write_lammps(packing, w),
             ResultFile::PackingXyz => write_xyz(packing, w),
+            ResultFile::PackingF32 => write_f32(packing, w),
             _ => return None,
         })
     }
@@ -123,6 +129,7 @@ impl ResultFile {
             // VTK XML has no registered media type of its own.
             ResultFile::PackingVtp => "application/xml",
             ResultFile::PackingLammps | ResultFile::PackingXyz => "text/plain; charset=utf-8",
+            ResultFile::PackingF32 => "application/octet-stream",
         }
     }
 }

@@ -25,6 +25,10 @@ pub enum ApiError {
     /// A figure name in the path that names no figure; the detail lists the names there are.
     #[error("no such figure: {0}")]
     NoSuchFigure(String),
+    /// A path under `/assets/` that names no asset of this build (the detail says where
+    /// they are).
+    #[error("no such asset: {0}")]
+    NoSuchAsset(String),
     /// A viewer format or figure could not be made.
     #[error("render failed: {0}")]
     RenderFailed(String),
@@ -122,6 +126,14 @@ impl IntoResponse for ApiError {
                 StatusCode::NOT_FOUND,
                 format!("{OURS}no-such-figure"),
                 "No such figure",
+                m.clone(),
+                None,
+                None,
+            ),
+            NoSuchAsset(m) => (
+                StatusCode::NOT_FOUND,
+                format!("{OURS}no-such-asset"),
+                "No such asset",
                 m.clone(),
                 None,
                 None,

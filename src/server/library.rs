@@ -26,6 +26,12 @@ pub fn estimated_total(spec: &JobSpec) -> (u64, bool) {
     (n, spec.particles != Some(n))
 }
 
+/// The preview of a job (`POST /processes/deposition/preview`): its problems, curves and
+/// estimate; `Err` only for bytes that are not JSON.
+pub fn preview(bytes: &[u8], limits: &Limits) -> Result<crate::preview::Preview, SpecError> {
+    crate::preview::preview(bytes, limits)
+}
+
 /// JSON Schema of a job, for `/processes/deposition`.
 pub fn job_schema() -> Value {
     crate::spec::job_json_schema()

@@ -17,6 +17,7 @@
 //!
 //! Errors are one enum, `error::ApiError`, rendered as RFC 9457 problem documents.
 
+mod assets;
 mod child;
 mod error;
 mod files;

@@ -264,3 +264,13 @@ impl JobSpec {
         })
     }
 }
+
+impl PsdRequest {
+    /// The distribution alone, or its problems (pointers under `/psd`): what the page's
+    /// preview draws while other fields of the job are still wrong.
+    pub fn to_distribution(&self) -> Result<SizeDistribution, ValidationErrors> {
+        let mut p = Problems::default();
+        let d = psd(self, &mut p);
+        p.into_result(|| d.expect("no problems, so the distribution was built"))
+    }
+}

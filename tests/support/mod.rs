@@ -3,6 +3,7 @@
 
 #![allow(dead_code)] // each module uses a different subset
 
+pub mod browser;
 pub mod postgres;
 pub mod replica;
 pub mod runners;

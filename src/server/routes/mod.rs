@@ -6,7 +6,10 @@ mod figures;
 pub(crate) mod jobs;
 mod ogc;
 mod ops;
+mod page;
+mod preview;
 mod results;
+mod subset;
 
 use crate::server::error::ApiError;
 use crate::server::state::AppState;
@@ -43,6 +46,9 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("get", "/ready"),
     ("get", "/metrics"),
     ("get", "/openapi.yaml"),
+    ("post", "/processes/deposition/preview"),
+    ("get", "/assets/{version}/{path}"),
+    ("get", "/jobs/{jobId}/results/job"),
 ];
 
 /// The service's router with all middleware.
@@ -54,12 +60,14 @@ pub fn router(st: AppState) -> Router {
         .route("/processes", get(ogc::processes))
         .route("/processes/deposition", get(ogc::process))
         .route("/processes/deposition/execution", axum::routing::post(jobs::execute))
+        .route("/processes/deposition/preview", axum::routing::post(preview::preview))
         .route("/jobs", get(jobs::list).post(jobs::create))
         .route("/jobs/{id}", get(jobs::get).delete(jobs::dismiss))
         .route("/jobs/{id}/events", get(events::events))
         .route("/jobs/{id}/results", get(results::index))
         .route("/jobs/{id}/results/packing", get(results::packing))
         .route("/jobs/{id}/results/porosity", get(results::porosity))
+        .route("/jobs/{id}/results/job", get(results::job))
         .route("/jobs/{id}/results/figures", get(figures::list))
         .route("/jobs/{id}/results/figures/{file}", get(figures::get))
         .route("/health", get(ops::health))
@@ -70,6 +78,10 @@ pub fn router(st: AppState) -> Router {
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
         .layer(DefaultBodyLimit::max(st.settings.body_limit_bytes))
         .layer(middleware::from_fn_with_state(st.clone(), auth))
+        // The web page (routes/page.rs): its assets and, by negotiation, its shell need no
+        // token (they hold no data; the page asks for one before it reads the API).
+        .route("/assets/{version}/{*path}", get(page::asset))
+        .layer(middleware::from_fn(page::negotiate))
         .layer(middleware::from_fn(record_latency))
         // Event streams are never compressed (the default predicate skips them). The fastest
         // level: a million-sphere CSV compresses 2.4:1 either way, and the default level

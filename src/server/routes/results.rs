@@ -36,6 +36,8 @@ pub struct ResultQuery {
     f: Option<String>,
     /// `z` or `x` (porosity CSV only).
     axis: Option<String>,
+    /// Most spheres of a `f=f32` packing: a larger bed comes as every k-th sphere.
+    max: Option<String>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -113,10 +115,16 @@ pub async fn index(
             media(ResultFile::PackingXyz),
             "packing (extended XYZ, micrometres, for OVITO and ASE)",
         ),
+        link(
+            format!("{base}/packing?f=f32"),
+            media(ResultFile::PackingF32),
+            "packing (little-endian float32 records, for the web page's 3D viewer)",
+        ),
         link(format!("{base}/porosity"), "application/json", "porosity profiles (JSON)"),
         link(format!("{base}/porosity?f=csv&axis=z"), "text/csv", "porosity along z (CSV)"),
         link(format!("{base}/porosity?f=csv&axis=x"), "text/csv", "porosity along x (CSV)"),
         link(format!("{base}/figures"), "application/json", "figures (list)"),
+        link(format!("{base}/job"), "application/json", "the job as it ran, with its seed"),
     ];
     links.extend(super::figures::figure_links(&base));
     Ok(axum::Json(json!({"jobID": id.to_string(), "summary": summary, "links": links}))
@@ -130,7 +138,13 @@ fn media(f: ResultFile) -> &'static str {
 
 /// Whether `f` is made on first request rather than with the job.
 fn on_request(f: ResultFile) -> bool {
-    matches!(f, ResultFile::PackingVtp | ResultFile::PackingLammps | ResultFile::PackingXyz)
+    matches!(
+        f,
+        ResultFile::PackingVtp
+            | ResultFile::PackingLammps
+            | ResultFile::PackingXyz
+            | ResultFile::PackingF32
+    )
 }
 
 /// `GET /jobs/{id}/results/packing` (CSV, JSON, VTK XML, LAMMPS dump or extended XYZ).
@@ -153,6 +167,15 @@ pub async fn packing(
             Format::Json => ResultFile::PackingJson,
         },
     };
+    let max = match (&q.max, file) {
+        (None, _) => None,
+        (Some(m), ResultFile::PackingF32) => {
+            Some(m.parse::<u64>().ok().filter(|n| *n >= 1).ok_or_else(|| {
+                ApiError::BadRequest(format!("max must be a positive integer, not `{m}`"))
+            })?)
+        }
+        (Some(_), _) => return Err(ApiError::BadRequest("max applies to f=f32 only".into())),
+    };
     ready(&st, id).await?;
     if on_request(file) {
         let dir = st.data.job_dir(id);
@@ -165,6 +188,11 @@ pub async fn packing(
         ];
         render::ensure(&worker_exe(&st)?, &target, &target, &args).await?;
     }
+    if let Some(max) = max
+        && let Some(resp) = super::subset::serve_f32_subset(&st, id, max, &headers).await?
+    {
+        return Ok(resp);
+    }
     serve_file(&st, id, file, &headers).await
 }
 
@@ -172,6 +200,18 @@ pub(super) fn worker_exe(st: &AppState) -> Result<std::path::PathBuf, ApiError> 
     st.settings
         .worker_exe()
         .map_err(|e| ApiError::Internal(format!("no executable to render with: {e}")))
+}
+
+/// `GET /jobs/{id}/results/job`: the job as it ran, with its seed (`job.json`): posted back
+/// to `/jobs`, it makes the same bed.
+pub async fn job(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
+    let id = parse_id(&id)?;
+    ready(&st, id).await?;
+    serve_file(&st, id, ResultFile::Job, &headers).await
 }
 
 /// `GET /jobs/{id}/results/porosity` (JSON, or CSV along `axis`).

@@ -1,0 +1,269 @@
+//! The web page in a real browser: headless Chromium over WebDriver (`support::browser`)
+//! against the service on a free port. Each test is one browser session and asserts what a
+//! person would see; each ends by checking that the page logged no console error. Without
+//! the Debian packages chromium and chromium-driver, each says SKIPPED on stderr and passes.
+//!
+//! `page_screenshots_for_the_docs` (ignored) regenerates docs/img/page-job.png and
+//! page-viewer.png: `cargo test --test api page_screenshots -- --ignored`.
+
+use crate::support::browser::{Browser, distinct_colours};
+use crate::support::{job, runners::Gate, spawn_app, spawn_app_with};
+use serde_json::Value;
+use std::time::Instant;
+
+/// Every form control has a label (a <label for>, a wrapping label or an aria-label), and
+/// the page does not scroll sideways.
+const ACCESSIBLE: &str = r#"
+  const unlabelled = [...document.querySelectorAll('input, select, textarea, button')]
+    .filter((e) => !e.hidden && e.type !== 'hidden')
+    .filter((e) => !(e.labels && e.labels.length) && !e.getAttribute('aria-label')
+      && !e.getAttribute('aria-labelledby') && !(e.tagName === 'BUTTON' && e.textContent.trim()))
+    .map((e) => e.id || e.outerHTML.slice(0, 80));
+  return {unlabelled, overflow: document.documentElement.scrollWidth - innerWidth};
+"#;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_904l_preset_runs_from_the_form_to_its_figures_and_3d_view() {
+    let Some(mut b) = Browser::start().await else { return };
+    let app = spawn_app().await;
+    b.goto(&app.url("/")).await;
+    // The form opens filled with a valid job (the first preset), its preview from the server.
+    b.until(
+        "the preview of the opening preset",
+        "return document.getElementById('pv-valid')?.textContent === 'Ready to run.'",
+    )
+    .await;
+    assert!(b.text("#pv-spheres").await.starts_with("about "), "a layer-height job");
+    assert_eq!(b.eval("return document.querySelector('#f-psd-kind').value").await, "lognormal");
+    let a: Value = b.eval(ACCESSIBLE).await;
+    assert_eq!(a["unlabelled"], serde_json::json!([]), "every control has a label");
+    assert!(a["overflow"].as_i64().unwrap() <= 0, "no sideways scroll at 1280 px: {a}");
+    // Keyboard: the preset buttons and the form's fields are reachable in tab order.
+    let focusable = b.eval("return [...document.querySelectorAll('#job-form input, #job-form select, #job-form button')].filter(e => !e.closest('[hidden]') && e.tabIndex >= 0).length").await;
+    assert!(focusable.as_u64().unwrap() >= 12, "{focusable}");
+
+    // A narrow window: still one column, nothing off screen.
+    b.resize(420, 800).await;
+    let a: Value = b.eval(ACCESSIBLE).await;
+    assert!(a["overflow"].as_i64().unwrap() <= 0, "no sideways scroll at 420 px: {a}");
+    b.resize(1280, 800).await;
+
+    // A wrong field: submitted, refused with a 422, its message beside the field.
+    b.type_into("#f-box-x_um", "10").await;
+    b.click("#submit").await;
+    let msg = b
+        .until("the box's message", "return document.getElementById('err-box-x_um').textContent")
+        .await;
+    assert!(msg.as_str().unwrap().contains("must exceed 4 d_max"), "{msg}");
+    assert_eq!(
+        b.eval("return document.getElementById('f-box-x_um').getAttribute('aria-invalid')").await,
+        "true"
+    );
+    assert_eq!(b.eval("return location.pathname").await, "/", "a refused job stays on the form");
+    assert_eq!(
+        b.eval("return document.activeElement.id").await,
+        "f-box-x_um",
+        "focus on the field"
+    );
+
+    // The 904L preset, one click, then run.
+    b.click("[data-preset='paper-904L-16um']").await;
+    b.until("the preset's preview", "return document.getElementById('pv-valid')?.textContent === 'Ready to run.' && document.getElementById('err-box-x_um').textContent === ''").await;
+    b.click("#submit").await;
+    let path = b
+        .until(
+            "the job page",
+            "return /^\\/jobs\\/[0-9a-f-]{36}$/.test(location.pathname) && location.pathname",
+        )
+        .await;
+    let id = path.as_str().unwrap().trim_start_matches("/jobs/").to_string();
+    b.find("#job-progress").await;
+    // Progress seen on the way (from the event stream), then 100 % and successful.
+    let t = Instant::now();
+    b.until("100 % and successful", "return document.getElementById('job-progress').value === 100 && document.querySelector('#job-status [data-status=successful]') !== null").await;
+    let done_after = t.elapsed();
+    let text = b.text("#progress-text").await;
+    assert!(text.starts_with("100 %"), "{text}");
+    let status = app.status(&id).await;
+    assert_eq!(status["status"], "successful");
+    assert!(
+        text.contains(&format!("{} of", status["placed"].as_u64().map(fmt_int).unwrap())),
+        "{text}"
+    );
+
+    // The summary, then every figure loaded (each image has a natural width).
+    let porosity = b.text("#sum-porosity-bulk").await;
+    assert!(porosity.ends_with(" %"), "{porosity}");
+    b.until("seven figures, each loaded", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 7 && im.every(i => i.complete && i.naturalWidth > 0)").await;
+    let downloads = b.eval("return [...document.querySelectorAll('#downloads a')].map(a => a.getAttribute('href'))").await;
+    for f in ["csv", "json", "vtp", "lammps", "xyz", "f32"] {
+        let href = format!("/jobs/{id}/results/packing?f={f}");
+        assert!(
+            downloads.as_array().unwrap().iter().any(|h| h == href.as_str()),
+            "{f}: {downloads}"
+        );
+    }
+    let curl = b.text("#curl-lines").await;
+    assert!(curl.contains(&format!("/jobs/{id}/results/job -o job.json")), "{curl}");
+    b.until(
+        "the job's JSON",
+        "return document.getElementById('job-spec')?.textContent.includes('\"seed\": 42')",
+    )
+    .await;
+
+    // The 3D view draws: a screenshot of its canvas is not one colour.
+    b.until("the viewer", "return window.powderbedViewer && powderbedViewer.frames > 0 && document.getElementById('viewer-note').textContent.startsWith('Showing all')").await;
+    let png = b.screenshot("#viewer-canvas canvas").await;
+    let colours = distinct_colours(&png, 1000);
+    assert!(colours > 50, "the canvas shows {colours} colours");
+    b.find("#viewer-color").await.select_by_value("rest").await.unwrap();
+    b.until(
+        "the rest-kind legend",
+        "return document.getElementById('viewer-legend').textContent.includes('three (')",
+    )
+    .await;
+    let spheres = b.eval("return powderbedViewer.data.n").await;
+    println!(
+        "page: 904L preset, {spheres} spheres, successful {:.1} s after the job page opened",
+        done_after.as_secs_f64()
+    );
+    b.assert_no_console_errors(&[422]).await;
+    drop(b);
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cancel_turns_a_running_job_dismissed() {
+    let Some(b) = Browser::start().await else { return };
+    let gate = Gate::default();
+    let app = spawn_app_with(|_| {}, Some(gate.runner())).await;
+    let id = app.submit(&job(1000, 1)).await;
+    app.wait_status(&id, "running").await;
+    b.goto(&app.url(&format!("/jobs/{id}"))).await;
+    b.until("running, with progress from the event stream", "return document.querySelector('#job-status [data-status=running]') !== null && document.getElementById('progress-text').textContent.includes(' of 1,000 spheres')").await;
+    b.click("#cancel").await;
+    b.until(
+        "dismissed",
+        "return document.querySelector('#job-status [data-status=dismissed]') !== null",
+    )
+    .await;
+    assert_eq!(app.status(&id).await["status"], "dismissed");
+    // The finished job offers delete instead, with a confirmation in the page.
+    b.click("#delete").await;
+    b.click("#delete-yes").await;
+    b.until(
+        "the jobs list",
+        "return location.pathname === '/jobs' && document.getElementById('jobs-table') !== null",
+    )
+    .await;
+    assert_eq!(app.get(&format!("/jobs/{id}")).await.status(), 404);
+    b.assert_no_console_errors(&[]).await;
+    drop(b);
+    gate.open();
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn with_tokens_the_page_shows_the_401_and_works_once_given_one() {
+    let Some(b) = Browser::start().await else { return };
+    let app = spawn_app_with(|s| s.auth_tokens = vec!["s3cret".into()], None).await;
+    let r = app
+        .client
+        .post(app.url("/jobs"))
+        .bearer_auth("s3cret")
+        .json(&job(3000, 5))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 201);
+    let id = r.json::<Value>().await.unwrap()["jobID"].as_str().unwrap().to_string();
+    b.goto(&app.url(&format!("/jobs/{id}"))).await;
+    // No token: the 401 problem, and a field for one (not a blank page).
+    let problem = b.text("#token-form .problem").await;
+    assert!(problem.contains("401 Unauthorized"), "{problem}");
+    assert!(problem.contains("Authorization: Bearer"), "{problem}");
+    b.type_into("#token", "s3cret").await;
+    b.click("#token-submit").await;
+    // With it: the job page, its event stream (a streaming fetch with the token) to the end.
+    b.until("successful, through the event stream", "return document.querySelector('#job-status [data-status=successful]') !== null && document.getElementById('job-progress').value === 100").await;
+    b.until("the figures, fetched with the token", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 7 && im.every(i => i.complete && i.naturalWidth > 0)").await;
+    b.until("the 3D view", "return window.powderbedViewer && powderbedViewer.frames > 0").await;
+    // The jobs list in the same tab keeps the token; the header offers to forget it.
+    b.goto(&app.url("/jobs?status=successful")).await;
+    b.until(
+        "the job listed",
+        &format!("return document.querySelector('[data-job=\"{id}\"]') !== null"),
+    )
+    .await;
+    assert!(b.text("#auth-state").await.contains("Token set"));
+    b.assert_no_console_errors(&[401]).await;
+    drop(b);
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "writes docs/img/page-job.png and page-viewer.png: run with --ignored"]
+async fn page_screenshots_for_the_docs() {
+    let Some(mut b) = Browser::start().await else { return };
+    let app = spawn_app().await;
+    let preset: Value =
+        serde_json::from_str(include_str!("../../configs/jobs/paper-904L-16um.json")).unwrap();
+    let id = app.submit(&preset).await;
+    app.wait_status(&id, "successful").await;
+    b.goto(&app.url(&format!("/jobs/{id}"))).await;
+    b.until("the figures", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 7 && im.every(i => i.complete && i.naturalWidth > 0)").await;
+    b.until("the viewer", "return window.powderbedViewer && powderbedViewer.frames > 0").await;
+    let docs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/img");
+    b.resize(1280, 1000).await;
+    b.eval("window.scrollTo(0, 0)").await;
+    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
+    std::fs::write(docs.join("page-job.png"), b.client.screenshot().await.unwrap()).unwrap();
+    b.eval("document.getElementById('viewer-clip').click(); document.getElementById('viewer').scrollIntoView()").await;
+    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
+    std::fs::write(docs.join("page-viewer.png"), b.screenshot("#viewer").await).unwrap();
+    drop(b);
+    app.shutdown().await;
+}
+
+fn fmt_int(n: u64) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (k, c) in s.chars().enumerate() {
+        if k > 0 && (s.len() - k).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "a measurement (minutes on 2 cores): run with --ignored --nocapture"]
+async fn viewer_frame_rate_with_a_million_spheres() {
+    let Some(b) = Browser::start().await else { return };
+    let app = spawn_app().await;
+    let big = serde_json::json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
+        "box": {"x_um": 1600, "y_um": 1600}, "particles": 1_000_000, "seed": 1});
+    let id = app.submit(&big).await;
+    app.wait_status(&id, "successful").await;
+    let timeouts = fantoccini::wd::TimeoutConfiguration::new(
+        Some(std::time::Duration::from_secs(600)),
+        Some(std::time::Duration::from_secs(60)),
+        Some(std::time::Duration::from_secs(0)),
+    );
+    b.client.update_timeouts(timeouts).await.unwrap();
+    let t = Instant::now();
+    b.goto(&app.url(&format!("/jobs/{id}"))).await;
+    b.until("the viewer", "return window.powderbedViewer && powderbedViewer.frames > 0").await;
+    let shown = t.elapsed();
+    let fps = b.eval_async("powderbedViewer.fps(5).then(done)").await;
+    let n = b.eval("return powderbedViewer.data.n").await;
+    let bytes = b.eval("return performance.getEntriesByType('resource').filter(e => e.name.includes('f=f32')).map(e => e.transferSize)").await;
+    println!(
+        "viewer: {n} spheres drawn {:.1} s after the page opened; {:.2} frames/s in headless Chromium (SwiftShader on the CPU); packing {bytes} bytes",
+        shown.as_secs_f64(),
+        fps.as_f64().unwrap_or(0.0)
+    );
+    drop(b);
+    app.shutdown().await;
+}
