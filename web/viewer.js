@@ -70,7 +70,7 @@ export class BedViewer {
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.listenToKeyEvents(canvas);
     this.controls.addEventListener('change', () => this.render());
-    this.plane = new THREE.Plane(new THREE.Vector3(0, -1, 0), 0);
+    this.plane = new THREE.Plane(new THREE.Vector3(0, 1, 0), 0);
     this.frames = 0;
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
@@ -174,11 +174,14 @@ export class BedViewer {
     this.render();
   }
 
-  /** Cuts the bed at y = `frac` of its width, keeping the part below (as the paper's sections). */
+  /** Cuts the bed at y = `frac` of its width (the paper's sections), keeping the part
+   * beyond the plane, so the cut face looks at the opening camera. */
   setClip(on, frac) {
     if (!this.mesh) return;
-    this.plane.constant = frac * this.header.box_um[1];
+    this.plane.constant = -frac * this.header.box_um[1];
     this.mesh.material.clippingPlanes = on ? [this.plane] : [];
+    // Cut spheres show their inside (as filled discs would) rather than a hollow shell.
+    this.mesh.material.side = on ? THREE.DoubleSide : THREE.FrontSide;
     this.mesh.material.needsUpdate = true;
     this.render();
   }

@@ -9,3 +9,6 @@ rm -rf "$out"
 cargo run --release --quiet -- run configs/jobs/paper-Co212F-16-31um.json --out "$out" --figures
 for f in psd section porosity-x porosity-z segments; do cp "$out/figures/$f.svg" docs/img/; done
 for f in view surface; do cp "$out/figures/$f.png" docs/img/; done
+# The web page's screenshots (page-job.png, page-viewer.png): the 904L preset in headless
+# Chromium (needs the Debian packages chromium and chromium-driver).
+cargo test --quiet --test api page_screenshots -- --ignored
