@@ -35,7 +35,11 @@ pub struct BenchArgs {
     /// Instead of the cases: time each export and figure of a bed (`bench_figures`).
     #[arg(long)]
     pub figures: bool,
-    /// Spheres of the `--figures` bed.
+    /// Instead of the cases: the whole job, `powderbed run` timed from outside, by phase
+    /// and file (`bench_job`).
+    #[arg(long)]
+    pub job: bool,
+    /// Spheres of the `--figures` or `--job` bed.
     #[arg(long, default_value_t = 1_000_000)]
     pub spheres: u64,
 }
@@ -123,6 +127,9 @@ fn run_case(name: &str) -> ExitCode {
 pub fn bench(a: BenchArgs) -> ExitCode {
     if a.figures {
         return super::bench_figures::bench_figures(a.spheres);
+    }
+    if a.job {
+        return super::bench_job::bench_job(a.spheres);
     }
     if let Some(c) = &a.case {
         return run_case(c);

@@ -4,6 +4,7 @@
 
 mod bench;
 mod bench_figures;
+mod bench_job;
 mod export;
 mod figures;
 mod run;

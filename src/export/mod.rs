@@ -42,7 +42,9 @@ pub use packing_json::{
 };
 pub use porosity::{Axis, write_porosity_csv, write_porosity_json};
 pub use read::{CsvProblem, ReadError, RunDir, read_packing_csv, read_run_dir};
-pub use run_dir::{PACKING_FORMATS, RUN_DIR_FILES, ResultFile, write_packing_file, write_run_dir};
+pub use run_dir::{
+    PACKING_FORMATS, RUN_DIR_FILES, ResultFile, write_packing_file, write_run_dir, write_run_file,
+};
 pub use summary::{Summary, Timings};
 pub use vtp::write_vtp;
 pub use xyz::{XYZ_PROPERTIES, write_xyz};

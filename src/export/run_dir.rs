@@ -146,25 +146,36 @@ pub fn write_run_dir(
         if file == ResultFile::Summary {
             summary.timings_s.write += started.elapsed().as_secs_f64();
         }
-        let summary = &summary;
-        write_atomic(&dir.join(file.name()), |w| match file {
-            ResultFile::Job => {
-                serde_json::to_writer_pretty(&mut *w, job)?;
-                w.write_all(b"\n")
-            }
-            ResultFile::Summary => {
-                serde_json::to_writer_pretty(&mut *w, summary)?;
-                w.write_all(b"\n")
-            }
-            ResultFile::PorosityJson => write_porosity_json(analysis, w),
-            ResultFile::PorosityZ => write_porosity_csv(analysis, Axis::Z, w),
-            ResultFile::PorosityX => write_porosity_csv(analysis, Axis::X, w),
-            packing_file => packing_file
-                .write_packing(packing, w)
-                .unwrap_or_else(|| Err(io::Error::other("not a run directory file"))),
-        })?;
+        write_run_file(dir, file, job, packing, analysis, &summary)?;
     }
     Ok(())
+}
+
+/// Writes one file of a run directory into `dir`, atomically, as [`write_run_dir`] does.
+pub fn write_run_file(
+    dir: &Path,
+    file: ResultFile,
+    job: &JobRequest,
+    packing: &Packing,
+    analysis: &Analysis,
+    summary: &Summary,
+) -> io::Result<()> {
+    write_atomic(&dir.join(file.name()), |w| match file {
+        ResultFile::Job => {
+            serde_json::to_writer_pretty(&mut *w, job)?;
+            w.write_all(b"\n")
+        }
+        ResultFile::Summary => {
+            serde_json::to_writer_pretty(&mut *w, summary)?;
+            w.write_all(b"\n")
+        }
+        ResultFile::PorosityJson => write_porosity_json(analysis, w),
+        ResultFile::PorosityZ => write_porosity_csv(analysis, Axis::Z, w),
+        ResultFile::PorosityX => write_porosity_csv(analysis, Axis::X, w),
+        packing_file => packing_file
+            .write_packing(packing, w)
+            .unwrap_or_else(|| Err(io::Error::other("not a run directory file"))),
+    })
 }
 
 /// Writes the packing in `format` (one of [`PACKING_FORMATS`]) into `dir`, atomically.
