@@ -2,7 +2,7 @@
 //! the one list of result files, their names and media types (the service serves by it).
 
 use super::{
-    Axis, Summary, write_atomic, write_lammps, write_packing_csv, write_packing_json,
+    Axis, Summary, write_atomic, write_f32, write_lammps, write_packing_csv, write_packing_json,
     write_porosity_csv, write_porosity_json, write_vtp, write_xyz,
 };
 use crate::analysis::Analysis;
@@ -29,6 +29,8 @@ pub enum ResultFile {
     PackingVtp,
     PackingLammps,
     PackingXyz,
+    /// The packing as binary float32 records (`export::f32`), for the web page's viewer.
+    PackingF32,
 }
 
 /// The files [`write_run_dir`] writes, in the order it writes them: the summary last, with
@@ -44,12 +46,13 @@ pub const RUN_DIR_FILES: [ResultFile; 6] = [
 
 /// Every format of the packing, in the order the docs list them; each one's name is
 /// [`ResultFile::format_name`] (`--format`, `?f=`).
-pub const PACKING_FORMATS: [ResultFile; 5] = [
+pub const PACKING_FORMATS: [ResultFile; 6] = [
     ResultFile::PackingCsv,
     ResultFile::PackingJson,
     ResultFile::PackingVtp,
     ResultFile::PackingLammps,
     ResultFile::PackingXyz,
+    ResultFile::PackingF32,
 ];
 
 impl ResultFile {
@@ -66,6 +69,7 @@ impl ResultFile {
             ResultFile::PackingVtp => "packing.vtp",
             ResultFile::PackingLammps => "packing.dump",
             ResultFile::PackingXyz => "packing.xyz",
+            ResultFile::PackingF32 => "packing.f32",
         }
     }
 
@@ -78,6 +82,7 @@ impl ResultFile {
             ResultFile::PackingVtp => Some("vtp"),
             ResultFile::PackingLammps => Some("lammps"),
             ResultFile::PackingXyz => Some("xyz"),
+            ResultFile::PackingF32 => Some("f32"),
             _ => None,
         }
     }
@@ -106,6 +111,7 @@ impl ResultFile {
             ResultFile::PackingVtp => write_vtp(packing, w),
             ResultFile::PackingLammps => write_lammps(packing, w),
             ResultFile::PackingXyz => write_xyz(packing, w),
+            ResultFile::PackingF32 => write_f32(packing, w),
             _ => return None,
         })
     }
@@ -123,6 +129,7 @@ impl ResultFile {
             // VTK XML has no registered media type of its own.
             ResultFile::PackingVtp => "application/xml",
             ResultFile::PackingLammps | ResultFile::PackingXyz => "text/plain; charset=utf-8",
+            ResultFile::PackingF32 => "application/octet-stream",
         }
     }
 }
@@ -146,25 +153,36 @@ pub fn write_run_dir(
         if file == ResultFile::Summary {
             summary.timings_s.write += started.elapsed().as_secs_f64();
         }
-        let summary = &summary;
-        write_atomic(&dir.join(file.name()), |w| match file {
-            ResultFile::Job => {
-                serde_json::to_writer_pretty(&mut *w, job)?;
-                w.write_all(b"\n")
-            }
-            ResultFile::Summary => {
-                serde_json::to_writer_pretty(&mut *w, summary)?;
-                w.write_all(b"\n")
-            }
-            ResultFile::PorosityJson => write_porosity_json(analysis, w),
-            ResultFile::PorosityZ => write_porosity_csv(analysis, Axis::Z, w),
-            ResultFile::PorosityX => write_porosity_csv(analysis, Axis::X, w),
-            packing_file => packing_file
-                .write_packing(packing, w)
-                .unwrap_or_else(|| Err(io::Error::other("not a run directory file"))),
-        })?;
+        write_run_file(dir, file, job, packing, analysis, &summary)?;
     }
     Ok(())
+}
+
+/// Writes one file of a run directory into `dir`, atomically, as [`write_run_dir`] does.
+pub fn write_run_file(
+    dir: &Path,
+    file: ResultFile,
+    job: &JobRequest,
+    packing: &Packing,
+    analysis: &Analysis,
+    summary: &Summary,
+) -> io::Result<()> {
+    write_atomic(&dir.join(file.name()), |w| match file {
+        ResultFile::Job => {
+            serde_json::to_writer_pretty(&mut *w, job)?;
+            w.write_all(b"\n")
+        }
+        ResultFile::Summary => {
+            serde_json::to_writer_pretty(&mut *w, summary)?;
+            w.write_all(b"\n")
+        }
+        ResultFile::PorosityJson => write_porosity_json(analysis, w),
+        ResultFile::PorosityZ => write_porosity_csv(analysis, Axis::Z, w),
+        ResultFile::PorosityX => write_porosity_csv(analysis, Axis::X, w),
+        packing_file => packing_file
+            .write_packing(packing, w)
+            .unwrap_or_else(|| Err(io::Error::other("not a run directory file"))),
+    })
 }
 
 /// Writes the packing in `format` (one of [`PACKING_FORMATS`]) into `dir`, atomically.

@@ -35,6 +35,8 @@ pub struct ResultQuery {
     f: Option<String>,
     /// `z` or `x` (porosity CSV only).
     axis: Option<String>,
+    /// Most spheres of a `f=f32` packing: a larger bed comes as every k-th sphere.
+    max: Option<String>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -112,10 +114,16 @@ pub async fn index(
             media(ResultFile::PackingXyz),
             "packing (extended XYZ, micrometres, for OVITO and ASE)",
         ),
+        link(
+            format!("{base}/packing?f=f32"),
+            media(ResultFile::PackingF32),
+            "packing (little-endian float32 records, for the web page's 3D viewer)",
+        ),
         link(format!("{base}/porosity"), "application/json", "porosity profiles (JSON)"),
         link(format!("{base}/porosity?f=csv&axis=z"), "text/csv", "porosity along z (CSV)"),
         link(format!("{base}/porosity?f=csv&axis=x"), "text/csv", "porosity along x (CSV)"),
         link(format!("{base}/figures"), "application/json", "figures (list)"),
+        link(format!("{base}/job"), "application/json", "the job as it ran, with its seed"),
     ];
     links.extend(super::figures::figure_links(&base));
     Ok(axum::Json(json!({"jobID": id.to_string(), "summary": summary, "links": links}))
@@ -129,7 +137,13 @@ fn media(f: ResultFile) -> &'static str {
 
 /// Whether `f` is made on first request rather than with the job.
 fn on_request(f: ResultFile) -> bool {
-    matches!(f, ResultFile::PackingVtp | ResultFile::PackingLammps | ResultFile::PackingXyz)
+    matches!(
+        f,
+        ResultFile::PackingVtp
+            | ResultFile::PackingLammps
+            | ResultFile::PackingXyz
+            | ResultFile::PackingF32
+    )
 }
 
 /// `GET /jobs/{id}/results/packing` (CSV, JSON, VTK XML, LAMMPS dump or extended XYZ).
@@ -152,6 +166,15 @@ pub async fn packing(
             Format::Json => ResultFile::PackingJson,
         },
     };
+    let max = match (&q.max, file) {
+        (None, _) => None,
+        (Some(m), ResultFile::PackingF32) => {
+            Some(m.parse::<u64>().ok().filter(|n| *n >= 1).ok_or_else(|| {
+                ApiError::BadRequest(format!("max must be a positive integer, not `{m}`"))
+            })?)
+        }
+        (Some(_), _) => return Err(ApiError::BadRequest("max applies to f=f32 only".into())),
+    };
     ready(&st, id).await?;
     if on_request(file) {
         let dir = st.data.job_dir(id);
@@ -164,6 +187,11 @@ pub async fn packing(
         ];
         render::ensure(&worker_exe(&st)?, &target, &target, &args).await?;
     }
+    if let Some(max) = max
+        && let Some(resp) = super::subset::serve_f32_subset(&st, id, max, &headers).await?
+    {
+        return Ok(resp);
+    }
     serve_file(&st, id, file, &headers).await
 }
 
@@ -171,6 +199,18 @@ pub(super) fn worker_exe(st: &AppState) -> Result<std::path::PathBuf, ApiError> 
     st.settings
         .worker_exe()
         .map_err(|e| ApiError::Internal(format!("no executable to render with: {e}")))
+}
+
+/// `GET /jobs/{id}/results/job`: the job as it ran, with its seed (`job.json`): posted back
+/// to `/jobs`, it makes the same bed.
+pub async fn job(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
+    let id = parse_id(&id)?;
+    ready(&st, id).await?;
+    serve_file(&st, id, ResultFile::Job, &headers).await
 }
 
 /// `GET /jobs/{id}/results/porosity` (JSON, or CSV along `axis`).
@@ -249,7 +289,7 @@ pub(super) async fn serve_path(
         .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
         .map(|d| d.as_nanos())
         .unwrap_or(0);
-    let hash = stable_hash(&[
+    let hash = crate::digest::stable_hash(&[
         id.as_bytes(),
         served.tag_name.as_bytes(),
         &meta.len().to_le_bytes(),
@@ -279,35 +319,4 @@ pub(super) async fn serve_path(
     h.insert(header::VARY, HeaderValue::from_static("accept, accept-encoding"));
     h.insert(header::CACHE_CONTROL, HeaderValue::from_static("private, max-age=0"));
     Ok(resp)
-}
-
-/// FNV-1a (64 bits) of the parts, each followed by its length: a hash fixed by its
-/// definition, so a result's ETag is the same across restarts, replicas and toolchains (the
-/// standard library's `DefaultHasher` promises none of that).
-fn stable_hash(parts: &[&[u8]]) -> u64 {
-    parts
-        .iter()
-        .fold(FNV_OFFSET, |h, part| fnv1a(fnv1a(h, part), &(part.len() as u64).to_le_bytes()))
-}
-
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-
-/// FNV-1a, 64 bits, continued from `h` over `bytes`.
-fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
-    bytes.iter().fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_etag_hash_is_fnv_1a() {
-        // The published FNV-1a 64 test vectors.
-        assert_eq!(fnv1a(FNV_OFFSET, b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a(FNV_OFFSET, b"a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(fnv1a(FNV_OFFSET, b"foobar"), 0x8594_4171_f739_67e8);
-        // Parts are delimited: moving a byte between them changes the tag.
-        assert_ne!(stable_hash(&[b"ab", b"c"]), stable_hash(&[b"a", b"bc"]));
-    }
 }
