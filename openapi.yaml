@@ -39,6 +39,7 @@ paths:
               schema: {$ref: "#/components/schemas/LandingPage"}
             text/html:
               schema: {$ref: "#/components/schemas/PageShell"}
+        "400": {$ref: "#/components/responses/PageBadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "406": {$ref: "#/components/responses/NotAcceptable"}
   /conformance:
@@ -130,7 +131,7 @@ paths:
               schema: {$ref: "#/components/schemas/JobList"}
             text/html:
               schema: {$ref: "#/components/schemas/PageShell"}
-        "400": {$ref: "#/components/responses/BadRequest"}
+        "400": {$ref: "#/components/responses/PageBadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "406": {$ref: "#/components/responses/NotAcceptable"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -209,9 +210,10 @@ paths:
           description: Unchanged since the ETag given in `If-None-Match`.
           headers:
             ETag: {$ref: "#/components/headers/WeakETag"}
+        "400": {$ref: "#/components/responses/PageBadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "406": {$ref: "#/components/responses/NotAcceptable"}
-        "404": {$ref: "#/components/responses/NoSuchJob"}
+        "404": {$ref: "#/components/responses/PageNoSuchJob"}
         "503": {$ref: "#/components/responses/Unavailable"}
     delete:
       tags: [jobs]
@@ -498,9 +500,13 @@ paths:
         `reference_spheres_per_s`). Cheap: the web page calls it as the user types.
       requestBody:
         required: true
+        description: |
+          A job as the user has typed it so far: any JSON value. A job that a submission
+          would refuse is still previewed (its problems are the answer, even for a body that
+          is not an object), so the body's schema is deliberately not `Job`.
         content:
           application/json:
-            schema: {$ref: "#/components/schemas/Job"}
+            schema: {}
       responses:
         "200":
           description: The preview.
@@ -614,7 +620,7 @@ paths:
           description: The API definition.
           content:
             application/yaml:
-              schema: {type: string}
+              schema: {type: object, description: "An OpenAPI 3.1 document."}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "406": {$ref: "#/components/responses/NotAcceptable"}
 
@@ -726,6 +732,25 @@ components:
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
+    PageBadRequest:
+      description: |
+        An `f` other than `html` or `json`, or (as for the JSON document) a query that does
+        not parse. A browser asking for the page gets the page's shell with this status; it
+        shows the problem.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+        text/html:
+          schema: {$ref: "#/components/schemas/PageShell"}
+    PageNoSuchJob:
+      description: |
+        Unknown job or malformed id (type `.../ogcapi-processes-1/1.0/no-such-job`); a browser
+        asking for the page gets the page's shell with this status, which shows the problem.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+        text/html:
+          schema: {$ref: "#/components/schemas/PageShell"}
     NotReady:
       description: |
         The job has not finished (type `.../ogcapi-processes-1/1.0/result-not-ready`), or

@@ -231,9 +231,16 @@ impl Options {
     }
 }
 
-/// A number as a file name may hold it (shortest round trip; `-0` as `0`).
+/// A number as a file name may hold it (shortest round trip; `-0` as `0`): plain decimals,
+/// or scientific notation when those would be long (`1.3e-216`, which `{}` writes with 216
+/// zeros, past the 255 bytes a file name may have).
 fn num(v: f64) -> String {
-    if v == 0.0 { "0".into() } else { format!("{v}") }
+    const PLAIN_MAX_LEN: usize = 24;
+    if v == 0.0 {
+        return "0".into();
+    }
+    let plain = format!("{v}");
+    if plain.len() <= PLAIN_MAX_LEN { plain } else { format!("{v:e}") }
 }
 
 /// What every figure draws from.

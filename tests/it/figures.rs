@@ -228,6 +228,13 @@ fn option_file_names_and_the_memory_bound() {
     assert_eq!(o.file_stem(Figure::View), "view-color=rest-azimuth=45");
     assert_eq!(o.file_stem(Figure::Section), "section-y=2.5");
     assert_eq!(o.file_stem(Figure::Psd), "psd");
+    // Found by schemathesis: a tiny elevation written as a plain decimal was a file name of
+    // 230 bytes (past what a file system takes); long numbers go in scientific notation.
+    let tiny = Options { elevation_deg: 1.3351174529655101e-216, azimuth_deg: -1.5e300, ..d };
+    assert_eq!(
+        tiny.file_stem(Figure::View),
+        "view-azimuth=-1.5e300-elevation=1.3351174529655101e-216"
+    );
     let (p, _) = hand_made();
     assert!(Options { elevation_deg: 91.0, ..d }.validate(p.ly).is_err());
     assert!(Options { section_y_um: Some(11.0), ..d }.validate(p.ly).is_err());

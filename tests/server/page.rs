@@ -63,9 +63,18 @@ async fn browsers_get_the_page_and_api_clients_json() {
     let r = get("/jobs?f=html".into(), "*/*").await.unwrap();
     assert_eq!(r.headers()["content-type"], "text/html; charset=utf-8");
     assert_problem(get("/?f=xml".into(), "*/*").await.unwrap(), 400, "bad-request").await;
-    // An unknown job's page is the shell (it shows the 404 it reads); its JSON is the 404.
+    // An unknown job's page is the shell with the API's 404 (the page shows the problem it
+    // reads); its JSON is the 404 problem. A query the list refuses is a 400 either way.
     let unknown = "/jobs/0193a000-0000-7000-8000-000000000000";
-    assert_eq!(get(unknown.into(), CHROMIUM_ACCEPT).await.unwrap().status(), 200);
+    let r = get(unknown.into(), CHROMIUM_ACCEPT).await.unwrap();
+    assert_eq!(r.status(), 404);
+    assert_eq!(r.headers()["content-type"], "text/html; charset=utf-8");
+    assert!(r.text().await.unwrap().starts_with("<!doctype html>"));
+    let r = get("/jobs?after=not-a-uuid".into(), CHROMIUM_ACCEPT).await.unwrap();
+    assert_eq!(r.status(), 400);
+    assert_eq!(r.headers()["content-type"], "text/html; charset=utf-8");
+    assert_problem(get("/jobs?after=not-a-uuid".into(), "*/*").await.unwrap(), 400, "bad-request")
+        .await;
     assert_problem(get(unknown.into(), "*/*").await.unwrap(), 404, "no-such-job").await;
     // Other resources are not negotiated: DELETE, results and discovery stay JSON.
     let r = get("/processes".into(), CHROMIUM_ACCEPT).await.unwrap();

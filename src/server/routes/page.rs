@@ -7,7 +7,9 @@
 //! decide; any other `f` is a 400. Otherwise the page only when `Accept` names `text/html`
 //! (or `application/xhtml+xml`) with a higher quality than `application/json`: browsers list
 //! `text/html` first; `*/*` (curl, OWSLib, reqwest), `application/json`, no `Accept`, or a
-//! tie all get JSON exactly as before. Both representations carry `Vary: Accept`.
+//! tie all get JSON exactly as before. Both representations carry `Vary: Accept`, and the
+//! same status: the page of an unknown job is a 404, of a bad query a 400 (the shell, which
+//! then shows the problem).
 //!
 //! The shell and the assets (`/assets/{VERSION}/...`, see `server::assets`) hold no data,
 //! only code, and are the same bytes for everyone, so they are served without a token: the
@@ -106,7 +108,25 @@ pub async fn negotiate(mut req: Request, next: Next) -> Response {
     }
     let mut resp = match wants(req.uri().query(), req.headers()) {
         Err(e) => e.into_response(),
-        Ok(Want::Html) => shell().await,
+        Ok(Want::Html) => {
+            // The page's URL means what the API's does: the request is answered as JSON
+            // first, and a client error (an unknown or dismissed job, a query that does
+            // not parse) gives the page its status; the shell still renders and shows the
+            // problem when it reads the document. A missing token (401) does not: the page
+            // has to load to ask for one.
+            let (mut parts, body) = req.into_parts();
+            parts.headers.remove(header::IF_NONE_MATCH);
+            parts.headers.insert(header::ACCEPT, HeaderValue::from_static("application/json"));
+            if let Some(uri) = without_f(&parts.uri) {
+                parts.uri = uri;
+            }
+            let status = next.run(Request::from_parts(parts, body)).await.status();
+            let mut page = shell().await;
+            if status.is_client_error() && status != StatusCode::UNAUTHORIZED {
+                *page.status_mut() = status;
+            }
+            page
+        }
         Ok(Want::Json) => {
             if let Some(uri) = without_f(req.uri()) {
                 *req.uri_mut() = uri;
