@@ -30,6 +30,7 @@
 //! - [`budget`]: a job's peak memory and work, estimated from the job alone, against the
 //!   deployment's limits;
 //! - [`machine`]: the memory the machine offers;
+//! - [`digest`]: FNV-1a, the stable hash of ETags, asset versions and packing digests;
 //! - [`job`]: one job from specification to results;
 //! - [`preview`]: a job's problems, size curves and estimated cost before it is submitted
 //!   (what the web page's form shows as the user types).
@@ -38,6 +39,7 @@ pub mod adhesion;
 pub mod analysis;
 pub mod budget;
 pub mod cli;
+pub mod digest;
 pub mod engine;
 pub mod export;
 pub mod figures;

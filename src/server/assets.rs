@@ -10,6 +10,7 @@
 //!
 //! Exports: [`assets`] (the table, built once), [`Asset`], [`THREE_VERSION`].
 
+use crate::digest::{FNV_OFFSET, fnv1a};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::sync::OnceLock;
@@ -69,13 +70,6 @@ pub struct Assets {
     pub version: String,
     pub files: BTreeMap<&'static str, Asset>,
 }
-
-/// FNV-1a, 64 bits: a stable hash (the same on every build of the same files, unlike std's
-/// `DefaultHasher`), so replicas of one build agree on the asset URLs.
-fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
-    bytes.iter().fold(h, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
-}
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
 fn media_type(path: &str) -> &'static str {
     match path.rsplit_once('.').map(|(_, e)| e) {

@@ -94,6 +94,51 @@ fn psd_schema() -> Value {
     })
 }
 
+/// `drops`: explicit drops instead of sampling (the command line's `--drops`).
+fn drops_schema() -> Value {
+    json!({
+        "type": "array",
+        "description": "Explicit drops in order, instead of sampling from psd: each diameter in (0, d_max of psd]; periodic: x in [0, box.x_um), y in [0, box.y_um); walls: the centre a radius from each wall. At most max_particles drops; particles, if given, must equal their number.",
+        "minItems": 1,
+        "items": {
+            "type": "object",
+            "properties": {
+                "diameter_um": positive("Diameter, micrometres."),
+                "x_um": {"type": "number", "minimum": 0, "description": "Drop point x, micrometres."},
+                "y_um": {"type": "number", "minimum": 0, "description": "Drop point y, micrometres."}
+            },
+            "required": ["diameter_um", "x_um", "y_um"],
+            "additionalProperties": false
+        }
+    })
+}
+
+/// Jobs that show the format, one per feature: every distribution kind, both boundaries,
+/// adhesion as a flag and as parameters, a layer height, analysis parameters, explicit
+/// drops. Each is small enough to run in a moment; the tests submit every one.
+fn examples() -> Value {
+    let b = json!({"x_um": 200, "y_um": 200});
+    json!([
+        {"psd": {"kind": "monodisperse", "diameter_um": 10}, "box": b, "particles": 2000, "seed": 1},
+        {"psd": {"kind": "uniform", "min_um": 5, "max_um": 15, "basis": "number"}, "box": b, "particles": 1000,
+         "boundary": "walls"},
+        {"psd": {"kind": "normal", "mean_um": 10, "std_um": 2, "min_um": 5, "max_um": 15},
+         "box": {"x_um": 150, "y_um": 150, "z_um": 30}, "adhesion": true},
+        {"psd": {"kind": "lognormal", "median_um": 8, "sigma": 0.5, "min_um": 1, "max_um": 16, "basis": "volume"},
+         "box": {"x_um": 250, "y_um": 250}, "particles": 3000, "boundary": "periodic",
+         "adhesion": {"enabled": true, "hamaker_j": 1e-19, "gap_nm": 100, "density_kg_m3": 8000, "bond_threshold": 1},
+         "seed": 42, "analysis": {"bin_um": 2, "segment_um": 40, "profile_y_um": 100}},
+        {"psd": {"kind": "percentiles", "d10_um": 4, "d50_um": 8, "d90_um": 14, "min_um": 2, "max_um": 20}, "box": b, "particles": 1500},
+        {"psd": {"kind": "table", "bins": [{"min_um": 4, "max_um": 8, "fraction": 0.4}, {"min_um": 8, "max_um": 12, "fraction": 0.6}]},
+         "box": b, "particles": 1500},
+        {"psd": {"kind": "cumulative", "points": [{"d_um": 3, "passing_pct": 0}, {"d_um": 8, "passing_pct": 50}, {"d_um": 16, "passing_pct": 100}]},
+         "box": b, "particles": 1500},
+        {"psd": {"kind": "monodisperse", "diameter_um": 10}, "box": {"x_um": 60, "y_um": 60}, "boundary": "walls",
+         "drops": [{"diameter_um": 10, "x_um": 30, "y_um": 30}, {"diameter_um": 10, "x_um": 33, "y_um": 30},
+                   {"diameter_um": 8, "x_um": 20, "y_um": 40}]}
+    ])
+}
+
 /// The JSON Schema of a job (`JobRequest`).
 pub fn job_json_schema() -> Value {
     let adhesion_params = json!({
@@ -114,6 +159,7 @@ pub fn job_json_schema() -> Value {
     json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": "powderbed job",
+        "examples": examples(),
         "description": "A poured powder layer: spheres drawn from psd dropped into box until particles or box.z_um is reached.",
         "type": "object",
         "properties": {
@@ -129,13 +175,15 @@ pub fn job_json_schema() -> Value {
                 "required": ["x_um", "y_um"],
                 "additionalProperties": false
             },
-            "particles": {"type": "integer", "minimum": 1, "description": "Spheres to drop."},
+            "particles": {"type": "integer", "minimum": 1, "maximum": u64::MAX,
+                          "description": "Spheres to drop (at most the deployment's max_particles; with drops, their number)."},
             "boundary": {"enum": ["periodic", "walls"], "default": "periodic"},
             "adhesion": {
                 "description": "false or absent: none; true: the defaults; an object: the given parameters.",
                 "oneOf": [{"type": "boolean"}, {"type": "null"}, adhesion_params]
             },
             "seed": {"type": "integer", "minimum": 0, "maximum": u64::MAX},
+            "drops": drops_schema(),
             "analysis": {
                 "type": "object",
                 "properties": {
@@ -148,7 +196,7 @@ pub fn job_json_schema() -> Value {
             }
         },
         "required": ["psd", "box"],
-        "anyOf": [{"required": ["particles"]}, {"properties": {"box": {"required": ["z_um"]}}}],
+        "anyOf": [{"required": ["particles"]}, {"properties": {"box": {"required": ["z_um"]}}}, {"required": ["drops"]}],
         "additionalProperties": false
     })
 }
@@ -219,8 +267,12 @@ mod tests {
         let full: Value = serde_json::from_str(crate::spec::tests::EXAMPLE).unwrap();
         // The example sets every optional field of every object.
         let req: JobRequest = serde_json::from_value(full.clone()).unwrap();
-        let echoed = serde_json::to_value(&req).unwrap();
+        let mut echoed = serde_json::to_value(&req).unwrap();
+        // Drops replace the distribution's draws, so the example has none.
+        echoed["drops"] = json!([{"diameter_um": 1.0, "x_um": 0.0, "y_um": 0.0}]);
         assert_eq!(keys(&echoed), schema_keys(&schema));
+        let drop = &schema["properties"]["drops"]["items"];
+        assert_eq!(keys(&echoed["drops"][0]), schema_keys(drop));
         assert_eq!(keys(&echoed["box"]), schema_keys(&schema["properties"]["box"]));
         assert_eq!(keys(&echoed["analysis"]), schema_keys(&schema["properties"]["analysis"]));
         let adhesion = &schema["properties"]["adhesion"]["oneOf"][2];

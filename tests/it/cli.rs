@@ -81,6 +81,24 @@ fn bad_job_exits_2_naming_every_field() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("/psd/min_um"), "{err}");
     assert!(err.contains("/box/x_um"), "{err}");
+    // JSON of the wrong shape: every problem, as the service's 422 lists them.
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"monodisperse","diameter_um":"x"},"box":{"x_um":-5},"colour":1,"particles":10}"#,
+    )
+    .unwrap();
+    let o =
+        powderbed().arg("run").arg(&job).arg("--out").arg(dir.path().join("o")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    for line in [
+        r#"/psd/diameter_um: must be a number, not "x""#,
+        "/box/x_um: must be positive (got -5)",
+        "/box/y_um: is required",
+        "/colour: is not a field here",
+    ] {
+        assert!(err.lines().any(|l| l.starts_with(line)), "{line} missing from\n{err}");
+    }
     // Malformed JSON too.
     std::fs::write(&job, "{ not json").unwrap();
     let o = powderbed().arg("run").arg(&job).output().unwrap();
@@ -99,4 +117,27 @@ fn bad_drops_file_exits_2() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("/drops/0/diameter_um"), "{err}");
     assert!(err.contains("/drops/1/x_um"), "{err}");
+    // A count that is not the file's; then no count at all, which the drops make up for.
+    std::fs::write(&drops, "diameter_um,x_um,y_um\n2,20,20\n").unwrap();
+    let o = powderbed().arg("run").arg(&job).arg("--drops").arg(&drops).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("/particles: must equal the number of drops (1)"), "{err}");
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"monodisperse","diameter_um":2},"box":{"x_um":40,"y_um":40}}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = powderbed()
+        .arg("run")
+        .arg(&job)
+        .arg("--drops")
+        .arg(&drops)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(out.join("packing.csv")).unwrap().lines().count(), 2);
 }

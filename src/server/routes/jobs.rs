@@ -17,14 +17,30 @@ use uuid::Uuid;
 /// Longest accepted `Idempotency-Key`.
 const MAX_KEY_LEN: usize = 255;
 
-/// `POST /jobs`.
+/// `POST /jobs`: the job as JSON, or `multipart/form-data` with the job (part `job`) and
+/// its drops as CSV (part `drops`, `powderbed run --drops`'s file).
 pub async fn create(
     State(st): State<AppState>,
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
+    if let Some(boundary) = multipart_boundary(&headers) {
+        let body = readable_body(&st, body)?;
+        let job = super::upload::job_with_drops(&body, boundary, &st.settings.limits()).await?;
+        return submit(&st, &headers, job).await;
+    }
     let body = checked_body(&st, &headers, body)?;
     submit(&st, &headers, body.to_vec()).await
+}
+
+/// The boundary of a `multipart/form-data` body.
+fn multipart_boundary(headers: &HeaderMap) -> Option<String> {
+    let ct = headers.get(header::CONTENT_TYPE).and_then(|v| v.to_str().ok())?;
+    let essence = ct.split(';').next().unwrap_or("").trim();
+    if !essence.eq_ignore_ascii_case("multipart/form-data") {
+        return None;
+    }
+    multer::parse_boundary(ct).ok()
 }
 
 /// `POST /processes/deposition/execution` with `{"inputs": <job>}`.
@@ -43,7 +59,15 @@ pub async fn execute(
         }]));
     };
     let job = serde_json::to_vec(inputs).map_err(|e| ApiError::Internal(e.to_string()))?;
-    submit(&st, &headers, job).await
+    // The problems of the job, located in the request sent: under `/inputs`.
+    submit(&st, &headers, job).await.map_err(|e| match e {
+        ApiError::Invalid(errs) => ApiError::Invalid(
+            errs.into_iter()
+                .map(|f| crate::spec::FieldError { pointer: format!("/inputs{}", f.pointer), ..f })
+                .collect(),
+        ),
+        e => e,
+    })
 }
 
 /// Content type and size checks shared by both submissions.
@@ -59,6 +83,14 @@ fn checked_body(
     let essence = ct.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
     if essence != "application/json" && !essence.ends_with("+json") {
         return Err(ApiError::UnsupportedMediaType);
+    }
+    readable_body(st, body)
+}
+
+/// The body, or why it could not be read (over `body_limit_bytes`: 413).
+fn readable_body(st: &AppState, body: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
+    if st.is_shutting_down() {
+        return Err(ApiError::ShuttingDown);
     }
     body.map_err(|r| {
         if r.status() == StatusCode::PAYLOAD_TOO_LARGE {
@@ -88,7 +120,7 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
         return replay(st, rec, &spec, &body).await;
     }
     let spec = library::parse_job(&body, &st.settings.limits())?;
-    let (total, total_is_estimate) = library::estimated_total(&spec);
+    let (total, total_is_estimate) = library::planned_total(&spec);
     let seed = spec.seed.unwrap_or_else(crate::rng::fresh_seed);
     let t = now();
     let rec = JobRecord {
@@ -304,7 +336,8 @@ pub async fn dismiss(
             return Ok(status_response(&Snapshot::of(d), StatusCode::OK));
         }
         st.data
-            .remove(id)
+            .remove_off_runtime(id)
+            .await
             .map_err(|e| ApiError::StoreUnavailable(format!("removing results: {e}")))?;
         st.store.delete(id).await?;
         tracing::info!(job = %id, "job removed with its results");

@@ -10,6 +10,7 @@ mod page;
 mod preview;
 mod results;
 mod subset;
+mod upload;
 
 use crate::server::error::ApiError;
 use crate::server::state::AppState;
@@ -77,6 +78,8 @@ pub fn router(st: AppState) -> Router {
         .fallback(|| async { ApiError::NotFound })
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
         .layer(DefaultBodyLimit::max(st.settings.body_limit_bytes))
+        .layer(middleware::from_fn(crate::server::accept::check_accept))
+        .layer(middleware::from_fn(crate::server::error::problem_for_every_error))
         .layer(middleware::from_fn_with_state(st.clone(), auth))
         // The web page (routes/page.rs): its assets and, by negotiation, its shell need no
         // token (they hold no data; the page asks for one before it reads the API).

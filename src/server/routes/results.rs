@@ -22,7 +22,6 @@ use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 use serde_json::{Value, json};
-use std::hash::{Hash, Hasher};
 use tokio_util::io::ReaderStream;
 use uuid::Uuid;
 
@@ -79,7 +78,7 @@ fn negotiate(q: &ResultQuery, headers: &HeaderMap, default: Format) -> Result<Fo
             _ => {}
         }
     }
-    Err(ApiError::NotAcceptable("text/csv, application/json"))
+    Err(ApiError::NotAcceptable("text/csv, application/json".into()))
 }
 
 /// `GET /jobs/{id}/results`: the summary inline plus links to every result.
@@ -222,6 +221,9 @@ pub async fn porosity(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let id = parse_id(&id)?;
+    if let Some(a) = q.axis.as_deref().filter(|a| !matches!(*a, "z" | "x")) {
+        return Err(ApiError::BadRequest(format!("axis must be z or x, not `{a}`")));
+    }
     let file = match negotiate(&q, &headers, Format::Json)? {
         Format::Json => ResultFile::PorosityJson,
         Format::Csv => match q.axis.as_deref().unwrap_or("z") {
@@ -287,13 +289,17 @@ pub(super) async fn serve_path(
         .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
         .map(|d| d.as_nanos())
         .unwrap_or(0);
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    (id, &served.tag_name, meta.len(), mtime).hash(&mut h);
+    let hash = crate::digest::stable_hash(&[
+        id.as_bytes(),
+        served.tag_name.as_bytes(),
+        &meta.len().to_le_bytes(),
+        &mtime.to_le_bytes(),
+    ]);
     let gzip_ok = headers
         .get(header::ACCEPT_ENCODING)
         .and_then(|v| v.to_str().ok())
         .is_some_and(|v| v.contains("gzip"));
-    let tag = format!("{}\"{:016x}\"", if gzip_ok { "W/" } else { "" }, h.finish());
+    let tag = format!("{}\"{hash:016x}\"", if gzip_ok { "W/" } else { "" });
     let mut resp = if none_match(headers, &tag) {
         StatusCode::NOT_MODIFIED.into_response()
     } else {

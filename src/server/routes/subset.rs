@@ -16,7 +16,6 @@ use crate::server::state::AppState;
 use axum::body::{Body, Bytes};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use std::hash::{Hash, Hasher};
 use std::os::unix::fs::FileExt;
 use std::sync::Arc;
 use uuid::Uuid;
@@ -68,14 +67,19 @@ pub(super) async fn serve_f32_subset(
         .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
         .map(|d| d.as_nanos())
         .unwrap_or(0);
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    (id, ResultFile::PackingF32.name(), meta.len(), mtime, stride).hash(&mut h);
+    let hash = crate::digest::stable_hash(&[
+        id.as_bytes(),
+        ResultFile::PackingF32.name().as_bytes(),
+        &meta.len().to_le_bytes(),
+        &mtime.to_le_bytes(),
+        &stride.to_le_bytes(),
+    ]);
     let gzip_ok = headers
         .get(header::ACCEPT_ENCODING)
         .and_then(|v| v.to_str().ok())
         .is_some_and(|v| v.contains("gzip"));
     // Weak when the body may be gzipped on the fly (as for every result file).
-    let tag = format!("{}\"{:016x}\"", if gzip_ok { "W/" } else { "" }, h.finish());
+    let tag = format!("{}\"{:016x}\"", if gzip_ok { "W/" } else { "" }, hash);
 
     let mut resp = if none_match(headers, &tag) {
         StatusCode::NOT_MODIFIED.into_response()
