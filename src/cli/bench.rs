@@ -108,6 +108,7 @@ fn run_case(name: &str) -> ExitCode {
             "peak_rss_bytes": rss, "rss_bytes_per_sphere": rss as f64 / n,
             "engine_heap_bytes_per_sphere": stats.heap_bytes as f64 / n,
             "events_per_sphere": stats.events as f64 / n, "anomalies": stats.anomalies,
+            "tie_breaks": stats.tie_breaks,
         })
     );
     ExitCode::SUCCESS

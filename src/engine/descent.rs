@@ -11,7 +11,7 @@ use crate::math::{
 };
 use crate::packing::Boundary;
 use crate::packing::{NO_SUPPORT, RestKind, Sphere};
-use crate::rng::JobRng;
+use crate::rng::TieBreakRng;
 use smallvec::SmallVec;
 
 /// Small per-event lists stay on the stack.
@@ -170,8 +170,9 @@ impl World<'_> {
         }
     }
 
-    /// Drops a sphere of radius `r` at `(x0, y0)` and follows it to rest.
-    pub fn descend(&self, r: Real, x0: Real, y0: Real, rng: &mut JobRng) -> Settled {
+    /// Drops a sphere of radius `r` at `(x0, y0)` and follows it to rest. Unstable balances
+    /// draw from `ties`, this drop's tie-break generator (docs/model.md 2).
+    pub fn descend(&self, r: Real, x0: Real, y0: Real, ties: &mut TieBreakRng) -> Settled {
         let mut f = Vec3::new(x0, y0, Real::INFINITY);
         let mut contacts: Few<Contact> = Few::new();
         if self.boundary == Boundary::Walls {
@@ -223,7 +224,7 @@ impl World<'_> {
                 // Balanced on top of the circle of two supports: unstable, like a landing dead
                 // on top of one sphere; one draw picks the side [choice, docs/model.md].
                 if let Some(t) = self.top_of_circle_tangent(&ch, &contacts, &f) {
-                    let side = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
+                    let side = if ties.uniform() < 0.5 { 1.0 } else { -1.0 };
                     slide_dir = Some(t * side);
                 }
             }
@@ -246,7 +247,7 @@ impl World<'_> {
                     let (ox, oy) = (f.x - c.x, f.y - c.y);
                     let off = (ox * ox + oy * oy).sqrt();
                     if off < DEAD_ON_TOP_REL * reach {
-                        let phi = std::f64::consts::TAU * rng.uniform();
+                        let phi = std::f64::consts::TAU * ties.uniform();
                         slide_dir = Some(Vec3::new(det::cos(phi), det::sin(phi), 0.0));
                     }
                 }

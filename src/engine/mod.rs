@@ -26,7 +26,7 @@ use crate::adhesion::BondModel;
 use crate::math::{COORDINATION_GAP_REL, Real, min_image};
 use crate::packing::Boundary;
 use crate::packing::{Packing, Sphere};
-use crate::rng::JobRng;
+use crate::rng::{DropRng, TieBreakRng};
 use crate::spec::{Drop, JobSpec};
 use descent::World;
 use grid::HGrid;
@@ -71,6 +71,9 @@ pub struct RunStats {
     pub events: u64,
     /// Descents that ended without a valid motion (should be 0; see `descent`).
     pub anomalies: u64,
+    /// Tie-break draws over all spheres (dead-on-top landings and balances on top of two
+    /// supports, docs/model.md 2 and 3.2).
+    pub tie_breaks: u64,
     /// Heap bytes of the engine's structures at the end (spheres and grid).
     pub heap_bytes: usize,
 }
@@ -118,7 +121,7 @@ pub fn deposit_with_stats(
     };
     let progress_total = if total_is_estimate { estimate } else { limit };
     let adhesion = spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold));
-    let mut rng = JobRng::new(seed);
+    let mut rng = DropRng::new(seed);
     let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic);
     let mut surface = SurfaceTracker::new(lx, ly, d_max);
     let mut spheres: Vec<Sphere> =
@@ -164,11 +167,13 @@ pub fn deposit_with_stats(
             }
         };
         let r = d / 2.0;
+        let mut ties = TieBreakRng::new(seed, placed);
         let settled =
             World { spheres: &spheres, grid: &grid, lx, ly, boundary: spec.boundary, adhesion }
-                .descend(r, x0, y0, &mut rng);
+                .descend(r, x0, y0, &mut ties);
         stats.events += settled.events as u64;
         stats.anomalies += settled.anomaly as u64;
+        stats.tie_breaks += ties.draws() as u64;
         let id = spheres.len() as u32;
         let c = settled.center;
         // Coordination: every pair is counted once, when its later sphere is placed.
