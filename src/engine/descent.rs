@@ -251,7 +251,9 @@ impl World<'_> {
                         slide_dir = Some(Vec3::new(det::cos(phi), det::sin(phi), 0.0));
                     }
                 }
-                contacts.extend(hits);
+                for c in hits {
+                    insert_contact(&mut contacts, c);
+                }
                 if let Some(s) = self.stuck(&contacts, new_sphere) {
                     return finish(f, RestKind::Stuck, &s, events, false);
                 }
@@ -347,8 +349,7 @@ impl World<'_> {
                     Event::Release(o) => released.push(o),
                     Event::Hit(c) => {
                         new_sphere |= c.is_sphere();
-                        contacts.retain(|x| x.obstacle != c.obstacle);
-                        contacts.push(c);
+                        insert_contact(&mut contacts, c);
                     }
                 }
             }
@@ -411,6 +412,19 @@ impl World<'_> {
             }
             _ => Few::new(),
         }
+    }
+}
+
+/// Puts `c` into the contact set, replacing the entry of the same obstacle if there is one.
+/// The set stays sorted by [`Obstacle::key`], so the descent never depends on the order in
+/// which the neighbour grid visits candidates (docs/model.md 3.1): the order of `C` decides
+/// the order of the normals in every Gram system, hence the last bits of the motion.
+fn insert_contact(contacts: &mut Few<Contact>, c: Contact) {
+    let key = c.obstacle.key();
+    match contacts.iter().position(|x| x.obstacle.key() >= key) {
+        Some(i) if contacts[i].obstacle == c.obstacle => contacts[i] = c,
+        Some(i) => contacts.insert(i, c),
+        None => contacts.push(c),
     }
 }
 
