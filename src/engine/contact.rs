@@ -98,7 +98,7 @@ impl Contact {
 /// The chosen active set and motion.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Choice {
-    /// Indices into the contact slice; the first `len` are used.
+    /// Indices into the contact slice; the first `len` are used, in increasing order.
     pub members: [usize; 3],
     pub len: usize,
     /// Direction of motion per unit weight; zero means rest.
@@ -110,6 +110,16 @@ pub struct Choice {
 impl Choice {
     pub fn members(&self) -> &[usize] {
         &self.members[..self.len]
+    }
+
+    /// The members' sorted obstacle keys (see [`SetKeys`]).
+    pub fn keys(&self, contacts: &[Contact]) -> SetKeys {
+        let mut keys = [u64::MAX; 3];
+        for (k, &i) in self.members().iter().enumerate() {
+            keys[k] = contacts[i].obstacle.key();
+        }
+        keys[..self.len].sort_unstable();
+        keys
     }
 }
 
@@ -154,13 +164,19 @@ fn solve_set(ns: &[Vec3]) -> Option<([Real; 3], Vec3)> {
     }
 }
 
+/// The sorted obstacle keys of a subset, padded with `u64::MAX`: how a rejected subset is
+/// named.
+pub type SetKeys = [u64; 3];
+
 /// Chooses the active set among `contacts` at the centre `f` (docs/model.md 3.1). Contacts whose
-/// obstacle is in `released` (let go at this very point) are never members. `slack` scales
-/// the validity tolerance (1 normally). `None` when no subset is valid.
+/// obstacle is in `released` (let go at this very point) are never members; subsets named in
+/// `rejected` (their motion was found to enter another contact right away) are skipped.
+/// `slack` scales the validity tolerance (1 normally). `None` when no subset is valid.
 pub fn choose_motion(
     contacts: &[Contact],
     f: &Vec3,
     released: &[Obstacle],
+    rejected: &[SetKeys],
     slack: Real,
 ) -> Option<Choice> {
     let n = contacts.len();
@@ -191,6 +207,9 @@ pub fn choose_motion(
                 keys[k] = contacts[i].obstacle.key();
             }
             keys[..size].sort_unstable();
+            if rejected.contains(&keys) {
+                return;
+            }
             let v2 = v.norm_squared();
             let better = match &best {
                 None => true,
@@ -277,7 +296,7 @@ mod tests {
             })
             .collect();
         let f = Vec3::new(0.0, 0.0, h);
-        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[], &[], 1.0).unwrap();
         assert_eq!(ch.len, 3);
         assert_eq!(ch.v, Vec3::zeros());
         // Equal reactions, summing to the weight along z.
@@ -293,12 +312,12 @@ mod tests {
         let mut cs = [ball(0, Vec3::new(0.0, 0.0, 2.0), 2.0)];
         let f = Vec3::zeros();
         // No adhesion: the support lets go, free fall.
-        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[], &[], 1.0).unwrap();
         assert_eq!(ch.len, 0);
         assert_eq!(ch.v, -Z);
         // Bo = 2 >= 1: it hangs (v = 0, lambda = -1 within the adhesion bound).
         cs[0].bond = 2.0;
-        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[], &[], 1.0).unwrap();
         assert_eq!(ch.len, 1);
         assert!(ch.v.norm() < 1e-15);
         assert!((ch.lambda[0] + 1.0).abs() < 1e-15);
@@ -316,7 +335,7 @@ mod tests {
         for k in &cs {
             assert!(k.touches(&f, 1.0), "gap {}", k.gap(&f));
         }
-        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[], &[], 1.0).unwrap();
         assert_eq!(ch.members(), &[0, 1]);
         assert!(ch.lambda[0] > 0.0 && ch.lambda[1] > 0.0);
         // Rolls away from C (+y) and down, tangent to both supports.
@@ -329,10 +348,10 @@ mod tests {
     fn sphere_on_the_equator_of_another_falls_free() {
         let cs = [ball(0, Vec3::zeros(), 2.0)];
         let f = Vec3::new(2.0, 0.0, 0.0);
-        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[], &[], 1.0).unwrap();
         // lambda = 0 >= -0: both {M} and {} are valid with the same v; the larger set wins.
         assert_eq!(ch.v, -Z);
-        let ch = choose_motion(&cs, &f, &[Obstacle::Sphere(0)], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[Obstacle::Sphere(0)], &[], 1.0).unwrap();
         assert_eq!(ch.len, 0);
     }
 }

@@ -2,7 +2,7 @@
 //! event to event in closed form, until it rests on the floor or on three supports, hangs,
 //! or sticks.
 
-use super::contact::{Choice, Contact, Obstacle, Shape, choose_motion};
+use super::contact::{Choice, Contact, Obstacle, SetKeys, Shape, choose_motion};
 use super::grid::HGrid;
 use super::path::{Arc, Trig, fall_hit_height};
 use crate::adhesion::BondModel;
@@ -103,9 +103,13 @@ impl World<'_> {
     }
 
     /// Free fall from `f` down the vertical line: the new height and what is touched there.
+    /// Every sphere the centre touches within `CONTACT_REL` at the landing point is a hit
+    /// (docs/model.md 3.1: `C` is every contact within tolerance), grazing ones included; a
+    /// sphere already touched at `f` that the line goes into is hit at once (no fall).
     fn fall(&self, f: &Vec3, r: Real, contacts: &[Contact]) -> (Real, Four<Contact>) {
         let (px, py) = self.periods();
-        let mut found: Four<(u32, Real, Real)> = Four::new();
+        // Candidates the line passes within touching distance of: (id, rho^2, centre z, reach).
+        let mut near: Few<(u32, Real, Real, Real)> = Few::new();
         let mut best = Real::NEG_INFINITY;
         self.grid.for_each_below_line(f.x, f.y, f.z, r, |id| {
             if contacts.iter().any(|c| c.obstacle == Obstacle::Sphere(id)) {
@@ -115,20 +119,36 @@ impl World<'_> {
             let reach = s.radius + r;
             let dx = min_image(s.center.x - f.x, px);
             let dy = min_image(s.center.y - f.y, py);
-            if let Some(z) = fall_hit_height(dx, dy, s.center.z, reach)
-                && z <= f.z
-                && z >= best - 2.0 * CONTACT_REL * reach
-            {
-                found.push((id, z, reach));
-                best = best.max(z);
+            let rho2 = dx * dx + dy * dy;
+            let lim = reach * (1.0 + 2.0 * CONTACT_REL);
+            if rho2 > lim * lim {
+                return best;
             }
+            match fall_hit_height(dx, dy, s.center.z, reach) {
+                Some(z) if z <= f.z => best = best.max(z),
+                Some(_) => {
+                    // The line enters it above `f`: only a sphere touched at `f` from its upper
+                    // half (the fall goes into it) stops the fall right away.
+                    let dz = f.z - s.center.z;
+                    let d2 = rho2 + dz * dz;
+                    if dz >= 0.0 && d2 <= lim * lim {
+                        best = best.max(f.z);
+                    } else {
+                        return best;
+                    }
+                }
+                None => {}
+            }
+            near.push((id, rho2, s.center.z, reach));
             best
         });
         let z = best.max(r);
         let at = Vec3::new(f.x, f.y, z);
         let mut hits = Four::new();
-        for &(id, zh, reach) in &found {
-            if zh >= z - 2.0 * CONTACT_REL * reach {
+        for &(id, rho2, cz, reach) in &near {
+            let dz = z - cz;
+            let lim = reach * (1.0 + 2.0 * CONTACT_REL);
+            if rho2 + dz * dz <= lim * lim {
                 let c = self.sphere_contact(id, self.image(id, &at), r);
                 if c.touches(&at, r) {
                     hits.push(c);
@@ -180,6 +200,7 @@ impl World<'_> {
             contacts.extend(self.walls(r).into_iter().filter(|w| w.touches(&probe, r)));
         }
         let mut released: Few<Obstacle> = Few::new();
+        let mut rejected: Few<SetKeys> = Few::new();
         let mut slide_dir: Option<Vec3> = None;
         let mut events = 0u32;
         let finish =
@@ -207,8 +228,13 @@ impl World<'_> {
                 return finish(f, RestKind::Three, &s, events, true);
             }
             // Pick the motion; relax the tolerance before declaring a dead end.
-            let ch =
-                [1.0, 1e3, 1e6].iter().find_map(|&k| choose_motion(&contacts, &f, &released, k));
+            let ch = [(true, true), (false, true), (true, false), (false, false)].iter().find_map(
+                |&(excl, rej)| {
+                    let rl: &[Obstacle] = if excl { &released } else { &[] };
+                    let rj: &[SetKeys] = if rej { &rejected } else { &[] };
+                    [1.0, 1e3, 1e6].iter().find_map(|&k| choose_motion(&contacts, &f, rl, rj, k))
+                },
+            );
             let Some(ch) = ch else {
                 let s = sphere_supports(&contacts);
                 return finish(f, RestKind::Three, &s, events, true);
@@ -239,6 +265,7 @@ impl World<'_> {
                 let (z, hits) = self.fall(&f, r, &contacts);
                 f.z = z;
                 released.clear();
+                rejected.clear();
                 contacts.retain(|c| c.touches(&f, r));
                 let new_sphere = hits.iter().any(|c| c.is_sphere());
                 if let [hit] = hits.as_slice()
@@ -269,6 +296,34 @@ impl World<'_> {
                 return finish(f, RestKind::Three, &s, events, true);
             };
 
+            let mut arc = arc;
+            if (balanced_top || dead_on_top) && self.enters_other_contact(&arc, &ch, &contacts) {
+                // The drawn direction is blocked by another contact: go the other way, or
+                // rest if both ways are blocked.
+                let other = slide_dir.map(|d| -d).unwrap_or(ch.v);
+                match self.arc_for(&ch, &contacts, &f, other) {
+                    Some(a) if !self.enters_other_contact(&a, &ch, &contacts) => {
+                        slide_dir = Some(other);
+                        arc = a;
+                    }
+                    _ => {
+                        let mut s = members.clone();
+                        for (i, k) in contacts.iter().enumerate() {
+                            if s.len() < 3
+                                && !ch.members().contains(&i)
+                                && k.obstacle != Obstacle::Floor
+                            {
+                                s.push(k.obstacle);
+                            }
+                        }
+                        return finish(f, RestKind::Three, &s, events, false);
+                    }
+                }
+            } else if rejected.len() < 8 && self.enters_other_contact(&arc, &ch, &contacts) {
+                rejected.push(ch.keys(&contacts));
+                slide_dir = None;
+                continue;
+            }
             // Releases of the supports: lambda_k(t) + Bo_k, each linear in (1, cos t, sin t).
             let mut t_end = arc.t_low;
             let mut found: Four<(Real, Event)> = Four::new();
@@ -310,6 +365,7 @@ impl World<'_> {
                 }
             }
             // Spheres near the arc.
+            let mut discovered: Four<Contact> = Four::new();
             let (lo, hi) = arc.bounds(t_end + EVENT_ANGLE_EPS);
             self.grid.for_each_near_box(lo, hi, r, |id| {
                 let c = self.image(id, &arc.p);
@@ -322,15 +378,44 @@ impl World<'_> {
                 if members.contains(&Obstacle::Sphere(id)) {
                     return;
                 }
-                if let Some(t) = arc.ball_gap(&c, reach).first_descent_root(t_end + EVENT_ANGLE_EPS)
+                let g = arc.ball_gap(&c, reach);
+                if g.b < 0.0
+                    && g.a + g.c <= 4.0 * CONTACT_REL * reach * reach
+                    && !contacts.iter().any(|k| k.obstacle == Obstacle::Sphere(id))
                 {
+                    // Touched at the start but not in `C` (it met the centre without a
+                    // crossing: a grazing event), and the arc goes into it.
+                    let k = self.sphere_contact(id, c, r);
+                    if k.touches(&f, r) {
+                        discovered.push(k);
+                        return;
+                    }
+                }
+                let mut root = g.first_descent_root(t_end + EVENT_ANGLE_EPS);
+                if root.is_none() && g.a + g.c < 0.0 {
+                    // Touched at the start from just inside, the gap never opening: it is
+                    // entered where the overlap reaches half the contact tolerance.
+                    let band = CONTACT_REL * reach * reach;
+                    root = Trig { c: g.c + band, ..g }.first_descent_root(t_end + EVENT_ANGLE_EPS);
+                }
+                if let Some(t) = root {
                     t_end = t_end.min(t);
                     found.push((t, Event::Hit(self.sphere_contact(id, c, r))));
                 }
             });
+            if !discovered.is_empty() {
+                for k in discovered {
+                    insert_contact(&mut contacts, k);
+                }
+                if let Some(s) = self.stuck(&contacts, true) {
+                    return finish(f, RestKind::Stuck, &s, events, false);
+                }
+                continue;
+            }
 
             slide_dir = None;
             released.clear();
+            rejected.clear();
             let first = found.iter().map(|e| e.0).fold(Real::INFINITY, Real::min);
             if !first.is_finite() {
                 // Reached the lowest point of the circle with every support holding: only
@@ -361,6 +446,31 @@ impl World<'_> {
                 return finish(f, RestKind::Floor, &[Obstacle::Floor], events, false);
             }
         }
+    }
+
+    /// Whether the arc of `ch` goes into a contact of `C` that is not a member right away:
+    /// its motion is tangent to that contact at the start (so the contact rule's first-order
+    /// test passes) and curves into it, closing the gap again within `EVENT_ANGLE_EPS`, where
+    /// no event can be seen. Validity must hold on the motion that follows (docs/model.md
+    /// 3.1), so such a set is rejected. On `g(t) - g(0) = a (cos t - 1) + b sin t` the next
+    /// zero is at `2 atan(b / a)`, which is at most `EVENT_ANGLE_EPS` when `a > 0` and
+    /// `b <= a tan(EVENT_ANGLE_EPS / 2)`.
+    fn enters_other_contact(&self, arc: &Arc, ch: &Choice, contacts: &[Contact]) -> bool {
+        let slope = 0.5 * EVENT_ANGLE_EPS;
+        contacts.iter().enumerate().any(|(i, k)| {
+            if ch.members().contains(&i) {
+                return false;
+            }
+            let g = match k.shape {
+                Shape::Ball { c, reach } => arc.ball_gap(&c, reach),
+                Shape::Plane { n, off } => arc.plane_gap(&n, off),
+            };
+            let scale = match k.shape {
+                Shape::Ball { reach, .. } => 2.0 * arc.rho * reach,
+                Shape::Plane { .. } => arc.rho,
+            };
+            g.b < -1e-9 * scale || (g.a > 0.0 && g.b <= g.a * slope)
+        })
     }
 
     /// A horizontal tangent of the circle of the two members at `f` (which sits on top of

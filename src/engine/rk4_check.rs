@@ -155,7 +155,7 @@ fn on_sphere(c: Vec3, reach: Real, polar: Real, azim: Real) -> Vec3 {
 
 /// The closed-form motion from `x0` on the given supports, as the engine chooses it.
 fn engine_choice(contacts: &[Contact], x0: &Vec3) -> Choice {
-    choose_motion(contacts, x0, &[], 1.0).expect("a valid motion")
+    choose_motion(contacts, x0, &[], &[], 1.0).expect("a valid motion")
 }
 
 /// One meridian slide on `M = (c, reach)` from `x0`, checked against RK4 of the paper's

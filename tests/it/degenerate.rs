@@ -123,3 +123,35 @@ fn wall_contact_guides_the_sphere_down() {
     let dist = ((s.center - m.center).norm() - 2.0) / 2.0;
     assert!(dist >= -1e-9, "overlap {dist}");
 }
+
+/// Drops on a square lattice of spacing `d` (or at a few fixed points): floor spheres touch
+/// exactly, so later spheres meet several spheres at once, graze others, and balance on
+/// tops. Regression: before 0.2.0 these beds overlapped (seed 1: sphere 146 passed 2.3 um
+/// into sphere 127; a contact grazed at an event point was never put into `C`) and ended
+/// descents without a valid motion (seeds 5 and 13 of the five-point drops: a support
+/// released at the point where a new sphere was hit). `drop_all` checks both.
+#[test]
+fn lattice_drops_keep_every_invariant() {
+    let j = spec(
+        r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":80,"y_um":80},
+            "particles":2000}"#,
+    );
+    for (step, n) in [(10.0, 2000), (5.0, 1000), (20.0, 1000)] {
+        let m = (80.0 / step) as u64;
+        let drops: Vec<_> = (0..n as u64)
+            .map(|i| {
+                let h = i.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40;
+                d(10.0, (h % m) as f64 * step, ((h / m) % m) as f64 * step)
+            })
+            .collect();
+        for seed in 1..=4 {
+            let p = drop_all(&j, seed, &drops);
+            assert_eq!(p.spheres.len(), n);
+        }
+    }
+    let pts = [(20.0, 20.0), (40.0, 20.0), (30.0, 37.0), (60.0, 60.0), (61.0, 60.0)];
+    let drops: Vec<_> = (0..200).map(|i| d(10.0, pts[i % 5].0, pts[i % 5].1)).collect();
+    for seed in [5, 12, 13] {
+        drop_all(&j, seed, &drops);
+    }
+}
