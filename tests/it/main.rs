@@ -5,6 +5,7 @@
 //!   rest kinds, ballistic deposition) with the invariant checker on every bed;
 //! - `degenerate`: hand-built drops for the event solvers' degenerate cases;
 //! - `determinism`: same seed, same bytes; other seed, other packing;
+//! - `digest`: seven small beds pinned bit for bit by a hash of their packings;
 //! - `observer`: progress reports and cooperative cancellation;
 //! - `robustness`: the rarer paths (strong adhesion, walls, broad distributions);
 //! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input.
@@ -12,6 +13,7 @@
 mod cli;
 mod degenerate;
 mod determinism;
+mod digest;
 mod observer;
 mod robustness;
 mod support;
