@@ -20,6 +20,9 @@ pub const GRAVITY: Real = 9.81;
 /// A sphere touches a surface when its gap is at most this fraction of the contact
 /// distance `D` (docs/model.md 3.1: `|F - c| - D <= 1e-9 D`).
 pub const CONTACT_REL: Real = 1e-9;
+/// Cheap squared-distance tests that must keep every candidate the exact contact test could
+/// accept use twice the contact tolerance.
+pub const CONTACT_PREFILTER_REL: Real = 2.0 * CONTACT_REL;
 /// Reactions and normal velocities are compared with this slack (docs/model.md 3.1).
 pub const VALIDITY_EPS: Real = 1e-12;
 /// Below this Gram determinant a set of contact normals is treated as dependent.
@@ -34,6 +37,36 @@ pub const DEAD_ON_TOP_REL: Real = 1e-12;
 pub const COORDINATION_GAP_REL: Real = 1e-6;
 /// The invariant checker allows overlaps up to this fraction of the contact distance.
 pub const OVERLAP_REL: Real = 1e-9;
+/// The invariant checker's touching test for a recorded support, relative to the contact
+/// distance: `1e3 * CONTACT_REL = 1e-6`. Looser than the engine's own, because the checker
+/// recomputes gaps from the stored centres (wrapped into the domain, so rounded once more)
+/// and must not flag round-off as a missing support.
+pub const SUPPORT_TOUCH_REL: Real = 1e3 * CONTACT_REL;
+
+/// Below this speed (`|v|` per unit weight, dimensionless: 1 is free fall) a chosen motion
+/// is rest (docs/model.md 3.1). `v` of a resting set is a sum of unit normals weighted by
+/// reactions of order 1, so its round-off is about `1e-16`; `1e-9` separates that from any
+/// real motion, whose slope on the constraint is far steeper.
+pub const REST_SPEED: Real = 1e-9;
+
+/// The factors by which `VALIDITY_EPS` is relaxed, in turn, when no active set is valid
+/// (docs/model.md 3.1 [impl]): 1 is the contract's own tolerance; `1e3` (`1e-9`, the contact
+/// tolerance) absorbs reactions and normal speeds computed from nearly dependent normals,
+/// whose round-off grows as the inverse of the Gram determinant; `1e6` (`1e-6`) is the last
+/// resort before the descent is counted as an anomaly. Never needed in any test or benchmark.
+pub const SLACK_LADDER: [Real; 3] = [1.0, 1e3, 1e6];
+
+/// How far above horizontal (the `z` of a unit tangent) an arc may start: from the top of
+/// its circle (the start point straight above the centre) the tangent is horizontal in exact
+/// arithmetic and round-off leaves it a hair either way. `1e-9` is far above round-off
+/// (`1e-16`) and far below any real climb (the contact rule only yields descending motions).
+pub const LEVEL_START_EPS: Real = 1e-9;
+
+/// A motion goes straight into a contact (at first order) when the cosine between its
+/// direction and the contact's outward normal is below `-ENTRY_COS_EPS`. The contact rule
+/// allows `-VALIDITY_EPS / |v|`, which stays below this bound for every motion faster than
+/// `REST_SPEED / 1e3`; a drawn direction (an unstable balance) has no such guarantee.
+pub const ENTRY_COS_EPS: Real = 1e-9;
 
 /// Conversions between the API's micrometres and SI metres.
 pub const UM: Real = 1e-6;

@@ -4,15 +4,18 @@
 //! - `grid`: the hierarchical neighbour grid;
 //! - `contact`: contacts and the choice of motion (docs/model.md 3.1);
 //! - `path`: arcs, free fall and their event functions (docs/model.md 3.2);
-//! - `descent`: one sphere's descent, event to event;
+//! - `descent`: one sphere's descent, event to event: the choice of the next motion;
+//!   `fall` and `arc_events` the two kinds of path segment;
 //! - `surface`: the running mean surface height (the layer-height stop);
 //! - `validate`: the invariant checker; every test deposition and every deposition of a
 //!   debug build (`debug_assertions`) runs it;
 //! - `rk4_check` (tests only): the closed-form paths against RK4 integration of the paper's
 //!   equations.
 
+mod arc_events;
 mod contact;
 mod descent;
+mod fall;
 mod grid;
 mod path;
 #[cfg(test)]

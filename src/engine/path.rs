@@ -7,7 +7,7 @@
 //! centre plane. Every event along it (a gap closing, the floor, a wall, a support's
 //! reaction reaching `-Bo`) is a root of `g(t) = a cos t + b sin t + c`, solved exactly.
 
-use crate::math::{EVENT_ANGLE_EPS, Real, Vec3, det, wrap_angle};
+use crate::math::{EVENT_ANGLE_EPS, LEVEL_START_EPS, Real, Vec3, det, wrap_angle};
 use std::f64::consts::PI;
 #[cfg(test)]
 use std::f64::consts::TAU;
@@ -93,7 +93,7 @@ impl Arc {
         let e2 = t / tn;
         // The path must descend; from the top of its circle (e1 up) a horizontal start is
         // the unstable balance that a drawn direction breaks (docs/model.md 2).
-        if e2.z > 1e-9 || (e2.z >= 0.0 && e1.z <= 0.0) {
+        if e2.z > LEVEL_START_EPS || (e2.z >= 0.0 && e1.z <= 0.0) {
             return None;
         }
         // z(t) = p.z + rho (e1.z cos t + e2.z sin t) is lowest at t = atan2(e2.z, e1.z) + pi.

@@ -10,7 +10,7 @@
 
 use super::grid::HGrid;
 use crate::adhesion::BondModel;
-use crate::math::{CONTACT_REL, OVERLAP_REL, Real, Vec3, min_image};
+use crate::math::{OVERLAP_REL, Real, SUPPORT_TOUCH_REL, Vec3, min_image};
 use crate::packing::Boundary;
 use crate::packing::{NO_SUPPORT, Packing, RestKind, SUPPORT_FLOOR, SUPPORT_WALL0};
 use crate::spec::Adhesion;
@@ -92,7 +92,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
                     2 => (Vec3::y(), s.center.y - r),
                     _ => (-Vec3::y(), p.ly - r - s.center.y),
                 };
-                if gap.abs() > 1e3 * CONTACT_REL * r {
+                if gap.abs() > SUPPORT_TOUCH_REL * r {
                     err(format!("wall support {w} not touched (gap {gap})"));
                 }
                 normals.push((n, 0.0));
@@ -101,7 +101,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
                 let d = rel(i, k as usize);
                 let reach = r + o.radius;
                 let gap = d.norm() - reach;
-                if gap.abs() > 1e3 * CONTACT_REL * reach {
+                if gap.abs() > SUPPORT_TOUCH_REL * reach {
                     err(format!("support {k} not touched (gap {gap})"));
                 }
                 let bo = bonds.map_or(0.0, |b| b.bond_number(r, o.radius));
@@ -110,7 +110,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
         }
         match s.rest {
             RestKind::Floor => {
-                if (s.center.z - r).abs() > 1e3 * CONTACT_REL * r {
+                if (s.center.z - r).abs() > SUPPORT_TOUCH_REL * r {
                     err(format!("floor rest at z = {} for r = {r}", s.center.z));
                 }
             }

@@ -1,0 +1,98 @@
+//! Free fall (docs/model.md 3.2, `|S| = 0`): down the vertical line through the centre to
+//! the highest contact below it, the floor at the latest.
+
+use super::contact::{Contact, Obstacle, Shape};
+use super::descent::{Falling, Few, Four, Step, World, insert_contact};
+use super::path::fall_hit_height;
+use crate::math::{
+    CONTACT_PREFILTER_REL, CONTACT_REL, DEAD_ON_TOP_REL, Real, Vec3, det, min_image,
+};
+use crate::rng::TieBreakRng;
+
+impl World<'_> {
+    /// One free fall: moves the centre down to the first contact, puts what it touches there
+    /// into `C`, and draws the slide azimuth if it landed dead on top of a single sphere
+    /// (docs/model.md 2). Ends the descent on the floor or stuck.
+    pub(super) fn free_fall(&self, s: &mut Falling, ties: &mut TieBreakRng) -> Step {
+        let (z, hits) = self.fall_landing(&s.f, s.r, &s.contacts);
+        s.f.z = z;
+        s.moved();
+        let (f, r) = (s.f, s.r);
+        s.contacts.retain(|c| c.touches(&f, r));
+        let new_sphere = hits.iter().any(|c| c.is_sphere());
+        if let [hit] = hits.as_slice()
+            && let Shape::Ball { c, reach } = hit.shape
+        {
+            let (ox, oy) = (f.x - c.x, f.y - c.y);
+            let off = (ox * ox + oy * oy).sqrt();
+            if off < DEAD_ON_TOP_REL * reach {
+                let phi = std::f64::consts::TAU * ties.uniform();
+                s.slide_dir = Some(Vec3::new(det::cos(phi), det::sin(phi), 0.0));
+            }
+        }
+        for c in hits {
+            insert_contact(&mut s.contacts, c);
+        }
+        self.after_contact(s, new_sphere)
+    }
+
+    /// Where a fall from `f` lands, and what is touched there. Every sphere the centre
+    /// touches within `CONTACT_REL` at the landing point is a hit (docs/model.md 3.1: `C` is
+    /// every contact within tolerance), grazing ones included; a sphere already touched at
+    /// `f` that the line goes into is hit at once (no fall). Contacts already in `C` are not
+    /// hits.
+    fn fall_landing(&self, f: &Vec3, r: Real, contacts: &[Contact]) -> (Real, Four<Contact>) {
+        let (px, py) = self.periods();
+        // Candidates the line passes within touching distance of: (id, rho^2, centre z, reach).
+        let mut near: Few<(u32, Real, Real, Real)> = Few::new();
+        let mut best = Real::NEG_INFINITY;
+        self.grid.for_each_below_line(f.x, f.y, f.z, r, |id| {
+            if contacts.iter().any(|c| c.obstacle == Obstacle::Sphere(id)) {
+                return best;
+            }
+            let s = &self.spheres[id as usize];
+            let reach = s.radius + r;
+            let dx = min_image(s.center.x - f.x, px);
+            let dy = min_image(s.center.y - f.y, py);
+            let rho2 = dx * dx + dy * dy;
+            let lim = reach * (1.0 + CONTACT_PREFILTER_REL);
+            if rho2 > lim * lim {
+                return best;
+            }
+            match fall_hit_height(dx, dy, s.center.z, reach) {
+                Some(z) if z <= f.z => best = best.max(z),
+                Some(_) => {
+                    // The line enters it above `f`: only a sphere touched at `f` from its upper
+                    // half (the fall goes into it) stops the fall right away.
+                    let dz = f.z - s.center.z;
+                    let d2 = rho2 + dz * dz;
+                    if dz >= 0.0 && d2 <= lim * lim {
+                        best = best.max(f.z);
+                    } else {
+                        return best;
+                    }
+                }
+                None => {}
+            }
+            near.push((id, rho2, s.center.z, reach));
+            best
+        });
+        let z = best.max(r);
+        let at = Vec3::new(f.x, f.y, z);
+        let mut hits = Four::new();
+        for &(id, rho2, cz, reach) in &near {
+            let dz = z - cz;
+            let lim = reach * (1.0 + CONTACT_PREFILTER_REL);
+            if rho2 + dz * dz <= lim * lim {
+                let c = self.sphere_contact(id, self.image(id, &at), r);
+                if c.touches(&at, r) {
+                    hits.push(c);
+                }
+            }
+        }
+        if z - r <= CONTACT_REL * r {
+            hits.push(Self::floor(r));
+        }
+        (z, hits)
+    }
+}
