@@ -198,44 +198,50 @@ impl World<'_> {
         let r = s.r;
         let mut missing: Four<Contact> = Four::new();
         let (lo, hi) = arc.bounds(ev.horizon());
-        self.grid.for_each_near_box(lo, hi, r, |id| {
-            let c = self.image(id, &arc.p);
-            let reach = self.spheres[id as usize].radius + r;
-            let w2 = (c - arc.p).norm_squared();
-            let lim = arc.rho + reach;
-            if w2 > lim * lim || box_distance_squared(&c, &lo, &hi) > reach * reach {
-                return;
-            }
-            if members.contains(&Obstacle::Sphere(id)) {
-                return;
-            }
-            let g = arc.ball_gap(&c, reach);
-            // `g = |F - c|^2 - reach^2`, about `2 reach` times the gap: within twice the
-            // contact tolerance, the exact test decides.
-            if g.b < 0.0
-                && g.a + g.c <= 2.0 * CONTACT_PREFILTER_REL * reach * reach
-                && !s.contacts.iter().any(|k| k.obstacle == Obstacle::Sphere(id))
-            {
-                // Touched at the start but not in `C` (it met the centre without a crossing:
-                // a grazing event), and the arc goes into it.
-                let k = self.sphere_contact(id, c, r);
-                if k.touches(&s.f, r) {
-                    missing.push(k);
+        self.grid.for_each_near_box(
+            lo,
+            hi,
+            r,
+            #[inline(always)]
+            |id| {
+                let c = self.image(id, &arc.p);
+                let reach = self.spheres[id as usize].radius + r;
+                let w2 = (c - arc.p).norm_squared();
+                let lim = arc.rho + reach;
+                if w2 > lim * lim || box_distance_squared(&c, &lo, &hi) > reach * reach {
                     return;
                 }
-            }
-            let mut root = g.first_descent_root(ev.horizon());
-            if root.is_none() && g.a + g.c < 0.0 {
-                // Touched at the start from just inside, the gap never opening: it is entered
-                // where the overlap reaches half the contact tolerance (`g = -CONTACT_REL
-                // reach^2`, a gap of `-CONTACT_REL reach / 2`).
-                let band = CONTACT_REL * reach * reach;
-                root = Trig { c: g.c + band, ..g }.first_descent_root(ev.horizon());
-            }
-            if let Some(t) = root {
-                ev.offer(t, Event::Hit(self.sphere_contact(id, c, r)));
-            }
-        });
+                if members.contains(&Obstacle::Sphere(id)) {
+                    return;
+                }
+                let g = arc.ball_gap(&c, reach);
+                // `g = |F - c|^2 - reach^2`, about `2 reach` times the gap: within twice the
+                // contact tolerance, the exact test decides.
+                if g.b < 0.0
+                    && g.a + g.c <= 2.0 * CONTACT_PREFILTER_REL * reach * reach
+                    && !s.contacts.iter().any(|k| k.obstacle == Obstacle::Sphere(id))
+                {
+                    // Touched at the start but not in `C` (it met the centre without a crossing:
+                    // a grazing event), and the arc goes into it.
+                    let k = self.sphere_contact(id, c, r);
+                    if k.touches(&s.f, r) {
+                        missing.push(k);
+                        return;
+                    }
+                }
+                let mut root = g.first_descent_root(ev.horizon());
+                if root.is_none() && g.a + g.c < 0.0 {
+                    // Touched at the start from just inside, the gap never opening: it is entered
+                    // where the overlap reaches half the contact tolerance (`g = -CONTACT_REL
+                    // reach^2`, a gap of `-CONTACT_REL reach / 2`).
+                    let band = CONTACT_REL * reach * reach;
+                    root = Trig { c: g.c + band, ..g }.first_descent_root(ev.horizon());
+                }
+                if let Some(t) = root {
+                    ev.offer(t, Event::Hit(self.sphere_contact(id, c, r)));
+                }
+            },
+        );
         missing
     }
 

@@ -10,12 +10,44 @@
 //! a monodisperse bed it is a single uniform grid of cell `d`.
 //!
 //! Cells are singly linked lists (`head` per cell, `next` per sphere): four bytes a cell and
-//! four a sphere. Cells grow upwards with the bed. Lateral indices wrap on a periodic bed
-//! and are clamped between walls. The grid stores ids only; callers keep the centres.
+//! four a sphere. Lateral indices wrap on a periodic bed and are clamped between walls. The
+//! grid stores ids only; callers keep the centres.
+//!
+//! **Memory follows the spheres, not the box.** A level's cells are stored one of two ways
+//! (`cells.rs`):
+//! - *dense*: an array of column tops (`nx * ny`) and whole layers of cell heads, growing
+//!   upwards with the bed: the fastest lookups, and for a bed that fills its box about one
+//!   cell per sphere;
+//! - *sparse*: a hash map from an occupied column to its occupied cells: a few tens of bytes
+//!   per occupied column whatever the box, a hash lookup per column visited.
+//!
+//! A level is dense when its `nx * ny` columns are at most [`DENSE_COLUMNS_PER_SPHERE`] per
+//! sphere the job will drop (or fewer than [`DENSE_COLUMNS_ALWAYS`]): a bed that reaches a
+//! fraction of a layer. A ten-sphere job on a 10 cm x 10 cm bed of 1 um spheres (`10^10`
+//! columns) is sparse and needs a few kilobytes. And since a dense level grows with the height
+//! of its highest sphere, not with its count, the dense cells of all levels together may not
+//! exceed [`DENSE_CELLS_PER_SPHERE`] per sphere (plus [`DENSE_CELLS_ALWAYS`]): a level that
+//! would pass the budget (a few fine spheres scattered up a tall bed of coarse ones) moves to a
+//! sparse store, keeping its lists. Neither choice changes a result: the descent does not
+//! depend on the order in which candidates are visited (docs/model.md 3.1).
 
+use super::EngineError;
+use super::cells::{Cells, Dense, EMPTY, Sparse};
 use crate::math::{Real, Vec3, det, floor_i64};
 
-const EMPTY: u32 = u32::MAX;
+/// A level is dense when it has at most this many columns per sphere the job will drop.
+pub const DENSE_COLUMNS_PER_SPHERE: u128 = 4;
+/// ... or at most this many columns whatever the count (1 MB of column tops).
+pub const DENSE_COLUMNS_ALWAYS: u128 = 1 << 18;
+/// The dense cells of all levels may not exceed this many per sphere the job will drop ...
+pub const DENSE_CELLS_PER_SPHERE: u128 = 64;
+/// ... plus this many (16 MB of cell heads).
+pub const DENSE_CELLS_ALWAYS: u128 = 1 << 22;
+/// Cell indices along x and y are kept below this (a huge box gets wider cells), so that a
+/// column fits a 64-bit key.
+const MAX_CELLS_PER_AXIS: f64 = (1u64 << 31) as f64;
+/// Layer indices are capped here before conversion to an integer (a query from `z = inf`).
+const MAX_LAYER: Real = i32::MAX as Real;
 
 #[derive(Clone, Debug)]
 struct Level {
@@ -27,19 +59,10 @@ struct Level {
     /// Cell height along z (`s_k`), micrometres.
     cz: Real,
     inv_cz: Real,
-    /// First sphere of each cell, `(iz * ny + iy) * nx + ix`; grows in whole layers.
-    head: Vec<u32>,
-    /// Highest occupied layer index per column, `-1` when the column is empty.
-    top: Vec<i32>,
+    cells: Cells,
     /// Largest radius stored on this level (0 while empty).
     r_max: Real,
     count: usize,
-}
-
-impl Level {
-    fn layers(&self) -> usize {
-        self.head.len() / (self.nx * self.ny)
-    }
 }
 
 /// The hierarchical grid over a bed of `lx x ly` micrometres.
@@ -50,6 +73,8 @@ pub struct HGrid {
     next: Vec<u32>,
     d_max: Real,
     periodic: bool,
+    /// Dense cells all levels may hold together (see the module doc).
+    dense_budget: u128,
 }
 
 /// Lateral index range of a level for a coordinate interval, as up to two contiguous runs
@@ -80,16 +105,91 @@ fn axis_cells(lo: Real, hi: Real, inv_c: Real, n: usize, periodic: bool) -> [(us
     }
 }
 
+/// Runs `$body` for every column `($ix, $iy)` of the runs `$xs` (along x) and `$ys`.
+macro_rules! for_columns {
+    ($xs:expr, $ys:expr, |$ix:ident, $iy:ident| $body:block) => {
+        for &(ya, yb) in &$ys {
+            for $iy in ya..yb {
+                for &(xa, xb) in &$xs {
+                    for $ix in xa..xb $body
+                }
+            }
+        }
+    };
+}
+
+/// The runs of columns along x and y a query visits.
+type Runs = [(usize, usize); 2];
+
+/// The head of cell `(ix, iy, iz)` of a sparse level (`EMPTY` if none).
+#[inline(never)]
+fn sparse_head(s: &Sparse, ix: usize, iy: usize, iz: usize) -> u32 {
+    let Some(c) = s.column(ix, iy) else { return EMPTY };
+    c.cells.iter().find(|&&(z, _)| z as usize == iz).map_or(EMPTY, |&(_, h)| h)
+}
+
+/// [`HGrid::for_each_below_line`] on a sparse level of layer height `cz` (`level` is
+/// `(cz, 1 / cz, reach + R_k)`): every occupied cell of the columns, from the top layer
+/// down, until no lower layer can beat `best`.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn sparse_below_line(
+    s: &Sparse,
+    next: &[u32],
+    xs: Runs,
+    ys: Runs,
+    (cz, inv_cz, g): (Real, Real, Real),
+    z_from: Real,
+    best: &mut Real,
+    f: &mut dyn FnMut(u32) -> Real,
+) {
+    // The occupied cells of the columns, highest layer first.
+    let mut cells: Vec<(i32, u32)> = Vec::new();
+    for_columns!(xs, ys, |ix, iy| {
+        if let Some(c) = s.column(ix, iy) {
+            cells.extend_from_slice(&c.cells);
+        }
+    });
+    cells.sort_unstable_by_key(|c| std::cmp::Reverse(c.0));
+    let z_lim = (z_from + g) * inv_cz;
+    for (iz, head) in cells {
+        if (iz as Real) > z_lim {
+            continue;
+        }
+        // Every centre in this layer and below is below `(iz + 1) cz`: the dense loop stops
+        // here too (after the layer above, empty or not).
+        if (iz + 1) as Real * cz + g < *best {
+            break;
+        }
+        let mut id = head;
+        while id != EMPTY {
+            *best = best.max(f(id));
+            id = next[id as usize];
+        }
+    }
+}
+
 impl HGrid {
-    /// A grid for diameters in `[d_min, d_max]` (micrometres) over `lx x ly`.
-    pub fn new(lx: Real, ly: Real, d_min: Real, d_max: Real, periodic: bool) -> Self {
+    /// A grid for diameters in `[d_min, d_max]` (micrometres) over `lx x ly`, for a job that
+    /// will place about `spheres` spheres (it decides which levels are dense; any count is
+    /// correct, a close one is fastest).
+    pub fn new(lx: Real, ly: Real, d_min: Real, d_max: Real, periodic: bool, spheres: u64) -> Self {
         let ratio = (d_max / d_min).max(1.0);
         let n_levels = (det::log2(ratio).floor() as usize + 1).min(24);
+        let n = spheres as u128;
         let levels = (0..n_levels)
             .map(|k| {
                 let s = d_max / (1u64 << k) as Real;
-                let nx = ((lx / s).floor() as usize).max(1);
-                let ny = ((ly / s).floor() as usize).max(1);
+                let nx = (lx / s).floor().clamp(1.0, MAX_CELLS_PER_AXIS) as usize;
+                let ny = (ly / s).floor().clamp(1.0, MAX_CELLS_PER_AXIS) as usize;
+                let columns = nx as u128 * ny as u128;
+                let dense = columns <= DENSE_COLUMNS_ALWAYS
+                    || columns <= DENSE_COLUMNS_PER_SPHERE.saturating_mul(n);
+                let cells = if dense {
+                    Cells::Dense(Dense { nx, layer: nx * ny, head: Vec::new(), top: Vec::new() })
+                } else {
+                    Cells::Sparse(Sparse::default())
+                };
                 Level {
                     nx,
                     ny,
@@ -97,14 +197,15 @@ impl HGrid {
                     inv_cy: ny as Real / ly,
                     cz: s,
                     inv_cz: 1.0 / s,
-                    head: Vec::new(),
-                    top: Vec::new(),
+                    cells,
                     r_max: 0.0,
                     count: 0,
                 }
             })
             .collect();
-        Self { levels, next: Vec::new(), d_max, periodic }
+        let dense_budget =
+            DENSE_CELLS_PER_SPHERE.saturating_mul(n).saturating_add(DENSE_CELLS_ALWAYS);
+        Self { levels, next: Vec::new(), d_max, periodic, dense_budget }
     }
 
     fn level_of(&self, radius: Real) -> usize {
@@ -114,34 +215,37 @@ impl HGrid {
     }
 
     /// Inserts sphere `id` (ids must arrive as 0, 1, 2, ...) with centre `c` wrapped into the
-    /// domain and radius `radius`.
-    pub fn insert(&mut self, id: u32, c: Vec3, radius: Real) {
+    /// domain and radius `radius`. Fails only when memory runs out.
+    pub fn insert(&mut self, id: u32, c: Vec3, radius: Real) -> Result<(), EngineError> {
         debug_assert_eq!(id as usize, self.next.len());
         let k = self.level_of(radius);
-        let l = &mut self.levels[k];
-        if l.top.is_empty() {
-            l.top = vec![-1; l.nx * l.ny];
-        }
+        let l = &self.levels[k];
         let ix = ((c.x * l.inv_cx).floor() as usize).min(l.nx - 1);
         let iy = ((c.y * l.inv_cy).floor() as usize).min(l.ny - 1);
-        let iz = ((c.z * l.inv_cz).floor().max(0.0)) as usize;
-        let layer = l.nx * l.ny;
-        if iz >= l.layers() {
-            l.head.resize((iz + 1 + iz / 8) * layer, EMPTY);
+        let iz = (c.z * l.inv_cz).floor().clamp(0.0, MAX_LAYER) as usize;
+        if let Cells::Dense(d) = &l.cells
+            && (iz >= d.layers() || d.top.is_empty())
+        {
+            // The cells this insertion will allocate, against the budget of all levels.
+            let layers = d.layers().max(iz + 1 + iz / 8);
+            let grown = d.cells_with(layers) - (d.head.len() + d.top.len()) as u128;
+            let held: u128 = self.levels.iter().map(|l| l.cells.dense_cells() as u128).sum();
+            if held + grown > self.dense_budget {
+                self.levels[k].cells.make_sparse()?;
+            }
         }
-        let col = iy * l.nx + ix;
-        let cell = iz * layer + col;
-        self.next.push(l.head[cell]);
-        l.head[cell] = id;
-        l.top[col] = l.top[col].max(iz as i32);
+        let l = &mut self.levels[k];
+        l.cells.insert(ix, iy, iz, id, &mut self.next)?;
         l.r_max = l.r_max.max(radius);
         l.count += 1;
+        Ok(())
     }
 
     /// Calls `f(id)` for every sphere that could lie within `reach` (the falling radius) of
     /// the box `[lo, hi]`: on each level, the box grows by `reach + R_k` and the cells it
     /// overlaps are visited. Coordinates may stray outside the domain on a periodic bed.
     pub fn for_each_near_box(&self, lo: Vec3, hi: Vec3, reach: Real, mut f: impl FnMut(u32)) {
+        let next = &self.next;
         for l in &self.levels {
             if l.count == 0 {
                 continue;
@@ -150,37 +254,38 @@ impl HGrid {
             let xs = axis_cells(lo.x - g, hi.x + g, l.inv_cx, l.nx, self.periodic);
             let ys = axis_cells(lo.y - g, hi.y + g, l.inv_cy, l.ny, self.periodic);
             let z0 = floor_i64((lo.z - g) * l.inv_cz).max(0) as usize;
-            let layers = l.layers();
-            let z1f = floor_i64(((hi.z + g) * l.inv_cz).min(1e15));
+            let z1f = floor_i64(((hi.z + g) * l.inv_cz).min(MAX_LAYER));
             if z1f < 0 {
                 continue;
             }
-            let z1 = (z1f as usize).min(layers.saturating_sub(1));
-            if layers == 0 || z0 > z1 {
+            // One loop for both stores, so that `f` has a single call site and inlines.
+            let z_cap = match &l.cells {
+                Cells::Dense(d) => d.layers().saturating_sub(1),
+                Cells::Sparse(_) => MAX_LAYER as usize,
+            };
+            let z1 = (z1f as usize).min(z_cap);
+            if z0 > z1 {
                 continue;
             }
-            let layer = l.nx * l.ny;
-            for &(ya, yb) in &ys {
-                for iy in ya..yb {
-                    for &(xa, xb) in &xs {
-                        for ix in xa..xb {
-                            let col = iy * l.nx + ix;
-                            let top = l.top[col];
-                            if top < z0 as i32 {
-                                continue;
-                            }
-                            let zt = z1.min(top as usize);
-                            for iz in z0..=zt {
-                                let mut id = l.head[iz * layer + col];
-                                while id != EMPTY {
-                                    f(id);
-                                    id = self.next[id as usize];
-                                }
-                            }
-                        }
+            for_columns!(xs, ys, |ix, iy| {
+                let top = match &l.cells {
+                    Cells::Dense(d) => d.top[iy * d.nx + ix],
+                    Cells::Sparse(s) => s.column(ix, iy).map_or(-1, |c| c.top),
+                };
+                if top < z0 as i32 {
+                    continue;
+                }
+                for iz in z0..=z1.min(top as usize) {
+                    let mut id = match &l.cells {
+                        Cells::Dense(d) => d.head[iz * d.layer + iy * d.nx + ix],
+                        Cells::Sparse(s) => sparse_head(s, ix, iy, iz),
+                    };
+                    while id != EMPTY {
+                        f(id);
+                        id = next[id as usize];
                     }
                 }
-            }
+            });
         }
     }
 
@@ -197,6 +302,7 @@ impl HGrid {
         reach: Real,
         mut f: impl FnMut(u32) -> Real,
     ) {
+        let next = &self.next;
         let mut best = Real::NEG_INFINITY;
         for l in &self.levels {
             if l.count == 0 {
@@ -205,17 +311,18 @@ impl HGrid {
             let g = reach + l.r_max;
             let xs = axis_cells(x - g, x + g, l.inv_cx, l.nx, self.periodic);
             let ys = axis_cells(y - g, y + g, l.inv_cy, l.ny, self.periodic);
-            let layer = l.nx * l.ny;
-            let mut zt: i32 = -1;
-            for &(ya, yb) in &ys {
-                for iy in ya..yb {
-                    for &(xa, xb) in &xs {
-                        for ix in xa..xb {
-                            zt = zt.max(l.top[iy * l.nx + ix]);
-                        }
-                    }
+            let d = match &l.cells {
+                Cells::Dense(d) => d,
+                Cells::Sparse(s) => {
+                    let level = (l.cz, l.inv_cz, g);
+                    sparse_below_line(s, next, xs, ys, level, z_from, &mut best, &mut f);
+                    continue;
                 }
-            }
+            };
+            let mut zt: i32 = -1;
+            for_columns!(xs, ys, |ix, iy| {
+                zt = zt.max(d.top[iy * d.nx + ix]);
+            });
             let z_lim = (z_from + g) * l.inv_cz;
             if z_lim < (zt as Real) {
                 zt = z_lim.floor() as i32;
@@ -224,23 +331,17 @@ impl HGrid {
             while iz >= 0 {
                 // Every centre in layers below `iz` is below `iz * cz`: its hit is below
                 // `iz * cz + reach + R_k`.
-                for &(ya, yb) in &ys {
-                    for iy in ya..yb {
-                        for &(xa, xb) in &xs {
-                            for ix in xa..xb {
-                                let col = iy * l.nx + ix;
-                                if l.top[col] < iz {
-                                    continue;
-                                }
-                                let mut id = l.head[iz as usize * layer + col];
-                                while id != EMPTY {
-                                    best = best.max(f(id));
-                                    id = self.next[id as usize];
-                                }
-                            }
-                        }
+                for_columns!(xs, ys, |ix, iy| {
+                    let col = iy * d.nx + ix;
+                    if d.top[col] < iz {
+                        continue;
                     }
-                }
+                    let mut id = d.head[iz as usize * d.layer + col];
+                    while id != EMPTY {
+                        best = best.max(f(id));
+                        id = next[id as usize];
+                    }
+                });
                 if (iz as Real) * l.cz + g < best {
                     break;
                 }
@@ -249,20 +350,100 @@ impl HGrid {
         }
     }
 
-    /// Bytes held by the grid (for the benchmark's memory figure).
+    /// Bytes held by the grid (for the benchmark's memory figure and the tests).
     pub fn heap_bytes(&self) -> usize {
-        self.next.capacity() * 4
-            + self
-                .levels
-                .iter()
-                .map(|l| l.head.capacity() * 4 + l.top.capacity() * 4)
-                .sum::<usize>()
+        self.next.capacity() * 4 + self.levels.iter().map(|l| l.cells.heap_bytes()).sum::<usize>()
+    }
+
+    /// Whether level `k` stores its cells sparsely (tests).
+    #[cfg(test)]
+    fn is_sparse(&self, k: usize) -> bool {
+        matches!(self.levels[k].cells, Cells::Sparse(_))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A small deterministic generator for the tests' points.
+    fn lcg(state: &mut u64) -> Real {
+        *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (*state >> 11) as Real / (1u64 << 53) as Real
+    }
+
+    #[test]
+    fn sparse_and_dense_levels_visit_the_same_spheres() {
+        // 200 spheres of diameters 1 to 4 in a 60 x 60 x 2 patch at the corner of a periodic
+        // 1100 x 1100 box, stored once densely (a job of 400,000 spheres) and once sparsely
+        // (a job of ten) on its two finer levels (more than DENSE_COLUMNS_ALWAYS columns).
+        let (l, patch, n) = (1100.0, 60.0, 200);
+        let mut dense = HGrid::new(l, l, 1.0, 4.0, true, 400_000);
+        let mut sparse = HGrid::new(l, l, 1.0, 4.0, true, 10);
+        assert!((0..3).all(|k| !dense.is_sparse(k)));
+        assert!(!sparse.is_sparse(0) && sparse.is_sparse(1) && sparse.is_sparse(2));
+        let mut st = 7u64;
+        for id in 0..n {
+            let c = Vec3::new(lcg(&mut st) * patch, lcg(&mut st) * patch, lcg(&mut st) * 2.0);
+            let r = 0.5 + 1.5 * lcg(&mut st);
+            dense.insert(id, c, r).unwrap();
+            sparse.insert(id, c, r).unwrap();
+        }
+        for _ in 0..50 {
+            // Boxes over the patch, some across the seam at x = 0.
+            let lo =
+                Vec3::new(lcg(&mut st) * patch - 5.0, lcg(&mut st) * patch, lcg(&mut st) * 20.0);
+            let hi = lo + Vec3::new(3.0, 2.0, 4.0);
+            let (mut a, mut b) = (vec![], vec![]);
+            dense.for_each_near_box(lo, hi, 1.0, |id| a.push(id));
+            sparse.for_each_near_box(lo, hi, 1.0, |id| b.push(id));
+            a.sort();
+            b.sort();
+            assert_eq!(a, b);
+            let (mut a, mut b) = (vec![], vec![]);
+            dense.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |id| {
+                a.push(id);
+                Real::NEG_INFINITY
+            });
+            sparse.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |id| {
+                b.push(id);
+                Real::NEG_INFINITY
+            });
+            a.sort();
+            b.sort();
+            assert_eq!(a, b);
+        }
+        assert!(sparse.heap_bytes() < dense.heap_bytes());
+    }
+
+    #[test]
+    fn a_dense_level_over_its_budget_turns_sparse_and_keeps_its_spheres() {
+        // Budget: 64 cells per sphere of a ten-sphere job plus DENSE_CELLS_ALWAYS; a sphere
+        // high up a 300 x 300 box of cell 1 would need more layers than that.
+        let mut g = HGrid::new(300.0, 300.0, 1.0, 1.0, true, 10);
+        assert!(!g.is_sparse(0));
+        g.insert(0, Vec3::new(5.0, 5.0, 0.5), 0.5).unwrap();
+        assert!(!g.is_sparse(0));
+        g.insert(1, Vec3::new(5.2, 5.0, 80.0), 0.5).unwrap();
+        assert!(g.is_sparse(0));
+        let mut seen = vec![];
+        g.for_each_near_box(Vec3::new(5.0, 5.0, 0.0), Vec3::new(5.0, 5.0, 81.0), 0.5, |id| {
+            seen.push(id)
+        });
+        seen.sort();
+        assert_eq!(seen, vec![0, 1]);
+    }
+
+    #[test]
+    fn an_impossible_dense_level_is_out_of_memory() {
+        // A job of 2^64 spheres over a box of 10^12 um: dense columns past any address space.
+        let mut g = HGrid::new(1e12, 1e12, 1.0, 1.0, true, u64::MAX);
+        let e = g.insert(0, Vec3::new(1.0, 1.0, 0.5), 0.5).unwrap_err();
+        assert!(
+            matches!(e, EngineError::OutOfMemory { what: "the neighbour grid", bytes } if bytes > 1 << 60),
+            "{e:?}"
+        );
+    }
 
     #[test]
     fn periodic_ranges_split_at_the_seam_and_cover_all_when_wide() {
@@ -276,14 +457,14 @@ mod tests {
     #[test]
     fn box_query_finds_every_sphere_near_the_box_across_levels() {
         // Spheres of diameter 8 and 1 on a periodic 40 x 40 bed: two levels at least.
-        let mut g = HGrid::new(40.0, 40.0, 1.0, 8.0, true);
+        let mut g = HGrid::new(40.0, 40.0, 1.0, 8.0, true, 3);
         let pts = [
             (Vec3::new(1.0, 1.0, 4.0), 4.0),
             (Vec3::new(39.5, 20.0, 0.5), 0.5),
             (Vec3::new(20.0, 20.0, 30.0), 0.5),
         ];
         for (i, (c, r)) in pts.iter().enumerate() {
-            g.insert(i as u32, *c, *r);
+            g.insert(i as u32, *c, *r).unwrap();
         }
         let mut seen = vec![];
         // A box around x = 0 (the seam) reaches both the big sphere and the small one at 39.5.

@@ -1,7 +1,9 @@
 //! The deposition engine (docs/model.md 2-4): drops spheres one at a time and moves each, in
 //! closed form, event to event, until it rests or sticks.
 //!
-//! - `grid`: the hierarchical neighbour grid;
+//! - `grid`: the hierarchical neighbour grid, its levels stored by `cells` densely or
+//!   sparsely (memory that follows the spheres, not the box);
+//! - `memory`: fallible allocation ([`EngineError::OutOfMemory`]);
 //! - `contact`: contacts and the choice of motion (docs/model.md 3.1);
 //! - `path`: arcs, free fall and their event functions (docs/model.md 3.2);
 //! - `descent`: one sphere's descent, event to event: the choice of the next motion;
@@ -13,10 +15,12 @@
 //!   equations.
 
 mod arc_events;
+mod cells;
 mod contact;
 mod descent;
 mod fall;
 mod grid;
+mod memory;
 mod path;
 #[cfg(test)]
 mod rk4_check;
@@ -65,6 +69,11 @@ impl Observer for NoObserver {}
 pub enum EngineError {
     #[error("cancelled after {placed} spheres")]
     Cancelled { placed: u64 },
+    /// One of the engine's large structures could not be allocated: `what` ("the neighbour
+    /// grid", "the sphere list", "the surface height map") would have needed about `bytes`
+    /// (`u64::MAX`: more than can be counted).
+    #[error("{what} needs {}", memory::amount(*bytes))]
+    OutOfMemory { what: &'static str, bytes: u64 },
 }
 
 /// Statistics of a deposition that are not part of the packing.
@@ -77,9 +86,12 @@ pub struct RunStats {
     /// Tie-break draws over all spheres (dead-on-top landings and balances on top of two
     /// supports, docs/model.md 2 and 3.2).
     pub tie_breaks: u64,
-    /// Heap bytes of the engine's structures at the end (spheres and grid).
+    /// Heap bytes of the engine's structures at the end (spheres, grid, surface columns).
     pub heap_bytes: usize,
 }
+
+/// What the sphere list's allocations are reported as.
+const SPHERES: &str = "the sphere list";
 
 /// How often (in spheres) progress is reported and cancellation checked.
 pub const PROGRESS_EVERY: u64 = 1000;
@@ -125,10 +137,16 @@ pub fn deposit_with_stats(
     let progress_total = if total_is_estimate { estimate } else { limit };
     let adhesion = spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold));
     let mut rng = DropRng::new(seed);
-    let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic);
-    let mut surface = SurfaceTracker::new(lx, ly, d_max);
-    let mut spheres: Vec<Sphere> =
-        Vec::with_capacity(limit.min(estimate * 2).min(1 << 26) as usize);
+    // The memory of the grid and the surface follows the spheres the job will place.
+    let expected = drops.map_or(estimate, |ds| ds.len() as u64);
+    let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic, expected);
+    let mut surface = SurfaceTracker::new(lx, ly, d_max, expected)?;
+    let mut spheres: Vec<Sphere> = Vec::new();
+    memory::reserve_exact(
+        &mut spheres,
+        limit.min(estimate.saturating_mul(2)).min(1 << 26) as usize,
+        SPHERES,
+    )?;
     let mut stats = RunStats::default();
     let (px, py) = if periodic { (lx, ly) } else { (Real::INFINITY, Real::INFINITY) };
     let mut placed: u64 = 0;
@@ -196,6 +214,7 @@ pub fn deposit_with_stats(
             s.contacts = s.contacts.saturating_add(1);
         }
         let contacts = touching.len().min(u16::MAX as usize) as u16;
+        memory::reserve(&mut spheres, 1, SPHERES)?;
         spheres.push(Sphere {
             center: c,
             radius: r,
@@ -203,12 +222,14 @@ pub fn deposit_with_stats(
             supports: settled.supports,
             contacts,
         });
-        grid.insert(id, c, r);
-        surface.add(c.x, c.y, c.z, r);
+        grid.insert(id, c, r)?;
+        surface.add(c.x, c.y, c.z, r)?;
         placed += 1;
     }
     report(placed, &surface, observer);
-    stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>() + grid.heap_bytes();
+    stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>()
+        + grid.heap_bytes()
+        + surface.heap_bytes();
     let packing = Packing { lx, ly, boundary: spec.boundary, spheres };
     #[cfg(debug_assertions)]
     if let Err(e) = validate_packing(&packing, spec.adhesion.as_ref()) {

@@ -31,7 +31,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
     let d_max = p.d_max();
     let d_min = p.spheres.iter().map(|s| 2.0 * s.radius).fold(Real::INFINITY, Real::min);
     let bonds = adhesion.map(BondModel::new);
-    let mut grid = HGrid::new(p.lx, p.ly, d_min, d_max, periodic);
+    let mut grid = HGrid::new(p.lx, p.ly, d_min, d_max, periodic, n as u64);
     let rel = |i: usize, j: usize| -> Vec3 {
         let (a, b) = (p.spheres[i].center, p.spheres[j].center);
         Vec3::new(min_image(a.x - b.x, px), min_image(a.y - b.y, py), a.z - b.z)
@@ -68,7 +68,10 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
                 err(format!("overlaps sphere {j}: distance {d}, contact distance {reach}"));
             }
         });
-        grid.insert(i as u32, s.center, r);
+        if let Err(e) = grid.insert(i as u32, s.center, r) {
+            errs.push(format!("cannot check further: {e}"));
+            break;
+        }
         for &k in &s.supports {
             if k < SUPPORT_WALL0 - 3 && k as usize >= i {
                 err(format!("support {k} was not placed earlier"));

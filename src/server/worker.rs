@@ -219,6 +219,7 @@ fn execute(ctx: &WorkerCtx, rec: &JobRecord, obs: &mut JobObserver<'_>) -> Outco
     let out = match (ctx.runner)(&spec, rec.seed, obs) {
         Ok(o) => o,
         Err(EngineError::Cancelled { .. }) => return Outcome::Stopped,
+        Err(e @ EngineError::OutOfMemory { .. }) => return Outcome::Failed(e.to_string()),
     };
     obs.rec.placed = out.packing.spheres.len() as u64;
     let write = || -> std::io::Result<()> {

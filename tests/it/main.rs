@@ -6,6 +6,7 @@
 //! - `degenerate`: hand-built drops for the event solvers' degenerate cases;
 //! - `determinism`: same seed, same bytes; other seed, other packing;
 //! - `digest`: seven small beds pinned bit for bit by a hash of their packings;
+//! - `memory`: memory that follows the spheres (a 10 cm bed), and `OutOfMemory`;
 //! - `observer`: progress reports and cooperative cancellation;
 //! - `robustness`: the rarer paths (strong adhesion, walls, broad distributions);
 //! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input.
@@ -14,6 +15,7 @@ mod cli;
 mod degenerate;
 mod determinism;
 mod digest;
+mod memory;
 mod observer;
 mod robustness;
 mod support;
