@@ -526,7 +526,7 @@ components:
       description: OGC API - Processes statusInfo, with powderbed's progress members.
       type: object
       required: [jobID, processID, type, status, message, progress, placed, total,
-                 created, started, finished, updated, eta_s, seed, links]
+                 created, started, finished, updated, eta_s, seed, attempts, links]
       properties:
         jobID: {type: string, format: uuid}
         processID: {type: string, const: deposition}
@@ -547,6 +547,7 @@ components:
         updated: {type: string, format: date-time}
         eta_s: {type: [number, "null"], description: Seconds left at the current rate.}
         seed: {type: integer, minimum: 0, description: The effective seed (named or drawn).}
+        attempts: {type: integer, minimum: 0, description: "Times the job was started; a job whose process keeps ending with the service's is failed after max_attempts."}
         links: {$ref: "#/components/schemas/Links"}
     ProgressEvent:
       description: Data of an SSE `progress` event.
@@ -578,7 +579,7 @@ components:
     Summary:
       description: The run summary, the CLI's summary.json.
       type: object
-      required: [engine_version, seed, particles, elapsed_s]
+      required: [engine_version, seed, particles, elapsed_s, timings_s]
       properties:
         engine_version: {type: string}
         seed: {type: integer}
@@ -588,7 +589,15 @@ components:
         porosity_apparent: {type: [number, "null"]}
         surface_height_mean_um: {type: number}
         surface_roughness_um: {type: number}
-        elapsed_s: {type: number}
+        elapsed_s: {type: number, description: Seconds of the deposition.}
+        timings_s:
+          description: Wall-clock seconds of each phase of the job.
+          type: object
+          required: [deposition, analysis, write]
+          properties:
+            deposition: {type: number, minimum: 0}
+            analysis: {type: number, minimum: 0}
+            write: {type: number, minimum: 0, description: Every result file but summary.json.}
         spheres_per_s: {type: [number, "null"]}
     PackingJson:
       type: object

@@ -41,8 +41,8 @@ pub const DENSE_COLUMNS_PER_SPHERE: u128 = 4;
 pub const DENSE_COLUMNS_ALWAYS: u128 = 1 << 18;
 /// The dense cells of all levels may not exceed this many per sphere the job will drop ...
 pub const DENSE_CELLS_PER_SPHERE: u128 = 64;
-/// ... plus this many (16 MB of cell heads).
-pub const DENSE_CELLS_ALWAYS: u128 = 1 << 22;
+/// ... plus this many (4 MB of cell heads).
+pub const DENSE_CELLS_ALWAYS: u128 = 1 << 20;
 /// Cell indices along x and y are kept below this (a huge box gets wider cells), so that a
 /// column fits a 64-bit key.
 const MAX_CELLS_PER_AXIS: f64 = (1u64 << 31) as f64;
@@ -180,12 +180,8 @@ impl HGrid {
         let levels = (0..n_levels)
             .map(|k| {
                 let s = d_max / (1u64 << k) as Real;
-                let nx = (lx / s).floor().clamp(1.0, MAX_CELLS_PER_AXIS) as usize;
-                let ny = (ly / s).floor().clamp(1.0, MAX_CELLS_PER_AXIS) as usize;
-                let columns = nx as u128 * ny as u128;
-                let dense = columns <= DENSE_COLUMNS_ALWAYS
-                    || columns <= DENSE_COLUMNS_PER_SPHERE.saturating_mul(n);
-                let cells = if dense {
+                let (nx, ny) = (level_cells(lx, s), level_cells(ly, s));
+                let cells = if dense_level(nx as u128 * ny as u128, spheres) {
                     Cells::Dense(Dense { nx, layer: nx * ny, head: Vec::new(), top: Vec::new() })
                 } else {
                     Cells::Sparse(Sparse::default())
@@ -360,6 +356,66 @@ impl HGrid {
     fn is_sparse(&self, k: usize) -> bool {
         matches!(self.levels[k].cells, Cells::Sparse(_))
     }
+}
+
+/// Resident bytes, at most, that a sparse level holds per occupied column (there are at most
+/// as many as spheres): its hash-map slot (a 40-byte key and column, held twice while the
+/// table grows: 80), the control bytes of up to three tables (7) and, for a column of more
+/// than two occupied cells, its spilled list of cells (at most 16 per sphere).
+pub const SPARSE_COLUMN_BYTES: f64 = 112.0;
+
+/// Whether a level of `columns` columns is stored densely for a job of `spheres` spheres.
+fn dense_level(columns: u128, spheres: u64) -> bool {
+    columns <= DENSE_COLUMNS_ALWAYS
+        || columns <= DENSE_COLUMNS_PER_SPHERE.saturating_mul(spheres as u128)
+}
+
+/// Columns of level `k` along one side `l`: `floor(l / s_k)`, kept in `[1, 2^31]`.
+fn level_cells(l: Real, s: Real) -> usize {
+    (l / s).floor().clamp(1.0, MAX_CELLS_PER_AXIS) as usize
+}
+
+/// An upper bound of the bytes a grid over an `lx x ly` bed of diameters in `[d_min, d_max]`
+/// holds resident at its peak, before any is built (for the job's memory budget): four bytes
+/// of link per sphere; per dense level, the column tops and every layer of cell heads up to
+/// `height` (micrometres) with the eighth of growth slack that `insert` adds, as if the level
+/// were filled to the top, all dense levels together at most their budget of cells; and, if
+/// a level is sparse or may become so, [`SPARSE_COLUMN_BYTES`] per sphere. A `Vec`'s spare
+/// capacity is not counted: it is never written, so it takes no memory.
+pub fn footprint_bytes(
+    lx: Real,
+    ly: Real,
+    d_min: Real,
+    d_max: Real,
+    spheres: u64,
+    height: Real,
+) -> f64 {
+    let ratio = (d_max / d_min).max(1.0);
+    let n_levels = (det::log2(ratio).floor() as usize + 1).min(24);
+    let mut dense_cells = 0.0;
+    let mut sparse = false;
+    for k in 0..n_levels {
+        let s = d_max / (1u64 << k) as Real;
+        let (nx, ny) = (level_cells(lx, s), level_cells(ly, s));
+        if dense_level(nx as u128 * ny as u128, spheres) {
+            let cols = nx as f64 * ny as f64;
+            let layers = (height / s).floor() + 2.0;
+            dense_cells += cols + cols * layers * 1.125;
+        } else {
+            sparse = true;
+        }
+    }
+    let budget = DENSE_CELLS_PER_SPHERE as f64 * spheres as f64 + DENSE_CELLS_ALWAYS as f64;
+    if dense_cells > budget {
+        // A level that would pass the budget turns sparse instead of growing.
+        dense_cells = budget;
+        sparse = true;
+    }
+    let mut bytes = 4.0 * spheres as f64 + 4.0 * dense_cells;
+    if sparse {
+        bytes += SPARSE_COLUMN_BYTES * spheres as f64;
+    }
+    bytes
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@
 //! - `descent`: one sphere's descent, event to event: the choice of the next motion;
 //!   `fall` and `arc_events` the two kinds of path segment;
 //! - `surface`: the running mean surface height (the layer-height stop);
+//! - `footprint`: the peak memory of these structures, estimated from the job alone;
 //! - `validate`: the invariant checker; every test deposition and every deposition of a
 //!   debug build (`debug_assertions`) runs it;
 //! - `rk4_check` (tests only): the closed-form paths against RK4 integration of the paper's
@@ -19,6 +20,7 @@ mod cells;
 mod contact;
 mod descent;
 mod fall;
+mod footprint;
 mod grid;
 mod memory;
 mod path;
@@ -27,6 +29,7 @@ mod rk4_check;
 mod surface;
 mod validate;
 
+pub use footprint::{EngineFootprint, footprint};
 pub use validate::validate_packing;
 
 use crate::adhesion::BondModel;

@@ -22,6 +22,32 @@ pub const DENSE_COLUMNS_ALWAYS: u128 = 1 << 16;
 /// What the surface's allocations are reported as.
 const WHAT: &str = "the surface height map";
 
+/// Resident bytes, at most, per touched column of a sparse surface (a 16-byte slot, held
+/// twice while the table grows, and the control bytes of up to three tables).
+pub const SPARSE_COLUMN_BYTES: f64 = 48.0;
+
+/// Columns along x, along y and in all over `lx x ly` for `d_max`. At most 2^31 per axis,
+/// so a column fits a 64-bit key (a wider bed's columns would be narrower than `d_max`
+/// only beyond 2^31 diameters).
+fn columns(lx: Real, ly: Real, d_max: Real) -> (usize, usize, u128) {
+    let nx = surface_columns(lx, d_max).min(1 << 31);
+    let ny = surface_columns(ly, d_max).min(1 << 31);
+    (nx, ny, nx as u128 * ny as u128)
+}
+
+/// Whether `count` columns are stored densely for a job of `spheres` spheres.
+fn is_dense(count: u128, spheres: u64) -> bool {
+    count <= DENSE_COLUMNS_ALWAYS
+        || count <= DENSE_COLUMNS_PER_SPHERE.saturating_mul(spheres as u128)
+}
+
+/// An upper bound of the bytes the surface holds resident over `lx x ly` for `d_max`
+/// with `spheres` spheres (for the job's memory budget).
+pub fn footprint_bytes(lx: Real, ly: Real, d_max: Real, spheres: u64) -> f64 {
+    let (_, _, count) = columns(lx, ly, d_max);
+    if is_dense(count, spheres) { 8.0 * count as f64 } else { SPARSE_COLUMN_BYTES * spheres as f64 }
+}
+
 #[derive(Clone, Debug)]
 enum Heights {
     /// Every column, `iy * nx + ix`.
@@ -47,14 +73,8 @@ impl SurfaceTracker {
     /// Columns over `lx x ly` for the largest diameter `d_max` (all micrometres), for a job
     /// that will drop about `spheres` spheres.
     pub fn new(lx: Real, ly: Real, d_max: Real, spheres: u64) -> Result<Self, EngineError> {
-        // At most 2^31 columns per axis, so a column fits a 64-bit key; a wider bed's columns
-        // would be narrower than `d_max` only beyond 2^31 diameters.
-        let nx = surface_columns(lx, d_max).min(1 << 31);
-        let ny = surface_columns(ly, d_max).min(1 << 31);
-        let count = nx as u128 * ny as u128;
-        let dense = count <= DENSE_COLUMNS_ALWAYS
-            || count <= DENSE_COLUMNS_PER_SPHERE.saturating_mul(spheres as u128);
-        let heights = if dense {
+        let (nx, ny, count) = columns(lx, ly, d_max);
+        let heights = if is_dense(count, spheres) {
             let mut v = Vec::new();
             reserve_exact(&mut v, count as usize, WHAT)?;
             v.resize(count as usize, 0.0);

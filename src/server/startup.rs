@@ -9,7 +9,7 @@ use crate::server::settings::Settings;
 use crate::server::state::{AppState, Inner};
 use crate::server::store::{JobStore, SqliteStore};
 use crate::server::telemetry;
-use crate::server::worker::{Runner, VERSION_GAP, WorkerCtx, WorkerPool, engine_runner};
+use crate::server::worker::{Executor, Runner, VERSION_GAP, WorkerCtx, WorkerPool};
 use anyhow::Context;
 use std::future::Future;
 use std::net::SocketAddr;
@@ -29,23 +29,31 @@ pub struct Application {
 }
 
 impl Application {
-    /// Builds the service with the real engine.
+    /// Builds the service: every job in a child process of `settings.worker_exe()`.
     pub async fn build(settings: Settings) -> anyhow::Result<Self> {
-        Self::build_with_runner(settings, engine_runner()).await
+        Self::build_with(settings, None, None).await
     }
 
-    /// Builds the service with `runner` in place of the engine (tests).
+    /// Builds the service with `runner` in place of the engine, run in the worker threads
+    /// (tests).
     pub async fn build_with_runner(settings: Settings, runner: Runner) -> anyhow::Result<Self> {
-        Self::build_with(settings, runner, None).await
+        Self::build_with(settings, Some(runner), None).await
     }
 
-    /// Builds the service with `runner` as engine and `store` (default: the SQLite store in
-    /// the data directory). Tests use this to inject failures.
+    /// Builds the service with `runner` (default: child processes) and `store` (default: the
+    /// SQLite store in the data directory). Tests use this to inject failures.
     pub async fn build_with(
         settings: Settings,
-        runner: Runner,
+        runner: Option<Runner>,
         store: Option<Arc<dyn JobStore>>,
     ) -> anyhow::Result<Self> {
+        let least = crate::budget::least_peak_bytes();
+        anyhow::ensure!(
+            settings.max_job_memory_bytes() >= least,
+            "max_job_memory_mb = {} admits no job: the least a job needs is about {} MB",
+            settings.max_job_memory_mb,
+            least.div_ceil(1_000_000)
+        );
         let data = DataDir::open(&settings.data_dir).with_context(|| {
             format!("data directory {} is not writable", settings.data_dir.display())
         })?;
@@ -58,8 +66,10 @@ impl Application {
                     .with_context(|| format!("opening {}", data.database().display()))?,
             ),
         };
-        // Crash recovery: whatever was running reruns from the start (deterministic engine).
-        let requeued = store.requeue(None, VERSION_GAP).await?;
+        // Crash recovery: whatever was running reruns from the start (deterministic engine),
+        // unless it has used up its attempts (a job that keeps killing its process).
+        let recovered =
+            store.recover(settings.max_attempts, VERSION_GAP, crate::server::model::now()).await?;
         let hub = Arc::new(Hub::default());
         let queue = Arc::new(JobQueue::new(settings.max_queued));
         let pending = store.pending().await?;
@@ -67,8 +77,14 @@ impl Application {
             hub.insert(rec.clone());
             queue.push_recovered(rec.id);
         }
-        if requeued > 0 || !pending.is_empty() || swept > 0 {
-            tracing::info!(requeued, pending = pending.len(), swept, "recovered jobs");
+        if recovered.requeued > 0 || recovered.failed > 0 || !pending.is_empty() || swept > 0 {
+            tracing::info!(
+                requeued = recovered.requeued,
+                failed = recovered.failed,
+                pending = pending.len(),
+                swept,
+                "recovered jobs"
+            );
         }
         let worker_count = settings.worker_count();
         let workers = Arc::new(WorkerCtx {
@@ -77,7 +93,15 @@ impl Application {
             queue: queue.clone(),
             data: data.clone(),
             limits: settings.limits(),
-            runner,
+            executor: match runner {
+                Some(r) => Executor::InProcess(r),
+                None => Executor::Child {
+                    exe: settings.worker_exe().context("locating the powderbed executable")?,
+                    address_space_bytes: settings.job_address_space_bytes(),
+                },
+            },
+            max_job_time: (settings.max_job_seconds > 0)
+                .then(|| Duration::from_secs(settings.max_job_seconds)),
             rt: tokio::runtime::Handle::current(),
             alive: AtomicUsize::new(0),
             busy: AtomicUsize::new(0),

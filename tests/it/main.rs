@@ -6,15 +6,20 @@
 //! - `degenerate`: hand-built drops for the event solvers' degenerate cases;
 //! - `determinism`: same seed, same bytes; other seed, other packing;
 //! - `digest`: seven small beds pinned bit for bit by a hash of their packings;
+//! - `fuzz`: thousands of random and mutated jobs through admission and a capped run;
 //! - `memory`: memory that follows the spheres (a 10 cm bed), and `OutOfMemory`;
 //! - `observer`: progress reports and cooperative cancellation;
 //! - `robustness`: the rarer paths (strong adhesion, walls, broad distributions);
-//! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input.
+//! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input;
+//! - `budget`: jobs over the memory budget exit 2 naming their field; the estimate against
+//!   the measured peak of real runs.
 
+mod budget;
 mod cli;
 mod degenerate;
 mod determinism;
 mod digest;
+mod fuzz;
 mod memory;
 mod observer;
 mod robustness;

@@ -69,3 +69,49 @@ fn a_job_past_any_address_space_is_out_of_memory() {
     );
     assert_eq!(e.to_string(), "the surface height map needs more than 18 EB");
 }
+
+/// The engine's footprint (`engine::footprint`, the memory budget's estimate) bounds the
+/// heap of its structures from above: within a factor of 2 on a dense one-level bed and on
+/// sparse beds. On a bed of several grid levels it stays a bound but may be far above (it
+/// counts every dense level filled to the top of the bed, where the fine levels of a broad
+/// powder hold a few spheres low down), up to the dense cells' budget.
+#[test]
+fn the_footprint_bounds_the_engine_heap_dense_and_sparse() {
+    let jobs = [
+        (
+            2.0,
+            r#"{"psd":{"kind":"monodisperse","diameter_um":1},"box":{"x_um":1e5,"y_um":1e5},"particles":10}"#,
+        ),
+        (
+            2.0,
+            r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":400,"y_um":400},"particles":20000}"#,
+        ),
+        (
+            2.0,
+            r#"{"psd":{"kind":"monodisperse","diameter_um":2},"box":{"x_um":3000,"y_um":3000},"particles":5000}"#,
+        ),
+        (
+            50.0,
+            r#"{"psd":{"kind":"table","basis":"number","bins":[{"min_um":1.0,"max_um":1.2,"fraction":0.9},{"min_um":19.0,"max_um":20.0,"fraction":0.1}]},"box":{"x_um":150,"y_um":150},"particles":10000}"#,
+        ),
+        (
+            50.0,
+            r#"{"psd":{"kind":"lognormal","median_um":7.9,"sigma":0.5,"min_um":1,"max_um":16,"basis":"volume"},"box":{"x_um":120,"y_um":120,"z_um":40},"adhesion":{"density_kg_m3":7950}}"#,
+        ),
+    ];
+    let mut bad = vec![];
+    for (factor, job) in jobs {
+        let spec = spec(job);
+        let bed = powderbed::budget::Footprint::of(&spec, None).bed;
+        let e = powderbed::engine::footprint(&bed);
+        let (p, stats) = deposit_with_stats(&spec, 1, None, &mut NoObserver).unwrap();
+        let records = (p.spheres.capacity() * std::mem::size_of::<powderbed::Sphere>()) as f64;
+        let measured = stats.heap_bytes as f64 - records;
+        let estimate = (e.grid + e.surface) as f64;
+        eprintln!("grid+surface: estimate {estimate:.0}, measured {measured:.0}: {job:.70}");
+        if estimate < measured || estimate > factor * measured {
+            bad.push(format!("estimate {estimate}, measured {measured}: {job}"));
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
