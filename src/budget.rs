@@ -158,6 +158,12 @@ impl Footprint {
             ),
             part(
                 Phase::Deposition,
+                format!("the neighbour grid's copies of the {spheres} spheres"),
+                count_pointer,
+                e.grid_entries,
+            ),
+            part(
+                Phase::Deposition,
                 format!("the running surface's columns ({sides} for {} um spheres)", num(d_max)),
                 "/box/x_um",
                 e.surface,

@@ -14,6 +14,7 @@ use crate::math::{
     CONTACT_PREFILTER_REL, CONTACT_REL, ENTRY_COS_EPS, EVENT_ANGLE_EPS, Real, VALIDITY_EPS, Vec3,
 };
 use crate::packing::{Boundary, RestKind};
+use smallvec::SmallVec;
 use std::ops::ControlFlow;
 
 /// An event along an arc.
@@ -111,21 +112,28 @@ impl World<'_> {
         }
         s.slide_dir = None;
         s.moved();
-        self.apply_events(s, ch, members, &arc, ev)
+        self.apply_events(s, ch, members, &arc, &ev)
     }
 
     /// The arc that the chosen motion follows from `f`, or `None` if it has none (the
     /// members do not define a circle, or `dir` does not descend along it).
     fn arc_for(&self, ch: &Choice, contacts: &[Contact], f: &Vec3, dir: Vec3) -> Option<Arc> {
-        let mut balls: Few<(Vec3, Real)> = Few::new();
-        let mut planes: Few<(Vec3, Real)> = Few::new();
+        let mut balls = [(Vec3::zeros(), 0.0); 3];
+        let mut planes = [(Vec3::zeros(), 0.0); 3];
+        let (mut nb, mut np) = (0, 0);
         for &i in ch.members() {
             match contacts[i].shape {
-                Shape::Ball { c, reach } => balls.push((c, reach)),
-                Shape::Plane { n, off } => planes.push((n, off)),
+                Shape::Ball { c, reach } => {
+                    balls[nb] = (c, reach);
+                    nb += 1;
+                }
+                Shape::Plane { n, off } => {
+                    planes[np] = (n, off);
+                    np += 1;
+                }
             }
         }
-        match (balls.as_slice(), planes.as_slice()) {
+        match (&balls[..nb], &planes[..np]) {
             ([(c, reach)], []) => Arc::meridian(*c, *reach, *f, dir),
             ([(ca, da), (cb, db)], []) => {
                 let ab = cb - ca;
@@ -166,19 +174,20 @@ impl World<'_> {
 
     /// The floor and the walls that are not members.
     fn plane_events(&self, r: Real, members: &[Obstacle], arc: &Arc, ev: &mut ArcEvents) {
-        let mut planes: Few<Contact> = Few::new();
-        planes.push(Self::floor(r));
-        if self.boundary == Boundary::Walls {
-            planes.extend(self.walls(r));
-        }
-        for p in planes {
+        let mut offer = |p: Contact| {
             if members.contains(&p.obstacle) {
-                continue;
+                return;
             }
             if let Shape::Plane { n, off } = p.shape
                 && let Some(t) = arc.plane_gap(&n, off).first_descent_root(ev.horizon())
             {
                 ev.offer(t, Event::Hit(p));
+            }
+        };
+        offer(Self::floor(r));
+        if self.boundary == Boundary::Walls {
+            for w in self.walls(r) {
+                offer(w);
             }
         }
     }
@@ -198,50 +207,45 @@ impl World<'_> {
         let r = s.r;
         let mut missing: Four<Contact> = Four::new();
         let (lo, hi) = arc.bounds(ev.horizon());
-        self.grid.for_each_near_box(
-            lo,
-            hi,
-            r,
-            #[inline(always)]
-            |id| {
-                let c = self.image(id, &arc.p);
-                let reach = self.spheres[id as usize].radius + r;
-                let w2 = (c - arc.p).norm_squared();
-                let lim = arc.rho + reach;
-                if w2 > lim * lim || box_distance_squared(&c, &lo, &hi) > reach * reach {
+        self.grid.for_each_near_box(lo, hi, r, |e| {
+            let id = e.id;
+            let c = self.image(e, &arc.p);
+            let reach = e.r + r;
+            let w2 = (c - arc.p).norm_squared();
+            let lim = arc.rho + reach;
+            if w2 > lim * lim || box_distance_squared(&c, &lo, &hi) > reach * reach {
+                return;
+            }
+            if members.contains(&Obstacle::Sphere(id)) {
+                return;
+            }
+            let g = arc.ball_gap(&c, reach);
+            // `g = |F - c|^2 - reach^2`, about `2 reach` times the gap: within twice the
+            // contact tolerance, the exact test decides.
+            if g.b < 0.0
+                && g.a + g.c <= 2.0 * CONTACT_PREFILTER_REL * reach * reach
+                && !s.contacts.iter().any(|k| k.obstacle == Obstacle::Sphere(id))
+            {
+                // Touched at the start but not in `C` (it met the centre without a crossing:
+                // a grazing event), and the arc goes into it.
+                let k = self.sphere_contact(id, e.r, c, r);
+                if k.touches(&s.f, r) {
+                    missing.push(k);
                     return;
                 }
-                if members.contains(&Obstacle::Sphere(id)) {
-                    return;
-                }
-                let g = arc.ball_gap(&c, reach);
-                // `g = |F - c|^2 - reach^2`, about `2 reach` times the gap: within twice the
-                // contact tolerance, the exact test decides.
-                if g.b < 0.0
-                    && g.a + g.c <= 2.0 * CONTACT_PREFILTER_REL * reach * reach
-                    && !s.contacts.iter().any(|k| k.obstacle == Obstacle::Sphere(id))
-                {
-                    // Touched at the start but not in `C` (it met the centre without a crossing:
-                    // a grazing event), and the arc goes into it.
-                    let k = self.sphere_contact(id, c, r);
-                    if k.touches(&s.f, r) {
-                        missing.push(k);
-                        return;
-                    }
-                }
-                let mut root = g.first_descent_root(ev.horizon());
-                if root.is_none() && g.a + g.c < 0.0 {
-                    // Touched at the start from just inside, the gap never opening: it is entered
-                    // where the overlap reaches half the contact tolerance (`g = -CONTACT_REL
-                    // reach^2`, a gap of `-CONTACT_REL reach / 2`).
-                    let band = CONTACT_REL * reach * reach;
-                    root = Trig { c: g.c + band, ..g }.first_descent_root(ev.horizon());
-                }
-                if let Some(t) = root {
-                    ev.offer(t, Event::Hit(self.sphere_contact(id, c, r)));
-                }
-            },
-        );
+            }
+            let mut root = g.first_descent_root(ev.horizon());
+            if root.is_none() && g.a + g.c < 0.0 {
+                // Touched at the start from just inside, the gap never opening: it is entered
+                // where the overlap reaches half the contact tolerance (`g = -CONTACT_REL
+                // reach^2`, a gap of `-CONTACT_REL reach / 2`).
+                let band = CONTACT_REL * reach * reach;
+                root = Trig { c: g.c + band, ..g }.first_descent_root(ev.horizon());
+            }
+            if let Some(t) = root {
+                ev.offer(t, Event::Hit(self.sphere_contact(id, e.r, c, r)));
+            }
+        });
         missing
     }
 
@@ -254,7 +258,7 @@ impl World<'_> {
         ch: &Choice,
         members: &[Obstacle],
         arc: &Arc,
-        ev: ArcEvents,
+        ev: &ArcEvents,
     ) -> Step {
         let first = ev.found.iter().map(|e| e.0).fold(Real::INFINITY, Real::min);
         if !first.is_finite() {
@@ -264,15 +268,15 @@ impl World<'_> {
         }
         s.f = arc.point(first);
         let mut new_sphere = false;
-        for (t, e) in ev.found {
-            if t > first + EVENT_ANGLE_EPS {
+        for (t, e) in &ev.found {
+            if *t > first + EVENT_ANGLE_EPS {
                 continue;
             }
             match e {
-                Event::Release(o) => s.released.push(o),
+                Event::Release(o) => s.released.push(*o),
                 Event::Hit(c) => {
                     new_sphere |= c.is_sphere();
-                    insert_contact(&mut s.contacts, c);
+                    insert_contact(&mut s.contacts, *c);
                 }
             }
         }
@@ -305,7 +309,7 @@ fn enters_other_contact(arc: &Arc, ch: &Choice, contacts: &[Contact]) -> bool {
 }
 
 /// `lambda_k(t)` of each member along the arc (the Gram matrix is constant on it).
-fn reactions_along(ch: &Choice, contacts: &[Contact], arc: &Arc) -> Few<Trig> {
+fn reactions_along(ch: &Choice, contacts: &[Contact], arc: &Arc) -> SmallVec<[Trig; 2]> {
     let nz = |i: usize| match contacts[i].shape {
         Shape::Ball { c, reach } => arc.normal_z(&c, reach),
         Shape::Plane { .. } => Trig { a: 0.0, b: 0.0, c: 0.0 },
@@ -324,7 +328,7 @@ fn reactions_along(ch: &Choice, contacts: &[Contact], arc: &Arc) -> Few<Trig> {
             };
             smallvec::smallvec![comb(&gi, &gj), comb(&gj, &gi)]
         }
-        _ => Few::new(),
+        _ => SmallVec::new(),
     }
 }
 

@@ -179,10 +179,16 @@ pub fn choose_motion(
     rejected: &[SetKeys],
     slack: Real,
 ) -> Option<Choice> {
+    // Pushed one by one: `collect` into a small vector costs more than the work here.
     let n = contacts.len();
-    let normals: SmallVec<[Vec3; 8]> = contacts.iter().map(|c| c.normal(f)).collect();
-    let eligible: SmallVec<[usize; 8]> =
-        (0..n).filter(|&i| !released.contains(&contacts[i].obstacle)).collect();
+    let mut normals: SmallVec<[Vec3; 8]> = SmallVec::new();
+    let mut eligible: SmallVec<[usize; 8]> = SmallVec::new();
+    for (i, c) in contacts.iter().enumerate() {
+        normals.push(c.normal(f));
+        if !released.contains(&c.obstacle) {
+            eligible.push(i);
+        }
+    }
     let eps = VALIDITY_EPS * slack;
     for size in (0..=3usize.min(eligible.len())).rev() {
         let mut best: Option<(Choice, Real, [u64; 3])> = None;

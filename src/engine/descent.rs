@@ -10,11 +10,11 @@
 //!   events (support releases, planes, spheres) and moving to the first of them.
 
 use super::contact::{Choice, Contact, Obstacle, SetKeys, Shape, choose_motion};
-use super::grid::HGrid;
+use super::grid::{Entry, HGrid};
 use crate::adhesion::BondModel;
 use crate::math::{REST_SPEED, Real, SLACK_LADDER, Vec3, min_image, wrap};
 use crate::packing::Boundary;
-use crate::packing::{NO_SUPPORT, RestKind, Sphere};
+use crate::packing::{NO_SUPPORT, RestKind};
 use crate::rng::TieBreakRng;
 use smallvec::SmallVec;
 use std::ops::ControlFlow;
@@ -29,7 +29,7 @@ const MAX_EVENTS: u32 = 10_000;
 
 /// The settled bed a sphere falls onto, and the rules of the job.
 pub struct World<'a> {
-    pub spheres: &'a [Sphere],
+    /// The settled spheres, as the neighbour grid holds them.
     pub grid: &'a HGrid,
     pub lx: Real,
     pub ly: Real,
@@ -104,6 +104,30 @@ impl End {
 /// One step's outcome: keep going, or the end of the descent.
 pub(super) type Step = ControlFlow<End>;
 
+/// The obstacles of an active set (at most three).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Members {
+    obstacles: [Obstacle; 3],
+    len: usize,
+}
+
+impl Members {
+    /// The obstacles of `ch`'s members among `contacts`, in member order.
+    #[inline]
+    fn of(ch: &Choice, contacts: &[Contact]) -> Self {
+        let mut obstacles = [Obstacle::Floor; 3];
+        for (o, &i) in obstacles.iter_mut().zip(ch.members()) {
+            *o = contacts[i].obstacle;
+        }
+        Self { obstacles, len: ch.len }
+    }
+
+    #[inline]
+    pub fn as_slice(&self) -> &[Obstacle] {
+        &self.obstacles[..self.len]
+    }
+}
+
 /// What the contact rule says to do next.
 enum Motion {
     /// The descent ends here.
@@ -112,7 +136,7 @@ enum Motion {
     Fall,
     /// Along the arc of the active set `choice`, starting towards `dir`; `drawn` when `dir`
     /// is the direction drawn for an unstable balance.
-    Arc { choice: Choice, members: Few<Obstacle>, dir: Vec3, drawn: bool },
+    Arc { choice: Choice, members: Members, dir: Vec3, drawn: bool },
 }
 
 impl World<'_> {
@@ -123,21 +147,20 @@ impl World<'_> {
         }
     }
 
-    /// Centre of sphere `id` as the image nearest `near`.
+    /// Centre of the grid's entry `e` as the image nearest `near`.
     #[inline]
-    pub(super) fn image(&self, id: u32, near: &Vec3) -> Vec3 {
+    pub(super) fn image(&self, e: &Entry, near: &Vec3) -> Vec3 {
         let (px, py) = self.periods();
-        let c = self.spheres[id as usize].center;
-        Vec3::new(near.x + min_image(c.x - near.x, px), near.y + min_image(c.y - near.y, py), c.z)
+        Vec3::new(near.x + min_image(e.x - near.x, px), near.y + min_image(e.y - near.y, py), e.z)
     }
 
     fn bond(&self, r: Real, big_r: Real) -> Real {
         self.adhesion.map_or(0.0, |(m, _)| m.bond_number(r, big_r))
     }
 
-    /// The contact of the falling sphere (radius `r`) with sphere `id` seen at centre `c`.
-    pub(super) fn sphere_contact(&self, id: u32, c: Vec3, r: Real) -> Contact {
-        let big_r = self.spheres[id as usize].radius;
+    /// The contact of the falling sphere (radius `r`) with sphere `id` (radius `big_r`) seen
+    /// at centre `c`.
+    pub(super) fn sphere_contact(&self, id: u32, big_r: Real, c: Vec3, r: Real) -> Contact {
         Contact {
             obstacle: Obstacle::Sphere(id),
             shape: Shape::Ball { c, reach: big_r + r },
@@ -191,7 +214,7 @@ impl World<'_> {
                 Motion::Stop(end) => break end,
                 Motion::Fall => self.free_fall(&mut s, ties),
                 Motion::Arc { choice, members, dir, drawn } => {
-                    self.follow_arc(&mut s, &choice, &members, dir, drawn)
+                    self.follow_arc(&mut s, &choice, members.as_slice(), dir, drawn)
                 }
             };
             if let ControlFlow::Break(end) = step {
@@ -231,10 +254,10 @@ impl World<'_> {
     /// the direction of an unstable balance (docs/model.md 3.2) from `ties`.
     fn next_motion(&self, s: &mut Falling, ties: &mut TieBreakRng) -> Motion {
         let Some(ch) = self.choose(s) else { return Motion::Stop(End::anomaly(s)) };
-        let members: Few<Obstacle> = ch.members().iter().map(|&i| s.contacts[i].obstacle).collect();
+        let members = Members::of(&ch, &s.contacts);
         let ball_members = ch.members().iter().filter(|&&i| s.contacts[i].is_sphere()).count();
         if ch.len == 3 {
-            return Motion::Stop(End::rest(RestKind::Three, &members));
+            return Motion::Stop(End::rest(RestKind::Three, members.as_slice()));
         }
         let dead_on_top = s.slide_dir.is_some() && ball_members == 1 && ch.len == 1;
         if ch.v.norm() < REST_SPEED && ch.len == 2 && ch.lambda[0] > 0.0 && ch.lambda[1] > 0.0 {
@@ -248,7 +271,7 @@ impl World<'_> {
         let balanced_top = s.slide_dir.is_some() && ch.len == 2;
         if ch.v.norm() < REST_SPEED && !dead_on_top && !balanced_top {
             let kind = if ch.len == 2 { RestKind::Two } else { RestKind::Hang };
-            return Motion::Stop(End::rest(kind, &members));
+            return Motion::Stop(End::rest(kind, members.as_slice()));
         }
         if ball_members == 0 {
             // Walls alone are vertical: they guide, they do not hold.

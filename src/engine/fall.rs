@@ -3,6 +3,7 @@
 
 use super::contact::{Contact, Obstacle, Shape};
 use super::descent::{Falling, Few, Four, Step, World, insert_contact};
+use super::grid::Entry;
 use super::path::fall_hit_height;
 use crate::math::{
     CONTACT_PREFILTER_REL, CONTACT_REL, DEAD_ON_TOP_REL, Real, Vec3, det, min_image,
@@ -43,28 +44,27 @@ impl World<'_> {
     /// hits.
     fn fall_landing(&self, f: &Vec3, r: Real, contacts: &[Contact]) -> (Real, Four<Contact>) {
         let (px, py) = self.periods();
-        // Candidates the line passes within touching distance of: (id, rho^2, centre z, reach).
-        let mut near: Few<(u32, Real, Real, Real)> = Few::new();
+        // Candidates the line passes within touching distance of: (entry, rho^2, reach).
+        let mut near: Few<(Entry, Real, Real)> = Few::new();
         let mut best = Real::NEG_INFINITY;
-        self.grid.for_each_below_line(f.x, f.y, f.z, r, |id| {
-            if contacts.iter().any(|c| c.obstacle == Obstacle::Sphere(id)) {
+        self.grid.for_each_below_line(f.x, f.y, f.z, r, |e| {
+            if contacts.iter().any(|c| c.obstacle == Obstacle::Sphere(e.id)) {
                 return best;
             }
-            let s = &self.spheres[id as usize];
-            let reach = s.radius + r;
-            let dx = min_image(s.center.x - f.x, px);
-            let dy = min_image(s.center.y - f.y, py);
+            let reach = e.r + r;
+            let dx = min_image(e.x - f.x, px);
+            let dy = min_image(e.y - f.y, py);
             let rho2 = dx * dx + dy * dy;
             let lim = reach * (1.0 + CONTACT_PREFILTER_REL);
             if rho2 > lim * lim {
                 return best;
             }
-            match fall_hit_height(dx, dy, s.center.z, reach) {
+            match fall_hit_height(dx, dy, e.z, reach) {
                 Some(z) if z <= f.z => best = best.max(z),
                 Some(_) => {
                     // The line enters it above `f`: only a sphere touched at `f` from its upper
                     // half (the fall goes into it) stops the fall right away.
-                    let dz = f.z - s.center.z;
+                    let dz = f.z - e.z;
                     let d2 = rho2 + dz * dz;
                     if dz >= 0.0 && d2 <= lim * lim {
                         best = best.max(f.z);
@@ -74,17 +74,17 @@ impl World<'_> {
                 }
                 None => {}
             }
-            near.push((id, rho2, s.center.z, reach));
+            near.push((*e, rho2, reach));
             best
         });
         let z = best.max(r);
         let at = Vec3::new(f.x, f.y, z);
         let mut hits = Four::new();
-        for &(id, rho2, cz, reach) in &near {
-            let dz = z - cz;
+        for (e, rho2, reach) in &near {
+            let dz = z - e.z;
             let lim = reach * (1.0 + CONTACT_PREFILTER_REL);
             if rho2 + dz * dz <= lim * lim {
-                let c = self.sphere_contact(id, self.image(id, &at), r);
+                let c = self.sphere_contact(e.id, e.r, self.image(e, &at), r);
                 if c.touches(&at, r) {
                     hits.push(c);
                 }

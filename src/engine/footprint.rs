@@ -12,8 +12,10 @@ use crate::packing::{BedGeometry, Sphere};
 pub struct EngineFootprint {
     /// The sphere records (`Sphere`, in drop order), which become the packing.
     pub spheres: u64,
-    /// The neighbour grid: every level's cells and the per-sphere links.
+    /// The neighbour grid's columns (what the box drives).
     pub grid: u64,
+    /// The neighbour grid's copies of the spheres (what the count drives).
+    pub grid_entries: u64,
     /// The running surface (the layer-height stop).
     pub surface: u64,
 }
@@ -23,10 +25,15 @@ pub fn footprint(bed: &BedGeometry) -> EngineFootprint {
     // The sphere vector is reserved for the job's count (its spare capacity is never
     // written, so it is not resident).
     let spheres = bed.spheres as f64 * std::mem::size_of::<Sphere>() as f64;
-    let grid =
-        grid::footprint_bytes(bed.lx, bed.ly, bed.d_min, bed.d_max, bed.spheres, bed.height_um);
+    let (grid, grid_entries) =
+        grid::footprint_bytes(bed.lx, bed.ly, bed.d_min, bed.d_max, bed.spheres);
     let surface = surface::footprint_bytes(bed.lx, bed.ly, bed.d_max, bed.spheres);
-    EngineFootprint { spheres: saturate(spheres), grid: saturate(grid), surface: saturate(surface) }
+    EngineFootprint {
+        spheres: saturate(spheres),
+        grid: saturate(grid),
+        grid_entries: saturate(grid_entries),
+        surface: saturate(surface),
+    }
 }
 
 /// `x` as bytes, saturating (a bed too large to count is too large to run).

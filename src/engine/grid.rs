@@ -1,65 +1,60 @@
 //! Neighbour search: a hierarchical grid (after MercuryDPM's HGrid).
 //!
-//! Level `k` has cubic-ish cells of edge at least `s_k = d_max / 2^k`; a sphere of diameter
-//! `d` lives in the finest level whose cell edge is at least `d`, so `k = floor(log2(d_max /
-//! d))`, clamped to the finest level (the one that still holds `d_min`). A query for a sphere
-//! of radius `r` looking for touching partners visits, on each level, only the cells within
-//! `r + R_k` of the query box (`R_k` the largest radius stored on that level): every cell holds
-//! O(1) spheres whatever the size ratio, so the cost of a query is proportional to the
-//! number of spheres that could touch, and O(1) per sphere on average as the bed grows. For
-//! a monodisperse bed it is a single uniform grid of cell `d`.
+//! Level `k` has square columns of side at least `s_k = d_max / 2^k`; a sphere of diameter
+//! `d` lives in the finest level whose side is at least `d`, so `k = floor(log2(d_max / d))`,
+//! clamped to the finest level (the one that still holds `d_min`). A query for a sphere of
+//! radius `r` looking for touching partners visits, on each level, only the columns within
+//! `r + R_k` of the query box (`R_k` the largest radius stored on that level), and in each
+//! column only the spheres whose centres lie within `r + R_k` of the box in height: the cost
+//! of a query is proportional to the number of spheres that could touch, and O(1) per sphere
+//! on average as the bed grows. For a monodisperse bed it is a single grid of columns of
+//! side `d`.
 //!
-//! Cells are singly linked lists (`head` per cell, `next` per sphere): four bytes a cell and
-//! four a sphere. Lateral indices wrap on a periodic bed and are clamped between walls. The
-//! grid stores ids only; callers keep the centres.
+//! **Layout.** A column is a vector of [`Entry`]s (centre, radius, id: 40 bytes) sorted by
+//! height. A query reads each column it visits as one contiguous run, from the top down to
+//! the lowest height that matters; the bed grows upwards, so an insertion is nearly always an
+//! append. The candidates of one descent were placed at random times, but they sit together
+//! in a few column tails, so the memory a query touches follows the bed's geometry, not the
+//! drop order. Lateral indices wrap on a periodic bed and are clamped between walls.
 //!
-//! **Memory follows the spheres, not the box.** A level's cells are stored one of two ways
-//! (`cells.rs`):
-//! - *dense*: an array of column tops (`nx * ny`) and whole layers of cell heads, growing
-//!   upwards with the bed: the fastest lookups, and for a bed that fills its box about one
-//!   cell per sphere;
-//! - *sparse*: a hash map from an occupied column to its occupied cells: a few tens of bytes
-//!   per occupied column whatever the box, a hash lookup per column visited.
+//! **Memory follows the spheres, not the box.** A level's columns are stored one of two ways
+//! (`columns.rs`):
+//! - *dense*: a vector of all `nx * ny` columns (32 bytes each: the vector and the column's
+//!   top height) allocated on the level's first insertion: the fastest lookups;
+//! - *sparse*: a hash map from an occupied column to its vector: a few tens of bytes per
+//!   occupied column whatever the box, a hash lookup per column visited.
 //!
-//! A level is dense when its `nx * ny` columns are at most [`DENSE_COLUMNS_PER_SPHERE`] per
-//! sphere the job will drop (or fewer than [`DENSE_COLUMNS_ALWAYS`]): a bed that reaches a
-//! fraction of a layer. A ten-sphere job on a 10 cm x 10 cm bed of 1 um spheres (`10^10`
-//! columns) is sparse and needs a few kilobytes. And since a dense level grows with the height
-//! of its highest sphere, not with its count, the dense cells of all levels together may not
-//! exceed [`DENSE_CELLS_PER_SPHERE`] per sphere (plus [`DENSE_CELLS_ALWAYS`]): a level that
-//! would pass the budget (a few fine spheres scattered up a tall bed of coarse ones) moves to a
-//! sparse store, keeping its lists. Neither choice changes a result: the descent does not
-//! depend on the order in which candidates are visited (docs/model.md 3.1).
+//! A level is dense when its columns are at most [`DENSE_COLUMNS_PER_SPHERE`] per sphere the
+//! job will drop, or fewer than [`DENSE_COLUMNS_ALWAYS`]. A ten-sphere job on a 10 cm x 10 cm
+//! bed of 1 um spheres (`10^10` columns) is sparse and needs a few kilobytes. Beyond the
+//! column vectors, memory is 40 bytes per sphere (and the vectors' growth slack) on either
+//! store. Neither choice changes a result: the descent does not depend on the order in which
+//! candidates are visited (docs/model.md 3.1).
 
 use super::EngineError;
-use super::cells::{Cells, Dense, EMPTY, Sparse};
+pub use super::columns::Entry;
+use super::columns::{Column, Columns, Dense, Sparse, capacity_hint};
 use crate::math::{Real, Vec3, det, floor_i64};
+use smallvec::SmallVec;
 
-/// A level is dense when it has at most this many columns per sphere the job will drop.
+/// A level is dense when it has at most this many columns per sphere the job will drop ...
 pub const DENSE_COLUMNS_PER_SPHERE: u128 = 4;
-/// ... or at most this many columns whatever the count (1 MB of column tops).
-pub const DENSE_COLUMNS_ALWAYS: u128 = 1 << 18;
-/// The dense cells of all levels may not exceed this many per sphere the job will drop ...
-pub const DENSE_CELLS_PER_SPHERE: u128 = 64;
-/// ... plus this many (4 MB of cell heads).
-pub const DENSE_CELLS_ALWAYS: u128 = 1 << 20;
-/// Cell indices along x and y are kept below this (a huge box gets wider cells), so that a
-/// column fits a 64-bit key.
+/// ... or at most this many columns whatever the count (2 MB of column vectors).
+pub const DENSE_COLUMNS_ALWAYS: u128 = 1 << 16;
+/// Column indices along x and y are kept below this (a huge box gets wider columns), so that
+/// a column fits a 64-bit key.
 const MAX_CELLS_PER_AXIS: f64 = (1u64 << 31) as f64;
-/// Layer indices are capped here before conversion to an integer (a query from `z = inf`).
-const MAX_LAYER: Real = i32::MAX as Real;
 
 #[derive(Clone, Debug)]
 struct Level {
-    /// Cell counts along x and y, `>= 1`; cell edges `cx = Lx / nx >= s_k`, `cy` likewise.
+    /// Column counts along x and y, `>= 1`; column sides `cx = Lx / nx >= s_k`, `cy` likewise.
     nx: usize,
     ny: usize,
     inv_cx: Real,
     inv_cy: Real,
-    /// Cell height along z (`s_k`), micrometres.
+    /// `s_k`, micrometres: the height of the bands in which a free-fall query descends.
     cz: Real,
-    inv_cz: Real,
-    cells: Cells,
+    columns: Columns,
     /// Largest radius stored on this level (0 while empty).
     r_max: Real,
     count: usize,
@@ -69,12 +64,10 @@ struct Level {
 #[derive(Clone, Debug)]
 pub struct HGrid {
     levels: Vec<Level>,
-    /// `next[id]`: the sphere after `id` in its cell's list.
-    next: Vec<u32>,
     d_max: Real,
     periodic: bool,
-    /// Dense cells all levels may hold together (see the module doc).
-    dense_budget: u128,
+    /// Spheres inserted (ids must arrive as 0, 1, 2, ...).
+    count: u32,
 }
 
 /// Lateral index range of a level for a coordinate interval, as up to two contiguous runs
@@ -118,252 +111,6 @@ macro_rules! for_columns {
     };
 }
 
-/// The runs of columns along x and y a query visits.
-type Runs = [(usize, usize); 2];
-
-/// The head of cell `(ix, iy, iz)` of a sparse level (`EMPTY` if none).
-#[inline(never)]
-fn sparse_head(s: &Sparse, ix: usize, iy: usize, iz: usize) -> u32 {
-    let Some(c) = s.column(ix, iy) else { return EMPTY };
-    c.cells.iter().find(|&&(z, _)| z as usize == iz).map_or(EMPTY, |&(_, h)| h)
-}
-
-/// [`HGrid::for_each_below_line`] on a sparse level of layer height `cz` (`level` is
-/// `(cz, 1 / cz, reach + R_k)`): every occupied cell of the columns, from the top layer
-/// down, until no lower layer can beat `best`.
-#[allow(clippy::too_many_arguments)]
-#[inline(never)]
-fn sparse_below_line(
-    s: &Sparse,
-    next: &[u32],
-    xs: Runs,
-    ys: Runs,
-    (cz, inv_cz, g): (Real, Real, Real),
-    z_from: Real,
-    best: &mut Real,
-    f: &mut dyn FnMut(u32) -> Real,
-) {
-    // The occupied cells of the columns, highest layer first.
-    let mut cells: Vec<(i32, u32)> = Vec::new();
-    for_columns!(xs, ys, |ix, iy| {
-        if let Some(c) = s.column(ix, iy) {
-            cells.extend_from_slice(&c.cells);
-        }
-    });
-    cells.sort_unstable_by_key(|c| std::cmp::Reverse(c.0));
-    let z_lim = (z_from + g) * inv_cz;
-    for (iz, head) in cells {
-        if (iz as Real) > z_lim {
-            continue;
-        }
-        // Every centre in this layer and below is below `(iz + 1) cz`: the dense loop stops
-        // here too (after the layer above, empty or not).
-        if (iz + 1) as Real * cz + g < *best {
-            break;
-        }
-        let mut id = head;
-        while id != EMPTY {
-            *best = best.max(f(id));
-            id = next[id as usize];
-        }
-    }
-}
-
-impl HGrid {
-    /// A grid for diameters in `[d_min, d_max]` (micrometres) over `lx x ly`, for a job that
-    /// will place about `spheres` spheres (it decides which levels are dense; any count is
-    /// correct, a close one is fastest).
-    pub fn new(lx: Real, ly: Real, d_min: Real, d_max: Real, periodic: bool, spheres: u64) -> Self {
-        let ratio = (d_max / d_min).max(1.0);
-        let n_levels = (det::log2(ratio).floor() as usize + 1).min(24);
-        let n = spheres as u128;
-        let levels = (0..n_levels)
-            .map(|k| {
-                let s = d_max / (1u64 << k) as Real;
-                let (nx, ny) = (level_cells(lx, s), level_cells(ly, s));
-                let cells = if dense_level(nx as u128 * ny as u128, spheres) {
-                    Cells::Dense(Dense { nx, layer: nx * ny, head: Vec::new(), top: Vec::new() })
-                } else {
-                    Cells::Sparse(Sparse::default())
-                };
-                Level {
-                    nx,
-                    ny,
-                    inv_cx: nx as Real / lx,
-                    inv_cy: ny as Real / ly,
-                    cz: s,
-                    inv_cz: 1.0 / s,
-                    cells,
-                    r_max: 0.0,
-                    count: 0,
-                }
-            })
-            .collect();
-        let dense_budget =
-            DENSE_CELLS_PER_SPHERE.saturating_mul(n).saturating_add(DENSE_CELLS_ALWAYS);
-        Self { levels, next: Vec::new(), d_max, periodic, dense_budget }
-    }
-
-    fn level_of(&self, radius: Real) -> usize {
-        let ratio = self.d_max / (2.0 * radius);
-        let k = if ratio <= 1.0 { 0 } else { det::log2(ratio).floor() as usize };
-        k.min(self.levels.len() - 1)
-    }
-
-    /// Inserts sphere `id` (ids must arrive as 0, 1, 2, ...) with centre `c` wrapped into the
-    /// domain and radius `radius`. Fails only when memory runs out.
-    pub fn insert(&mut self, id: u32, c: Vec3, radius: Real) -> Result<(), EngineError> {
-        debug_assert_eq!(id as usize, self.next.len());
-        let k = self.level_of(radius);
-        let l = &self.levels[k];
-        let ix = ((c.x * l.inv_cx).floor() as usize).min(l.nx - 1);
-        let iy = ((c.y * l.inv_cy).floor() as usize).min(l.ny - 1);
-        let iz = (c.z * l.inv_cz).floor().clamp(0.0, MAX_LAYER) as usize;
-        if let Cells::Dense(d) = &l.cells
-            && (iz >= d.layers() || d.top.is_empty())
-        {
-            // The cells this insertion will allocate, against the budget of all levels.
-            let layers = d.layers().max(iz + 1 + iz / 8);
-            let grown = d.cells_with(layers) - (d.head.len() + d.top.len()) as u128;
-            let held: u128 = self.levels.iter().map(|l| l.cells.dense_cells() as u128).sum();
-            if held + grown > self.dense_budget {
-                self.levels[k].cells.make_sparse()?;
-            }
-        }
-        let l = &mut self.levels[k];
-        l.cells.insert(ix, iy, iz, id, &mut self.next)?;
-        l.r_max = l.r_max.max(radius);
-        l.count += 1;
-        Ok(())
-    }
-
-    /// Calls `f(id)` for every sphere that could lie within `reach` (the falling radius) of
-    /// the box `[lo, hi]`: on each level, the box grows by `reach + R_k` and the cells it
-    /// overlaps are visited. Coordinates may stray outside the domain on a periodic bed.
-    pub fn for_each_near_box(&self, lo: Vec3, hi: Vec3, reach: Real, mut f: impl FnMut(u32)) {
-        let next = &self.next;
-        for l in &self.levels {
-            if l.count == 0 {
-                continue;
-            }
-            let g = reach + l.r_max;
-            let xs = axis_cells(lo.x - g, hi.x + g, l.inv_cx, l.nx, self.periodic);
-            let ys = axis_cells(lo.y - g, hi.y + g, l.inv_cy, l.ny, self.periodic);
-            let z0 = floor_i64((lo.z - g) * l.inv_cz).max(0) as usize;
-            let z1f = floor_i64(((hi.z + g) * l.inv_cz).min(MAX_LAYER));
-            if z1f < 0 {
-                continue;
-            }
-            // One loop for both stores, so that `f` has a single call site and inlines.
-            let z_cap = match &l.cells {
-                Cells::Dense(d) => d.layers().saturating_sub(1),
-                Cells::Sparse(_) => MAX_LAYER as usize,
-            };
-            let z1 = (z1f as usize).min(z_cap);
-            if z0 > z1 {
-                continue;
-            }
-            for_columns!(xs, ys, |ix, iy| {
-                let top = match &l.cells {
-                    Cells::Dense(d) => d.top[iy * d.nx + ix],
-                    Cells::Sparse(s) => s.column(ix, iy).map_or(-1, |c| c.top),
-                };
-                if top < z0 as i32 {
-                    continue;
-                }
-                for iz in z0..=z1.min(top as usize) {
-                    let mut id = match &l.cells {
-                        Cells::Dense(d) => d.head[iz * d.layer + iy * d.nx + ix],
-                        Cells::Sparse(s) => sparse_head(s, ix, iy, iz),
-                    };
-                    while id != EMPTY {
-                        f(id);
-                        id = next[id as usize];
-                    }
-                }
-            });
-        }
-    }
-
-    /// Free-fall query: visits the spheres whose centres lie within `reach + R_k` of the
-    /// vertical line through `(x, y)`, layer by layer from the top down, on every level.
-    /// `f(id)` returns the height of the best hit found so far (or `-inf`); a level stops
-    /// once no lower layer can beat it (`layer top + reach + R_k < best`).
-    /// Only layers that can hold a hit below `z_from` are visited.
-    pub fn for_each_below_line(
-        &self,
-        x: Real,
-        y: Real,
-        z_from: Real,
-        reach: Real,
-        mut f: impl FnMut(u32) -> Real,
-    ) {
-        let next = &self.next;
-        let mut best = Real::NEG_INFINITY;
-        for l in &self.levels {
-            if l.count == 0 {
-                continue;
-            }
-            let g = reach + l.r_max;
-            let xs = axis_cells(x - g, x + g, l.inv_cx, l.nx, self.periodic);
-            let ys = axis_cells(y - g, y + g, l.inv_cy, l.ny, self.periodic);
-            let d = match &l.cells {
-                Cells::Dense(d) => d,
-                Cells::Sparse(s) => {
-                    let level = (l.cz, l.inv_cz, g);
-                    sparse_below_line(s, next, xs, ys, level, z_from, &mut best, &mut f);
-                    continue;
-                }
-            };
-            let mut zt: i32 = -1;
-            for_columns!(xs, ys, |ix, iy| {
-                zt = zt.max(d.top[iy * d.nx + ix]);
-            });
-            let z_lim = (z_from + g) * l.inv_cz;
-            if z_lim < (zt as Real) {
-                zt = z_lim.floor() as i32;
-            }
-            let mut iz = zt;
-            while iz >= 0 {
-                // Every centre in layers below `iz` is below `iz * cz`: its hit is below
-                // `iz * cz + reach + R_k`.
-                for_columns!(xs, ys, |ix, iy| {
-                    let col = iy * d.nx + ix;
-                    if d.top[col] < iz {
-                        continue;
-                    }
-                    let mut id = d.head[iz as usize * d.layer + col];
-                    while id != EMPTY {
-                        best = best.max(f(id));
-                        id = next[id as usize];
-                    }
-                });
-                if (iz as Real) * l.cz + g < best {
-                    break;
-                }
-                iz -= 1;
-            }
-        }
-    }
-
-    /// Bytes held by the grid (for the benchmark's memory figure and the tests).
-    pub fn heap_bytes(&self) -> usize {
-        self.next.capacity() * 4 + self.levels.iter().map(|l| l.cells.heap_bytes()).sum::<usize>()
-    }
-
-    /// Whether level `k` stores its cells sparsely (tests).
-    #[cfg(test)]
-    fn is_sparse(&self, k: usize) -> bool {
-        matches!(self.levels[k].cells, Cells::Sparse(_))
-    }
-}
-
-/// Resident bytes, at most, that a sparse level holds per occupied column (there are at most
-/// as many as spheres): its hash-map slot (a 40-byte key and column, held twice while the
-/// table grows: 80), the control bytes of up to three tables (7) and, for a column of more
-/// than two occupied cells, its spilled list of cells (at most 16 per sphere).
-pub const SPARSE_COLUMN_BYTES: f64 = 112.0;
-
 /// Whether a level of `columns` columns is stored densely for a job of `spheres` spheres.
 fn dense_level(columns: u128, spheres: u64) -> bool {
     columns <= DENSE_COLUMNS_ALWAYS
@@ -375,47 +122,213 @@ fn level_cells(l: Real, s: Real) -> usize {
     (l / s).floor().clamp(1.0, MAX_CELLS_PER_AXIS) as usize
 }
 
-/// An upper bound of the bytes a grid over an `lx x ly` bed of diameters in `[d_min, d_max]`
-/// holds resident at its peak, before any is built (for the job's memory budget): four bytes
-/// of link per sphere; per dense level, the column tops and every layer of cell heads up to
-/// `height` (micrometres) with the eighth of growth slack that `insert` adds, as if the level
-/// were filled to the top, all dense levels together at most their budget of cells; and, if
-/// a level is sparse or may become so, [`SPARSE_COLUMN_BYTES`] per sphere. A `Vec`'s spare
-/// capacity is not counted: it is never written, so it takes no memory.
-pub fn footprint_bytes(
-    lx: Real,
-    ly: Real,
-    d_min: Real,
-    d_max: Real,
-    spheres: u64,
-    height: Real,
-) -> f64 {
+impl HGrid {
+    /// A grid for diameters in `[d_min, d_max]` (micrometres) over `lx x ly`, for a job that
+    /// will place about `spheres` spheres (it decides which levels are dense; any count is
+    /// correct, a close one is fastest).
+    pub fn new(lx: Real, ly: Real, d_min: Real, d_max: Real, periodic: bool, spheres: u64) -> Self {
+        let ratio = (d_max / d_min).max(1.0);
+        let n_levels = (det::log2(ratio).floor() as usize + 1).min(24);
+        let levels = (0..n_levels)
+            .map(|k| {
+                let s = d_max / (1u64 << k) as Real;
+                let (nx, ny) = (level_cells(lx, s), level_cells(ly, s));
+                let count = nx as u128 * ny as u128;
+                let columns = if dense_level(count, spheres) {
+                    let hint = capacity_hint(spheres, count);
+                    Columns::Dense(Dense { nx, count: nx * ny, hint, ..Dense::default() })
+                } else {
+                    Columns::Sparse(Sparse::default())
+                };
+                Level {
+                    nx,
+                    ny,
+                    inv_cx: nx as Real / lx,
+                    inv_cy: ny as Real / ly,
+                    cz: s,
+                    columns,
+                    r_max: 0.0,
+                    count: 0,
+                }
+            })
+            .collect();
+        Self { levels, d_max, periodic, count: 0 }
+    }
+
+    fn level_of(&self, radius: Real) -> usize {
+        let ratio = self.d_max / (2.0 * radius);
+        let k = if ratio <= 1.0 { 0 } else { det::log2(ratio).floor() as usize };
+        k.min(self.levels.len() - 1)
+    }
+
+    /// Inserts sphere `id` (ids must arrive as 0, 1, 2, ...) with centre `c` wrapped into the
+    /// domain and radius `radius`. Fails only when memory runs out.
+    pub fn insert(&mut self, id: u32, c: Vec3, radius: Real) -> Result<(), EngineError> {
+        debug_assert_eq!(id, self.count);
+        let k = self.level_of(radius);
+        let l = &mut self.levels[k];
+        let ix = ((c.x * l.inv_cx).floor() as usize).min(l.nx - 1);
+        let iy = ((c.y * l.inv_cy).floor() as usize).min(l.ny - 1);
+        l.columns.insert(ix, iy, Entry { x: c.x, y: c.y, z: c.z, r: radius, id })?;
+        l.r_max = l.r_max.max(radius);
+        l.count += 1;
+        self.count += 1;
+        Ok(())
+    }
+
+    /// Calls `f` with every sphere that could lie within `reach` (the falling radius) of the
+    /// box `[lo, hi]`: on each level, the box grows by `reach + R_k`; the columns it overlaps
+    /// are visited, and in each the entries within its height. Coordinates may stray outside
+    /// the domain on a periodic bed.
+    #[inline]
+    pub fn for_each_near_box(&self, lo: Vec3, hi: Vec3, reach: Real, mut f: impl FnMut(&Entry)) {
+        for l in &self.levels {
+            if l.count == 0 {
+                continue;
+            }
+            let g = reach + l.r_max;
+            let xs = axis_cells(lo.x - g, hi.x + g, l.inv_cx, l.nx, self.periodic);
+            let ys = axis_cells(lo.y - g, hi.y + g, l.inv_cy, l.ny, self.periodic);
+            let (z0, z1) = (lo.z - g, hi.z + g);
+            // One loop for both stores, so that `f` has a single call site and inlines.
+            for_columns!(xs, ys, |ix, iy| {
+                let col: &[Entry] = match &l.columns {
+                    Columns::Dense(d) => {
+                        let i = iy * d.nx + ix;
+                        if d.top[i] < z0 {
+                            continue;
+                        }
+                        &d.columns[i]
+                    }
+                    Columns::Sparse(s) => match s.column(ix, iy) {
+                        Some(c) => c,
+                        None => continue,
+                    },
+                };
+                // The entries with `z0 <= z <= z1`, highest first.
+                let mut i = col.len();
+                while i > 0 && col[i - 1].z > z1 {
+                    i -= 1;
+                }
+                while i > 0 {
+                    let e = &col[i - 1];
+                    if e.z < z0 {
+                        break;
+                    }
+                    f(e);
+                    i -= 1;
+                }
+            });
+        }
+    }
+
+    /// Free-fall query: visits the spheres whose centres lie within `reach + R_k` of the
+    /// vertical line through `(x, y)`, from the top down, on every level. `f` returns the
+    /// height of the best hit found so far (or `-inf`); a level stops once no lower sphere
+    /// can beat it (its centre plus `reach + R_k` below the best). Only spheres that can
+    /// be hit below `z_from` are visited.
+    pub fn for_each_below_line(
+        &self,
+        x: Real,
+        y: Real,
+        z_from: Real,
+        reach: Real,
+        mut f: impl FnMut(&Entry) -> Real,
+    ) {
+        let mut best = Real::NEG_INFINITY;
+        for l in &self.levels {
+            if l.count == 0 {
+                continue;
+            }
+            let g = reach + l.r_max;
+            let xs = axis_cells(x - g, x + g, l.inv_cx, l.nx, self.periodic);
+            let ys = axis_cells(y - g, y + g, l.inv_cy, l.ny, self.periodic);
+            let z_lim = z_from + g;
+            // The columns near the line, each with a cursor below `z_lim`.
+            let mut cursors: SmallVec<[(&[Entry], usize); 16]> = SmallVec::new();
+            for_columns!(xs, ys, |ix, iy| {
+                let col: &Column = match &l.columns {
+                    Columns::Dense(d) => &d.columns[iy * d.nx + ix],
+                    Columns::Sparse(s) => match s.column(ix, iy) {
+                        Some(c) => c,
+                        None => continue,
+                    },
+                };
+                let mut i = col.len();
+                while i > 0 && col[i - 1].z > z_lim {
+                    i -= 1;
+                }
+                if i > 0 {
+                    cursors.push((col.as_slice(), i));
+                }
+            });
+            // Down in bands of the level's side: after each band, stop when every centre
+            // left is too low to beat the best hit.
+            while let Some(zt) =
+                cursors.iter().filter(|c| c.1 > 0).map(|c| c.0[c.1 - 1].z).reduce(Real::max)
+            {
+                let band_lo = zt - l.cz;
+                for (col, i) in cursors.iter_mut() {
+                    while *i > 0 && col[*i - 1].z > band_lo {
+                        best = best.max(f(&col[*i - 1]));
+                        *i -= 1;
+                    }
+                }
+                if band_lo + g < best {
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Bytes held by the grid (for the benchmark's memory figure and the tests).
+    pub fn heap_bytes(&self) -> usize {
+        self.levels.capacity() * std::mem::size_of::<Level>()
+            + self.levels.iter().map(|l| l.columns.heap_bytes()).sum::<usize>()
+    }
+
+    /// Whether level `k` stores its columns sparsely (tests).
+    #[cfg(test)]
+    fn is_sparse(&self, k: usize) -> bool {
+        matches!(self.levels[k].columns, Columns::Sparse(_))
+    }
+}
+
+/// Resident bytes, at most, per sphere beyond a dense level's column vectors: its 40-byte
+/// entry in a column sized half as much again as its share and two more (`capacity_hint`),
+/// and the allocator's header of a column of one or two.
+pub const ENTRY_BYTES: f64 = 96.0;
+/// Resident bytes, at most, that a sparse level holds per occupied column (there are at most
+/// as many as spheres): its hash-map slot (an 8-byte key and a 24-byte vector, held twice
+/// while the table grows: 64) and the control bytes of up to three tables (7).
+pub const SPARSE_COLUMN_BYTES: f64 = 72.0;
+
+/// Upper bounds of the bytes a grid over an `lx x ly` bed of diameters in `[d_min, d_max]`
+/// holds resident at its peak, before any is built (for the job's memory budget), as
+/// `(columns, entries)`: the columns are what the box drives, 32 bytes a column of every
+/// dense level (its vector and its top height) and, if a level is sparse,
+/// [`SPARSE_COLUMN_BYTES`] per sphere; the entries are what the count drives,
+/// [`ENTRY_BYTES`] per sphere. The bed's height does not enter: the columns hold spheres, not
+/// layers.
+pub fn footprint_bytes(lx: Real, ly: Real, d_min: Real, d_max: Real, spheres: u64) -> (f64, f64) {
     let ratio = (d_max / d_min).max(1.0);
     let n_levels = (det::log2(ratio).floor() as usize + 1).min(24);
-    let mut dense_cells = 0.0;
+    let n = spheres as f64;
+    let mut bytes = 0.0;
     let mut sparse = false;
     for k in 0..n_levels {
         let s = d_max / (1u64 << k) as Real;
         let (nx, ny) = (level_cells(lx, s), level_cells(ly, s));
         if dense_level(nx as u128 * ny as u128, spheres) {
-            let cols = nx as f64 * ny as f64;
-            let layers = (height / s).floor() + 2.0;
-            dense_cells += cols + cols * layers * 1.125;
+            bytes += 32.0 * nx as f64 * ny as f64;
         } else {
             sparse = true;
         }
     }
-    let budget = DENSE_CELLS_PER_SPHERE as f64 * spheres as f64 + DENSE_CELLS_ALWAYS as f64;
-    if dense_cells > budget {
-        // A level that would pass the budget turns sparse instead of growing.
-        dense_cells = budget;
-        sparse = true;
-    }
-    let mut bytes = 4.0 * spheres as f64 + 4.0 * dense_cells;
     if sparse {
-        bytes += SPARSE_COLUMN_BYTES * spheres as f64;
+        bytes += SPARSE_COLUMN_BYTES * n;
     }
-    bytes
+    (bytes, ENTRY_BYTES * n)
 }
 
 #[cfg(test)]
@@ -431,10 +344,10 @@ mod tests {
     #[test]
     fn sparse_and_dense_levels_visit_the_same_spheres() {
         // 200 spheres of diameters 1 to 4 in a 60 x 60 x 2 patch at the corner of a periodic
-        // 1100 x 1100 box, stored once densely (a job of 400,000 spheres) and once sparsely
+        // 600 x 600 box, stored once densely (a job of 100,000 spheres) and once sparsely
         // (a job of ten) on its two finer levels (more than DENSE_COLUMNS_ALWAYS columns).
-        let (l, patch, n) = (1100.0, 60.0, 200);
-        let mut dense = HGrid::new(l, l, 1.0, 4.0, true, 400_000);
+        let (l, patch, n) = (600.0, 60.0, 200);
+        let mut dense = HGrid::new(l, l, 1.0, 4.0, true, 100_000);
         let mut sparse = HGrid::new(l, l, 1.0, 4.0, true, 10);
         assert!((0..3).all(|k| !dense.is_sparse(k)));
         assert!(!sparse.is_sparse(0) && sparse.is_sparse(1) && sparse.is_sparse(2));
@@ -451,18 +364,18 @@ mod tests {
                 Vec3::new(lcg(&mut st) * patch - 5.0, lcg(&mut st) * patch, lcg(&mut st) * 20.0);
             let hi = lo + Vec3::new(3.0, 2.0, 4.0);
             let (mut a, mut b) = (vec![], vec![]);
-            dense.for_each_near_box(lo, hi, 1.0, |id| a.push(id));
-            sparse.for_each_near_box(lo, hi, 1.0, |id| b.push(id));
+            dense.for_each_near_box(lo, hi, 1.0, |e| a.push(e.id));
+            sparse.for_each_near_box(lo, hi, 1.0, |e| b.push(e.id));
             a.sort();
             b.sort();
             assert_eq!(a, b);
             let (mut a, mut b) = (vec![], vec![]);
-            dense.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |id| {
-                a.push(id);
+            dense.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |e| {
+                a.push(e.id);
                 Real::NEG_INFINITY
             });
-            sparse.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |id| {
-                b.push(id);
+            sparse.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |e| {
+                b.push(e.id);
                 Real::NEG_INFINITY
             });
             a.sort();
@@ -470,24 +383,6 @@ mod tests {
             assert_eq!(a, b);
         }
         assert!(sparse.heap_bytes() < dense.heap_bytes());
-    }
-
-    #[test]
-    fn a_dense_level_over_its_budget_turns_sparse_and_keeps_its_spheres() {
-        // Budget: 64 cells per sphere of a ten-sphere job plus DENSE_CELLS_ALWAYS; a sphere
-        // high up a 300 x 300 box of cell 1 would need more layers than that.
-        let mut g = HGrid::new(300.0, 300.0, 1.0, 1.0, true, 10);
-        assert!(!g.is_sparse(0));
-        g.insert(0, Vec3::new(5.0, 5.0, 0.5), 0.5).unwrap();
-        assert!(!g.is_sparse(0));
-        g.insert(1, Vec3::new(5.2, 5.0, 80.0), 0.5).unwrap();
-        assert!(g.is_sparse(0));
-        let mut seen = vec![];
-        g.for_each_near_box(Vec3::new(5.0, 5.0, 0.0), Vec3::new(5.0, 5.0, 81.0), 0.5, |id| {
-            seen.push(id)
-        });
-        seen.sort();
-        assert_eq!(seen, vec![0, 1]);
     }
 
     #[test]
@@ -524,14 +419,14 @@ mod tests {
         }
         let mut seen = vec![];
         // A box around x = 0 (the seam) reaches both the big sphere and the small one at 39.5.
-        g.for_each_near_box(Vec3::new(-0.1, 0.0, 0.0), Vec3::new(0.1, 21.0, 5.0), 0.5, |id| {
-            seen.push(id)
+        g.for_each_near_box(Vec3::new(-0.1, 0.0, 0.0), Vec3::new(0.1, 21.0, 5.0), 0.5, |e| {
+            seen.push(e.id)
         });
         seen.sort();
         assert_eq!(seen, vec![0, 1]);
         let mut hits = vec![];
-        g.for_each_below_line(20.0, 20.0, Real::INFINITY, 0.5, |id| {
-            hits.push(id);
+        g.for_each_below_line(20.0, 20.0, Real::INFINITY, 0.5, |e| {
+            hits.push(e.id);
             30.0
         });
         assert_eq!(hits, vec![2]);

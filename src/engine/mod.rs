@@ -1,8 +1,8 @@
 //! The deposition engine (docs/model.md 2-4): drops spheres one at a time and moves each, in
 //! closed form, event to event, until it rests or sticks.
 //!
-//! - `grid`: the hierarchical neighbour grid, its levels stored by `cells` densely or
-//!   sparsely (memory that follows the spheres, not the box);
+//! - `grid`: the hierarchical neighbour grid, its levels' columns stored by `columns`
+//!   densely or sparsely (memory that follows the spheres, not the box);
 //! - `memory`: fallible allocation ([`EngineError::OutOfMemory`]);
 //! - `contact`: contacts and the choice of motion (docs/model.md 3.1);
 //! - `path`: arcs, free fall and their event functions (docs/model.md 3.2);
@@ -16,7 +16,7 @@
 //!   equations.
 
 mod arc_events;
-mod cells;
+mod columns;
 mod contact;
 mod descent;
 mod fall;
@@ -192,9 +192,8 @@ pub fn deposit_with_stats(
         };
         let r = d / 2.0;
         let mut ties = TieBreakRng::new(seed, placed);
-        let settled =
-            World { spheres: &spheres, grid: &grid, lx, ly, boundary: spec.boundary, adhesion }
-                .descend(r, x0, y0, &mut ties);
+        let settled = World { grid: &grid, lx, ly, boundary: spec.boundary, adhesion }
+            .descend(r, x0, y0, &mut ties);
         stats.events += settled.events as u64;
         stats.anomalies += settled.anomaly as u64;
         stats.tie_breaks += ties.draws() as u64;
@@ -202,14 +201,13 @@ pub fn deposit_with_stats(
         let c = settled.center;
         // Coordination: every pair is counted once, when its later sphere is placed.
         let mut touching: Vec<u32> = Vec::new();
-        grid.for_each_near_box(c, c, r * (1.0 + 2.0 * COORDINATION_GAP_REL), |j| {
-            let s = &spheres[j as usize];
-            let dx = min_image(s.center.x - c.x, px);
-            let dy = min_image(s.center.y - c.y, py);
-            let dz = s.center.z - c.z;
-            let gap = (dx * dx + dy * dy + dz * dz).sqrt() - (s.radius + r);
-            if gap < COORDINATION_GAP_REL * 2.0 * s.radius.min(r) {
-                touching.push(j);
+        grid.for_each_near_box(c, c, r * (1.0 + 2.0 * COORDINATION_GAP_REL), |e| {
+            let dx = min_image(e.x - c.x, px);
+            let dy = min_image(e.y - c.y, py);
+            let dz = e.z - c.z;
+            let gap = (dx * dx + dy * dy + dz * dz).sqrt() - (e.r + r);
+            if gap < COORDINATION_GAP_REL * 2.0 * e.r.min(r) {
+                touching.push(e.id);
             }
         });
         for &j in &touching {
@@ -233,6 +231,9 @@ pub fn deposit_with_stats(
     stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>()
         + grid.heap_bytes()
         + surface.heap_bytes();
+    // Freed before the checker builds its own grid, so that a debug build peaks no higher.
+    drop(grid);
+    drop(surface);
     let packing = Packing { lx, ly, boundary: spec.boundary, spheres };
     #[cfg(debug_assertions)]
     if let Err(e) = validate_packing(&packing, spec.adhesion.as_ref()) {

@@ -61,7 +61,8 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
             err(format!("outside the domain: {:?}", s.center));
         }
         // Overlaps with earlier spheres.
-        grid.for_each_near_box(s.center, s.center, r, |j| {
+        grid.for_each_near_box(s.center, s.center, r, |e| {
+            let j = e.id;
             let d = rel(i, j as usize).norm();
             let reach = r + p.spheres[j as usize].radius;
             if d < reach * (1.0 - OVERLAP_REL) {

@@ -107,7 +107,7 @@ fn the_footprint_bounds_the_engine_heap_dense_and_sparse() {
         let (p, stats) = deposit_with_stats(&spec, 1, None, &mut NoObserver).unwrap();
         let records = (p.spheres.capacity() * std::mem::size_of::<powderbed::Sphere>()) as f64;
         let measured = stats.heap_bytes as f64 - records;
-        let estimate = (e.grid + e.surface) as f64;
+        let estimate = (e.grid + e.grid_entries + e.surface) as f64;
         eprintln!("grid+surface: estimate {estimate:.0}, measured {measured:.0}: {job:.70}");
         if estimate < measured || estimate > factor * measured {
             bad.push(format!("estimate {estimate}, measured {measured}: {job}"));
