@@ -43,6 +43,12 @@ pub const OVERLAP_REL: Real = 1e-9;
 /// and must not flag round-off as a missing support.
 pub const SUPPORT_TOUCH_REL: Real = 1e3 * CONTACT_REL;
 
+/// An event function `a cos t + b sin t + c` is taken to stay positive on an interval only
+/// when it exceeds `MISS_MARGIN sqrt(a^2 + b^2)` at both ends (`Trig::misses_before`): seven
+/// orders of magnitude above the round-off of evaluating it, so the cheap test never rejects
+/// a root the exact solver would find.
+pub const MISS_MARGIN: Real = 1e-9;
+
 /// Below this speed (`|v|` per unit weight, dimensionless: 1 is free fall) a chosen motion
 /// is rest (docs/model.md 3.1). `v` of a resting set is a sum of unit normals weighted by
 /// reactions of order 1, so its round-off is about `1e-16`; `1e-9` separates that from any

@@ -12,6 +12,7 @@ use super::descent::{End, Falling, Few, Four, Step, World, insert_contact};
 use super::path::{Arc, Trig};
 use crate::math::{
     CONTACT_PREFILTER_REL, CONTACT_REL, ENTRY_COS_EPS, EVENT_ANGLE_EPS, Real, VALIDITY_EPS, Vec3,
+    det,
 };
 use crate::packing::{Boundary, RestKind};
 use smallvec::SmallVec;
@@ -206,7 +207,10 @@ impl World<'_> {
     ) -> Four<Contact> {
         let r = s.r;
         let mut missing: Four<Contact> = Four::new();
-        let (lo, hi) = arc.bounds(ev.horizon());
+        // The horizon can only shrink during the scan: a root past the first one is no event.
+        let t0 = ev.horizon();
+        let (c0, s0) = (det::cos(t0), det::sin(t0));
+        let (lo, hi) = arc.bounds_with(t0, c0, s0);
         self.grid.for_each_near_box(lo, hi, r, |e| {
             let id = e.id;
             let c = self.image(e, &arc.p);
@@ -234,7 +238,8 @@ impl World<'_> {
                     return;
                 }
             }
-            let mut root = g.first_descent_root(ev.horizon());
+            let mut root =
+                if g.misses_before(t0, c0, s0) { None } else { g.first_descent_root(ev.horizon()) };
             if root.is_none() && g.a + g.c < 0.0 {
                 // Touched at the start from just inside, the gap never opening: it is entered
                 // where the overlap reaches half the contact tolerance (`g = -CONTACT_REL

@@ -76,6 +76,10 @@ fn axis_cells(lo: Real, hi: Real, inv_c: Real, n: usize, periodic: bool) -> [(us
     let a = floor_i64(lo * inv_c);
     let b = floor_i64(hi * inv_c);
     let n_i = n as i64;
+    if a >= 0 && b < n_i {
+        // Inside the domain: one run, periodic or not (the common case).
+        return [(a as usize, b as usize + 1), (0, 0)];
+    }
     if periodic {
         if b - a + 1 >= n_i {
             return [(0, n), (0, 0)];

@@ -7,7 +7,7 @@
 //! centre plane. Every event along it (a gap closing, the floor, a wall, a support's
 //! reaction reaching `-Bo`) is a root of `g(t) = a cos t + b sin t + c`, solved exactly.
 
-use crate::math::{EVENT_ANGLE_EPS, LEVEL_START_EPS, Real, Vec3, det, wrap_angle};
+use crate::math::{EVENT_ANGLE_EPS, LEVEL_START_EPS, MISS_MARGIN, Real, Vec3, det, wrap_angle};
 use std::f64::consts::PI;
 #[cfg(test)]
 use std::f64::consts::TAU;
@@ -47,6 +47,24 @@ impl Trig {
         let phi = det::atan2(self.b, self.a);
         let t = wrap_angle(phi + det::acos(x));
         (t > EVENT_ANGLE_EPS && t <= t_max).then_some(t)
+    }
+
+    /// Whether `g` certainly has no down-crossing in `(0, t]` (`cos_t`, `sin_t` its cosine and
+    /// sine): positive at both ends, by a margin far above round-off, with its minimum (the
+    /// angle of `-(a, b)`) outside `[0, t]`. Then `g` is positive all along `[0, t]`. A cheap
+    /// test of a few products and a square root that spares [`Self::first_descent_root`] its
+    /// `atan2` and `acos` for most candidates; when it cannot decide, it says `false`.
+    #[inline]
+    pub fn misses_before(&self, t: Real, cos_t: Real, sin_t: Real) -> bool {
+        let r = (self.a * self.a + self.b * self.b).sqrt();
+        // Far above the round-off of the sums below (about 1e-16 r), far below any gap that
+        // matters. Near the minimum `g` is flat: an end whose value clears `m` is at least
+        // `sqrt(2 m / r)` (4e-5 rad) from the minimum's angle, so the angle test below can
+        // not be fooled by the last bits either.
+        let m = MISS_MARGIN * r;
+        let g0 = self.a + self.c;
+        let g1 = self.a * cos_t + self.b * sin_t + self.c;
+        g0 > m && g1 > m && r > 0.0 && !angle_within(-self.a / r, -self.b / r, t, cos_t)
     }
 
     /// Like [`Self::first_descent_root`], but a function already at zero (within `tol`) and
@@ -152,10 +170,15 @@ impl Arc {
     }
 
     /// Axis-aligned bounds of the arc over `t in [0, t_end]`.
+    #[cfg(test)]
     pub fn bounds(&self, t_end: Real) -> (Vec3, Vec3) {
+        self.bounds_with(t_end, det::cos(t_end), det::sin(t_end))
+    }
+
+    /// [`Self::bounds`] given `c1 = cos t_end` and `s1 = sin t_end`.
+    pub fn bounds_with(&self, t_end: Real, c1: Real, s1: Real) -> (Vec3, Vec3) {
         let mut lo = Vec3::zeros();
         let mut hi = Vec3::zeros();
-        let (c1, s1) = (det::cos(t_end), det::sin(t_end));
         for i in 0..3 {
             let (a, b) = (self.e1[i], self.e2[i]);
             let x0 = a;
