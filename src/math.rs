@@ -139,6 +139,14 @@ pub fn min_image(d: Real, l: Real) -> Real {
     d
 }
 
+/// The larger of two numbers that are not NaN, as one `maxsd`: `f64::max`'s handling of
+/// NaN costs several instructions in the innermost loops. Equal operands (`-0` and `0`
+/// included) give `b`.
+#[inline]
+pub fn max2(a: Real, b: Real) -> Real {
+    if a > b { a } else { b }
+}
+
 /// `floor(x)` as an integer, exact for `|x| < 2^52`, without the library call that `f64::floor`
 /// becomes on baseline x86-64.
 #[inline]

@@ -12,7 +12,7 @@ use super::descent::{End, Falling, Few, Four, Step, World, insert_contact};
 use super::path::{Arc, Trig};
 use crate::math::{
     CONTACT_PREFILTER_REL, CONTACT_REL, ENTRY_COS_EPS, EVENT_ANGLE_EPS, Real, VALIDITY_EPS, Vec3,
-    det,
+    det, max2, min_image,
 };
 use crate::packing::{Boundary, RestKind};
 use smallvec::SmallVec;
@@ -30,12 +30,23 @@ enum Event {
 struct ArcEvents {
     /// The earliest event parameter so far (the arc's lowest point before any), radians.
     t_end: Real,
+    /// The cosine and sine of `t_end + 2 EVENT_ANGLE_EPS`, a hair past the horizon, to the
+    /// accuracy of the cheap tests (`Trig::misses_before`).
+    cs_past: (Real, Real),
     found: Four<(Real, Event)>,
 }
 
+/// `(cos, sin)` of an angle turned by `2 EVENT_ANGLE_EPS` (to first order: the error,
+/// `2e-18`, is far below the cheap tests' margin).
+#[inline]
+fn past((c, s): (Real, Real)) -> (Real, Real) {
+    let d = 2.0 * EVENT_ANGLE_EPS;
+    (c - d * s, s + d * c)
+}
+
 impl ArcEvents {
-    fn new(t_low: Real) -> Self {
-        Self { t_end: t_low, found: Four::new() }
+    fn new(arc: &Arc) -> Self {
+        Self { t_end: arc.t_low, cs_past: past(arc.cs_low), found: Four::new() }
     }
 
     /// Only roots up to here can be (or be applied with) the first event.
@@ -44,8 +55,19 @@ impl ArcEvents {
         self.t_end + EVENT_ANGLE_EPS
     }
 
-    fn offer(&mut self, t: Real, e: Event) {
-        self.t_end = self.t_end.min(t);
+    /// Whether `g` certainly has no down-crossing up to the horizon.
+    #[inline]
+    fn misses(&self, g: &Trig) -> bool {
+        let (c, s) = self.cs_past;
+        g.misses_before(self.t_end + 2.0 * EVENT_ANGLE_EPS, c, s)
+    }
+
+    /// Offers the event `e` at `t` (`cs` its cosine and sine, from [`Trig::first_descent`]).
+    fn offer(&mut self, (t, c, s): (Real, Real, Real), e: Event) {
+        if t < self.t_end {
+            self.t_end = t;
+            self.cs_past = past((c, s));
+        }
         self.found.push((t, e));
     }
 }
@@ -94,7 +116,7 @@ impl World<'_> {
             return ControlFlow::Continue(());
         }
 
-        let mut ev = ArcEvents::new(arc.t_low);
+        let mut ev = ArcEvents::new(&arc);
         if self.release_events(s, ch, &arc, &mut ev) {
             return ControlFlow::Continue(());
         }
@@ -161,13 +183,13 @@ impl World<'_> {
         for (k, lam) in reactions_along(ch, &s.contacts, arc).into_iter().enumerate() {
             let i = ch.members[k];
             let g = Trig { c: lam.c + s.contacts[i].bond, ..lam };
-            match g.first_descent_or_now(ev.horizon(), VALIDITY_EPS) {
-                Some(0.0) => {
-                    s.released.push(s.contacts[i].obstacle);
-                    immediate = true;
-                }
-                Some(t) => ev.offer(t, Event::Release(s.contacts[i].obstacle)),
-                None => {}
+            if g.released_now(VALIDITY_EPS) {
+                s.released.push(s.contacts[i].obstacle);
+                immediate = true;
+            } else if !ev.misses(&g)
+                && let Some(root) = g.first_descent(ev.horizon())
+            {
+                ev.offer(root, Event::Release(s.contacts[i].obstacle));
             }
         }
         immediate
@@ -180,9 +202,9 @@ impl World<'_> {
                 return;
             }
             if let Shape::Plane { n, off } = p.shape
-                && let Some(t) = arc.plane_gap(&n, off).first_descent_root(ev.horizon())
+                && let Some(root) = arc.plane_gap(&n, off).first_descent(ev.horizon())
             {
-                ev.offer(t, Event::Hit(p));
+                ev.offer(root, Event::Hit(p));
             }
         };
         offer(Self::floor(r));
@@ -207,17 +229,30 @@ impl World<'_> {
     ) -> Four<Contact> {
         let r = s.r;
         let mut missing: Four<Contact> = Four::new();
-        // The horizon can only shrink during the scan: a root past the first one is no event.
         let t0 = ev.horizon();
-        let (c0, s0) = (det::cos(t0), det::sin(t0));
-        let (lo, hi) = arc.bounds_with(t0, c0, s0);
+        let (lo, hi) = arc.bounds_with(t0, det::cos(t0), det::sin(t0));
+        let (px, py) = self.periods();
+        let p = arc.p;
         self.grid.for_each_near_box(lo, hi, r, |e| {
             let id = e.id;
-            let c = self.image(e, &arc.p);
             let reach = e.r + r;
-            let w2 = (c - arc.p).norm_squared();
+            let reach2 = reach * reach;
+            // The box test axis by axis, each axis able to reject alone (a sum of squares
+            // only grows), then the exact sum in its own order; then the sphere around the
+            // circle. The same decisions as `box_distance_squared` and the sphere test.
+            let cx = p.x + min_image(e.x - p.x, px);
+            let cy = p.y + min_image(e.y - p.y, py);
+            // (`max2` instead of `max`: only the squares below are used, so the sign of a
+            // zero cannot matter.)
+            let ex = max2(max2(lo.x - cx, cx - hi.x), 0.0);
+            let ey = max2(max2(lo.y - cy, cy - hi.y), 0.0);
+            let ez = max2(max2(lo.z - e.z, e.z - hi.z), 0.0);
+            if ex * ex + ey * ey + ez * ez > reach2 {
+                return;
+            }
+            let c = Vec3::new(cx, cy, e.z);
             let lim = arc.rho + reach;
-            if w2 > lim * lim || box_distance_squared(&c, &lo, &hi) > reach * reach {
+            if (c - p).norm_squared() > lim * lim {
                 return;
             }
             if members.contains(&Obstacle::Sphere(id)) {
@@ -238,17 +273,18 @@ impl World<'_> {
                     return;
                 }
             }
-            let mut root =
-                if g.misses_before(t0, c0, s0) { None } else { g.first_descent_root(ev.horizon()) };
+            // The horizon only shrinks during the scan, as events are found; the cheap test
+            // spares most candidates without a root before it the exact solver's trigonometry.
+            let mut root = if ev.misses(&g) { None } else { g.first_descent(ev.horizon()) };
             if root.is_none() && g.a + g.c < 0.0 {
                 // Touched at the start from just inside, the gap never opening: it is entered
                 // where the overlap reaches half the contact tolerance (`g = -CONTACT_REL
                 // reach^2`, a gap of `-CONTACT_REL reach / 2`).
                 let band = CONTACT_REL * reach * reach;
-                root = Trig { c: g.c + band, ..g }.first_descent_root(ev.horizon());
+                root = Trig { c: g.c + band, ..g }.first_descent(ev.horizon());
             }
-            if let Some(t) = root {
-                ev.offer(t, Event::Hit(self.sphere_contact(id, e.r, c, r)));
+            if let Some(root) = root {
+                ev.offer(root, Event::Hit(self.sphere_contact(id, e.r, c, r)));
             }
         });
         missing
@@ -335,15 +371,4 @@ fn reactions_along(ch: &Choice, contacts: &[Contact], arc: &Arc) -> SmallVec<[Tr
         }
         _ => SmallVec::new(),
     }
-}
-
-/// Squared distance from `c` to the box `[lo, hi]` (0 inside).
-#[inline]
-fn box_distance_squared(c: &Vec3, lo: &Vec3, hi: &Vec3) -> Real {
-    let mut d2 = 0.0;
-    for i in 0..3 {
-        let e = (lo[i] - c[i]).max(c[i] - hi[i]).max(0.0);
-        d2 += e * e;
-    }
-    d2
 }

@@ -6,7 +6,7 @@ use super::descent::{Falling, Few, Four, Step, World, insert_contact};
 use super::grid::Entry;
 use super::path::fall_hit_height;
 use crate::math::{
-    CONTACT_PREFILTER_REL, CONTACT_REL, DEAD_ON_TOP_REL, Real, Vec3, det, min_image,
+    CONTACT_PREFILTER_REL, CONTACT_REL, DEAD_ON_TOP_REL, Real, Vec3, det, max2, min_image,
 };
 use crate::rng::TieBreakRng;
 
@@ -60,14 +60,14 @@ impl World<'_> {
                 return best;
             }
             match fall_hit_height(dx, dy, e.z, reach) {
-                Some(z) if z <= f.z => best = best.max(z),
+                Some(z) if z <= f.z => best = max2(best, z),
                 Some(_) => {
                     // The line enters it above `f`: only a sphere touched at `f` from its upper
                     // half (the fall goes into it) stops the fall right away.
                     let dz = f.z - e.z;
                     let d2 = rho2 + dz * dz;
                     if dz >= 0.0 && d2 <= lim * lim {
-                        best = best.max(f.z);
+                        best = max2(best, f.z);
                     } else {
                         return best;
                     }

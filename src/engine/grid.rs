@@ -34,7 +34,7 @@
 use super::EngineError;
 pub use super::columns::Entry;
 use super::columns::{Column, Columns, Dense, Sparse, capacity_hint};
-use crate::math::{Real, Vec3, det, floor_i64};
+use crate::math::{Real, Vec3, det, floor_i64, max2};
 use smallvec::SmallVec;
 
 /// A level is dense when it has at most this many columns per sphere the job will drop ...
@@ -269,12 +269,12 @@ impl HGrid {
             // Down in bands of the level's side: after each band, stop when every centre
             // left is too low to beat the best hit.
             while let Some(zt) =
-                cursors.iter().filter(|c| c.1 > 0).map(|c| c.0[c.1 - 1].z).reduce(Real::max)
+                cursors.iter().filter(|c| c.1 > 0).map(|c| c.0[c.1 - 1].z).reduce(max2)
             {
                 let band_lo = zt - l.cz;
                 for (col, i) in cursors.iter_mut() {
                     while *i > 0 && col[*i - 1].z > band_lo {
-                        best = best.max(f(&col[*i - 1]));
+                        best = max2(best, f(&col[*i - 1]));
                         *i -= 1;
                     }
                 }

@@ -30,7 +30,16 @@ impl Trig {
     /// First `t` in `(EVENT_ANGLE_EPS, t_max]` where `g` crosses zero going down (from
     /// positive to negative), or `None`. A crossing at the very start is ignored: the
     /// contact-set rule has already checked that the motion does not enter there.
+    #[cfg(test)]
     pub fn first_descent_root(&self, t_max: Real) -> Option<Real> {
+        self.first_descent(t_max).map(|(t, _, _)| t)
+    }
+
+    /// [`Self::first_descent_root`], with the root's cosine and sine (from the root's algebra,
+    /// not from `cos` and `sin`: right to about `1e-16`, for the cheap tests of
+    /// [`Self::misses_before`] only).
+    #[inline]
+    pub fn first_descent(&self, t_max: Real) -> Option<(Real, Real, Real)> {
         // sqrt of a sum of squares is exactly rounded everywhere; `hypot` is the C library's.
         let r2 = self.a * self.a + self.b * self.b;
         // No crossing unless |c| < r (cheap test first: most candidates fail it).
@@ -46,7 +55,12 @@ impl Trig {
         // g = r cos(t - phi) + c; it decreases through zero at t - phi = acos(x) in (0, pi).
         let phi = det::atan2(self.b, self.a);
         let t = wrap_angle(phi + det::acos(x));
-        (t > EVENT_ANGLE_EPS && t <= t_max).then_some(t)
+        if !(t > EVENT_ANGLE_EPS && t <= t_max) {
+            return None;
+        }
+        // cos(phi + alpha), sin(phi + alpha) with cos alpha = x, sin alpha >= 0.
+        let sa = (1.0 - x * x).max(0.0).sqrt();
+        Some((t, (self.a * x - self.b * sa) / r, (self.b * x + self.a * sa) / r))
     }
 
     /// Whether `g` certainly has no down-crossing in `(0, t]` (`cos_t`, `sin_t` its cosine and
@@ -67,11 +81,18 @@ impl Trig {
         g0 > m && g1 > m && r > 0.0 && !angle_within(-self.a / r, -self.b / r, t, cos_t)
     }
 
+    /// Whether the function is already at zero (within `tol`) and decreasing at the start: a
+    /// reaction leaving its bound right away.
+    #[inline]
+    pub fn released_now(&self, tol: Real) -> bool {
+        self.a + self.c <= tol && self.b < 0.0
+    }
+
     /// Like [`Self::first_descent_root`], but a function already at zero (within `tol`) and
     /// decreasing at the start gives `Some(0)`: a reaction leaving its bound right away.
+    #[cfg(test)]
     pub fn first_descent_or_now(&self, t_max: Real, tol: Real) -> Option<Real> {
-        let g0 = self.a + self.c;
-        if g0 <= tol && self.b < 0.0 {
+        if self.released_now(tol) {
             return Some(0.0);
         }
         self.first_descent_root(t_max)
@@ -93,6 +114,9 @@ pub struct Arc {
     /// Parameter of the circle's lowest point, in `(0, pi]` (a hair above `pi` from the top
     /// of the circle with a rounding-level upward `e2`): the path ends there.
     pub t_low: Real,
+    /// `cos t_low` and `sin t_low` from the algebra of `t_low` (for the cheap tests of
+    /// [`Trig::misses_before`] only: right to about `1e-16`, not to the bit).
+    pub cs_low: (Real, Real),
 }
 
 impl Arc {
@@ -116,7 +140,9 @@ impl Arc {
         }
         // z(t) = p.z + rho (e1.z cos t + e2.z sin t) is lowest at t = atan2(e2.z, e1.z) + pi.
         let t_low = det::atan2(e2.z, e1.z) + PI;
-        Some(Arc { p, rho, e1, e2, t_low })
+        let h = (e1.z * e1.z + e2.z * e2.z).sqrt();
+        let cs_low = if h > 0.0 { (-e1.z / h, -e2.z / h) } else { (-1.0, 0.0) };
+        Some(Arc { p, rho, e1, e2, t_low, cs_low })
     }
 
     /// The meridian of a sphere of centre `c` and contact distance `reach` through `f`,
