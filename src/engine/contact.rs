@@ -181,6 +181,7 @@ pub fn choose_motion(
 ) -> Option<Choice> {
     // Pushed one by one: `collect` into a small vector costs more than the work here.
     let n = contacts.len();
+    let eps = VALIDITY_EPS * slack;
     let mut normals: SmallVec<[Vec3; 8]> = SmallVec::new();
     let mut eligible: SmallVec<[usize; 8]> = SmallVec::new();
     for (i, c) in contacts.iter().enumerate() {
@@ -189,84 +190,87 @@ pub fn choose_motion(
             eligible.push(i);
         }
     }
-    let eps = VALIDITY_EPS * slack;
-    for size in (0..=3usize.min(eligible.len())).rev() {
-        let mut best: Option<(Choice, Real, [u64; 3])> = None;
-        for_each_subset(&eligible, size, |set| {
-            let mut ns = [Vec3::zeros(); 3];
-            for (k, &i) in set.iter().enumerate() {
-                ns[k] = normals[i];
-            }
-            let Some((lambda, v)) = solve_set(&ns[..size]) else { return };
-            for (k, &i) in set.iter().enumerate() {
-                if lambda[k] < -contacts[i].bond - eps {
-                    return;
-                }
-            }
-            for j in 0..n {
-                if !set.contains(&j) && v.dot(&normals[j]) < -eps {
-                    return;
-                }
-            }
-            let mut keys = [u64::MAX; 3];
-            for (k, &i) in set.iter().enumerate() {
-                keys[k] = contacts[i].obstacle.key();
-            }
-            keys[..size].sort_unstable();
-            if rejected.contains(&keys) {
+    let mut best: Option<Best> = None;
+    // Tries the subset `set` (indices into `contacts`, increasing: `C` is sorted by key, so
+    // the keys come out sorted too).
+    let try_set = |set: &[usize], best: &mut Option<Best>| {
+        let size = set.len();
+        let mut ns = [Vec3::zeros(); 3];
+        for (k, &i) in set.iter().enumerate() {
+            ns[k] = normals[i];
+        }
+        let Some((lambda, v)) = solve_set(&ns[..size]) else { return };
+        for (k, &i) in set.iter().enumerate() {
+            if lambda[k] < -contacts[i].bond - eps {
                 return;
             }
-            let v2 = v.norm_squared();
-            let better = match &best {
-                None => true,
-                Some((_, bv2, bkeys)) => v2 > *bv2 || (v2 == *bv2 && keys < *bkeys),
-            };
-            if better {
-                let mut members = [0usize; 3];
-                members[..size].copy_from_slice(set);
-                best = Some((Choice { members, len: size, v, lambda }, v2, keys));
+        }
+        for j in 0..n {
+            if !set.contains(&j) && v.dot(&normals[j]) < -eps {
+                return;
             }
-        });
-        if let Some((c, _, _)) = best {
-            return Some(c);
+        }
+        let mut keys = [u64::MAX; 3];
+        for (k, &i) in set.iter().enumerate() {
+            keys[k] = contacts[i].obstacle.key();
+        }
+        debug_assert!(keys[..size].is_sorted());
+        if rejected.contains(&keys) {
+            return;
+        }
+        let v2 = v.norm_squared();
+        let better = match best {
+            None => true,
+            Some(b) => v2 > b.v2 || (v2 == b.v2 && keys < b.keys),
+        };
+        if better {
+            let mut members = [0usize; 3];
+            members[..size].copy_from_slice(set);
+            *best = Some(Best { choice: Choice { members, len: size, v, lambda }, v2, keys });
+        }
+    };
+    // The sets with most members first: the first size with a valid set decides.
+    let e = &eligible[..];
+    let m = e.len();
+    for size in (0..=3usize.min(m)).rev() {
+        match size {
+            3 => {
+                for a in 0..m {
+                    for b in a + 1..m {
+                        for c in b + 1..m {
+                            try_set(&[e[a], e[b], e[c]], &mut best);
+                        }
+                    }
+                }
+            }
+            2 => {
+                for a in 0..m {
+                    for b in a + 1..m {
+                        try_set(&[e[a], e[b]], &mut best);
+                    }
+                }
+            }
+            1 => {
+                for &a in e {
+                    try_set(&[a], &mut best);
+                }
+            }
+            _ => try_set(&[], &mut best),
+        }
+        if let Some(b) = best {
+            return Some(b.choice);
         }
     }
     None
 }
 
-/// Calls `f` with every subset of `items` of the given size, in lexicographic order.
-fn for_each_subset(items: &[usize], size: usize, mut f: impl FnMut(&[usize])) {
-    let n = items.len();
-    if size > n {
-        return;
-    }
-    let mut idx = [0usize, 1, 2, 3];
-    let mut buf = [0usize; 4];
-    let (idx, buf) = (&mut idx[..size], &mut buf[..size]);
-    loop {
-        for (b, &i) in buf.iter_mut().zip(idx.iter()) {
-            *b = items[i];
-        }
-        f(buf);
-        // Advance to the next combination.
-        let mut k = size;
-        loop {
-            if k == 0 {
-                return;
-            }
-            k -= 1;
-            if idx[k] < n - size + k {
-                idx[k] += 1;
-                for m in k + 1..size {
-                    idx[m] = idx[m - 1] + 1;
-                }
-                break;
-            }
-            if k == 0 {
-                return;
-            }
-        }
-    }
+/// The best set of one size so far: its choice, `|v|^2` and sorted keys (docs/model.md 3.1's
+/// ties).
+#[derive(Clone, Copy)]
+struct Best {
+    choice: Choice,
+    v2: Real,
+    keys: SetKeys,
 }
 
 #[cfg(test)]
@@ -275,18 +279,6 @@ mod tests {
 
     fn ball(id: u32, c: Vec3, reach: Real) -> Contact {
         Contact { obstacle: Obstacle::Sphere(id), shape: Shape::Ball { c, reach }, bond: 0.0 }
-    }
-
-    #[test]
-    fn subsets_are_enumerated_once_each() {
-        let mut seen = vec![];
-        for_each_subset(&[4, 5, 6, 7], 2, |s| seen.push(s.to_vec()));
-        assert_eq!(seen.len(), 6);
-        assert_eq!(seen[0], vec![4, 5]);
-        assert_eq!(seen[5], vec![6, 7]);
-        let mut n0 = 0;
-        for_each_subset(&[1, 2], 0, |_| n0 += 1);
-        assert_eq!(n0, 1);
     }
 
     #[test]
