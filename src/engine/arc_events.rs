@@ -358,7 +358,7 @@ fn reactions_along(ch: &Choice, contacts: &[Contact], arc: &Arc) -> SmallVec<[Tr
     match ch.members() {
         [i] => smallvec::smallvec![nz(*i)],
         [i, j] => {
-            let f0 = arc.point(0.0);
+            let f0 = arc.start();
             let cij = contacts[*i].normal(&f0).dot(&contacts[*j].normal(&f0));
             let det = 1.0 - cij * cij;
             let (gi, gj) = (nz(*i), nz(*j));

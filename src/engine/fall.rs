@@ -48,18 +48,15 @@ impl World<'_> {
         let mut near: Few<(Entry, Real, Real)> = Few::new();
         let mut best = Real::NEG_INFINITY;
         self.grid.for_each_below_line(f.x, f.y, f.z, r, |e| {
-            if contacts.iter().any(|c| c.obstacle == Obstacle::Sphere(e.id)) {
-                return best;
-            }
             let reach = e.r + r;
             let dx = min_image(e.x - f.x, px);
             let dy = min_image(e.y - f.y, py);
             let rho2 = dx * dx + dy * dy;
             let lim = reach * (1.0 + CONTACT_PREFILTER_REL);
-            if rho2 > lim * lim {
+            if rho2 > lim * lim || contacts.iter().any(|c| c.obstacle == Obstacle::Sphere(e.id)) {
                 return best;
             }
-            match fall_hit_height(dx, dy, e.z, reach) {
+            match fall_hit_height(rho2, e.z, reach) {
                 Some(z) if z <= f.z => best = max2(best, z),
                 Some(_) => {
                     // The line enters it above `f`: only a sphere touched at `f` from its upper

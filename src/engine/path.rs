@@ -160,6 +160,13 @@ impl Arc {
         Arc::new(p, rho, e1, dir)
     }
 
+    /// The start point, `point(0)` to the bit without the trigonometry (`cos 0` and `sin 0`
+    /// are exactly 1 and 0).
+    #[inline]
+    pub fn start(&self) -> Vec3 {
+        self.p + (self.e1 * 1.0 + self.e2 * 0.0) * self.rho
+    }
+
     /// The centre at parameter `t`.
     #[inline]
     pub fn point(&self, t: Real) -> Vec3 {
@@ -237,11 +244,10 @@ fn angle_within(ca: Real, sa: Real, t: Real, cos_t: Real) -> bool {
 }
 
 /// Height at which a sphere falling along the vertical line through `(x, y)` first touches
-/// a settled sphere whose centre is offset `(dx, dy)` horizontally and `cz` high, with
-/// contact distance `reach`; `None` when the line misses it.
+/// a settled sphere whose centre is at squared horizontal distance `rho2 = dx^2 + dy^2` and
+/// `cz` high, with contact distance `reach`; `None` when the line misses it.
 #[inline]
-pub fn fall_hit_height(dx: Real, dy: Real, cz: Real, reach: Real) -> Option<Real> {
-    let rho2 = dx * dx + dy * dy;
+pub fn fall_hit_height(rho2: Real, cz: Real, reach: Real) -> Option<Real> {
     let q = reach * reach - rho2;
     (q > 0.0).then(|| cz + q.sqrt())
 }
@@ -269,6 +275,22 @@ mod tests {
         // Root at start is ignored.
         assert!(Trig { a: 0.0, b: -1.0, c: 0.0 }.first_descent_root(1.0).is_none());
         assert_eq!(Trig { a: 0.0, b: -1.0, c: 0.0 }.first_descent_or_now(1.0, 1e-12), Some(0.0));
+    }
+
+    #[test]
+    fn the_start_point_is_point_zero_to_the_bit() {
+        let arc = Arc::circle(
+            Vec3::new(0.3, -1.7, 2.9),
+            Vec3::new(0.6, 0.0, 0.8),
+            1.3,
+            Vec3::new(1.1, 0.2, 3.3),
+            Vec3::new(0.1, 0.3, -1.0),
+        )
+        .unwrap();
+        let (a, b) = (arc.start(), arc.point(0.0));
+        for i in 0..3 {
+            assert_eq!(a[i].to_bits(), b[i].to_bits());
+        }
     }
 
     #[test]
@@ -322,10 +344,10 @@ mod tests {
 
     #[test]
     fn fall_hit_dead_on_top_and_grazing() {
-        assert_eq!(fall_hit_height(0.0, 0.0, 1.0, 2.0), Some(3.0));
-        assert_eq!(fall_hit_height(2.0, 0.0, 1.0, 2.0), None);
+        assert_eq!(fall_hit_height(0.0, 1.0, 2.0), Some(3.0));
+        assert_eq!(fall_hit_height(4.0, 1.0, 2.0), None);
         assert_abs_diff_eq!(
-            fall_hit_height(1.2, 1.6, 0.0, 2.0 + 1e-9).unwrap(),
+            fall_hit_height(1.2 * 1.2 + 1.6 * 1.6, 0.0, 2.0 + 1e-9).unwrap(),
             0.0,
             epsilon = 1e-3
         );
