@@ -233,15 +233,17 @@ impl World<'_> {
         let (lo, hi) = arc.bounds_with(t0, det::cos(t0), det::sin(t0));
         let (px, py) = self.periods();
         let p = arc.p;
-        self.grid.for_each_near_box(lo, hi, r, |e| {
+        self.grid.for_each_near_box(lo, hi, r, |e, plain| {
             let id = e.id;
             let reach = e.r + r;
             let reach2 = reach * reach;
-            // The box test axis by axis, each axis able to reject alone (a sum of squares
-            // only grows), then the exact sum in its own order; then the sphere around the
-            // circle. The same decisions as `box_distance_squared` and the sphere test.
-            let cx = p.x + min_image(e.x - p.x, px);
-            let cy = p.y + min_image(e.y - p.y, py);
+            // The image nearest `p` (`p` is within `d_max` of the box): where the query says no
+            // period is to be added, `min_image` would return the difference unchanged.
+            let (cx, cy) = if plain {
+                (p.x + (e.x - p.x), p.y + (e.y - p.y))
+            } else {
+                (p.x + min_image(e.x - p.x, px), p.y + min_image(e.y - p.y, py))
+            };
             // (`max2` instead of `max`: only the squares below are used, so the sign of a
             // zero cannot matter.)
             let ex = max2(max2(lo.x - cx, cx - hi.x), 0.0);

@@ -66,38 +66,46 @@ pub struct HGrid {
     levels: Vec<Level>,
     d_max: Real,
     periodic: bool,
+    /// The bed's sides, micrometres.
+    lx: Real,
+    ly: Real,
     /// Spheres inserted (ids must arrive as 0, 1, 2, ...).
     count: u32,
 }
 
-/// Lateral index range of a level for a coordinate interval, as up to two contiguous runs
-/// (a periodic range that crosses the seam splits in two).
-fn axis_cells(lo: Real, hi: Real, inv_c: Real, n: usize, periodic: bool) -> [(usize, usize); 2] {
+/// A run of columns along one axis, `[start, end)`, and whether the images of its spheres
+/// in the query's range are the stored positions themselves (no period to add).
+type Run = (usize, usize, bool);
+
+/// Lateral index range of a level for a coordinate interval, as up to two runs (a periodic
+/// range that crosses the seam splits in two).
+fn axis_cells(lo: Real, hi: Real, inv_c: Real, n: usize, periodic: bool) -> [Run; 2] {
     let a = floor_i64(lo * inv_c);
     let b = floor_i64(hi * inv_c);
     let n_i = n as i64;
+    const NONE: Run = (0, 0, true);
     if a >= 0 && b < n_i {
         // Inside the domain: one run, periodic or not (the common case).
-        return [(a as usize, b as usize + 1), (0, 0)];
+        return [(a as usize, b as usize + 1, true), NONE];
     }
     if periodic {
         if b - a + 1 >= n_i {
-            return [(0, n), (0, 0)];
+            return [(0, n, false), NONE];
         }
         let a_w = a.rem_euclid(n_i);
         let b_w = b.rem_euclid(n_i);
         if a_w <= b_w {
-            [(a_w as usize, b_w as usize + 1), (0, 0)]
+            [(a_w as usize, b_w as usize + 1, a_w == a), NONE]
         } else {
-            [(a_w as usize, n), (0, b_w as usize + 1)]
+            [(a_w as usize, n, a_w == a), (0, b_w as usize + 1, b_w == b)]
         }
     } else {
         let a_c = a.clamp(0, n_i - 1);
         let b_c = b.clamp(0, n_i - 1);
         if b < 0 || a >= n_i {
-            [(0, 0), (0, 0)]
+            [NONE, NONE]
         } else {
-            [(a_c as usize, b_c as usize + 1), (0, 0)]
+            [(a_c as usize, b_c as usize + 1, true), NONE]
         }
     }
 }
@@ -105,9 +113,9 @@ fn axis_cells(lo: Real, hi: Real, inv_c: Real, n: usize, periodic: bool) -> [(us
 /// Runs `$body` for every column `($ix, $iy)` of the runs `$xs` (along x) and `$ys`.
 macro_rules! for_columns {
     ($xs:expr, $ys:expr, |$ix:ident, $iy:ident| $body:block) => {
-        for &(ya, yb) in &$ys {
+        for &(ya, yb, _) in &$ys {
             for $iy in ya..yb {
-                for &(xa, xb) in &$xs {
+                for &(xa, xb, _) in &$xs {
                     for $ix in xa..xb $body
                 }
             }
@@ -156,7 +164,7 @@ impl HGrid {
                 }
             })
             .collect();
-        Self { levels, d_max, periodic, count: 0 }
+        Self { levels, d_max, periodic, lx, ly, count: 0 }
     }
 
     fn level_of(&self, radius: Real) -> usize {
@@ -180,12 +188,32 @@ impl HGrid {
         Ok(())
     }
 
-    /// Calls `f` with every sphere that could lie within `reach` (the falling radius) of the
-    /// box `[lo, hi]`: on each level, the box grows by `reach + R_k`; the columns it overlaps
-    /// are visited, and in each the entries within its height. Coordinates may stray outside
-    /// the domain on a periodic bed.
+    /// Whether a query over `[lo, hi]` (grown by `g`) on level `l` is narrow enough that a
+    /// run's "no period to add" is the minimum image, relative to any point within `d_max` of
+    /// the query, of every sphere visited: the query with its columns spans less than `0.45`
+    /// of a period on both axes (always between walls).
     #[inline]
-    pub fn for_each_near_box(&self, lo: Vec3, hi: Vec3, reach: Real, mut f: impl FnMut(&Entry)) {
+    fn narrow(&self, l: &Level, lo: &Vec3, hi: &Vec3, g: Real) -> bool {
+        let span = |lo: Real, hi: Real, inv_c: Real| hi - lo + 2.0 * (g + 1.0 / inv_c + self.d_max);
+        !self.periodic
+            || (span(lo.x, hi.x, l.inv_cx) < 0.45 * self.lx
+                && span(lo.y, hi.y, l.inv_cy) < 0.45 * self.ly)
+    }
+
+    /// Calls `f(e, plain)` with every sphere `e` that could lie within `reach` (the falling
+    /// radius) of the box `[lo, hi]`: on each level, the box grows by `reach + R_k`; the
+    /// columns it overlaps are visited, and in each the entries within its height. `plain`
+    /// says that the minimum image of `e`, relative to any point within `d_max` of the box,
+    /// is its stored position (no period to add: `min_image` would return the difference
+    /// unchanged). Coordinates may stray outside the domain on a periodic bed.
+    #[inline]
+    pub fn for_each_near_box(
+        &self,
+        lo: Vec3,
+        hi: Vec3,
+        reach: Real,
+        mut f: impl FnMut(&Entry, bool),
+    ) {
         for l in &self.levels {
             if l.count == 0 {
                 continue;
@@ -194,35 +222,43 @@ impl HGrid {
             let xs = axis_cells(lo.x - g, hi.x + g, l.inv_cx, l.nx, self.periodic);
             let ys = axis_cells(lo.y - g, hi.y + g, l.inv_cy, l.ny, self.periodic);
             let (z0, z1) = (lo.z - g, hi.z + g);
+            let narrow = self.narrow(l, &lo, &hi, g);
             // One loop for both stores, so that `f` has a single call site and inlines.
-            for_columns!(xs, ys, |ix, iy| {
-                let col: &[Entry] = match &l.columns {
-                    Columns::Dense(d) => {
-                        let i = iy * d.nx + ix;
-                        if d.top[i] < z0 {
-                            continue;
+            for &(ya, yb, plain_y) in &ys {
+                for iy in ya..yb {
+                    for &(xa, xb, plain_x) in &xs {
+                        let plain = narrow && plain_x && plain_y;
+                        for ix in xa..xb {
+                            let col: &[Entry] = match &l.columns {
+                                Columns::Dense(d) => {
+                                    let i = iy * d.nx + ix;
+                                    if d.top[i] < z0 {
+                                        continue;
+                                    }
+                                    &d.columns[i]
+                                }
+                                Columns::Sparse(s) => match s.column(ix, iy) {
+                                    Some(c) => c,
+                                    None => continue,
+                                },
+                            };
+                            // The entries with `z0 <= z <= z1`, highest first.
+                            let mut i = col.len();
+                            while i > 0 && col[i - 1].z > z1 {
+                                i -= 1;
+                            }
+                            while i > 0 {
+                                let e = &col[i - 1];
+                                if e.z < z0 {
+                                    break;
+                                }
+                                f(e, plain);
+                                i -= 1;
+                            }
                         }
-                        &d.columns[i]
                     }
-                    Columns::Sparse(s) => match s.column(ix, iy) {
-                        Some(c) => c,
-                        None => continue,
-                    },
-                };
-                // The entries with `z0 <= z <= z1`, highest first.
-                let mut i = col.len();
-                while i > 0 && col[i - 1].z > z1 {
-                    i -= 1;
                 }
-                while i > 0 {
-                    let e = &col[i - 1];
-                    if e.z < z0 {
-                        break;
-                    }
-                    f(e);
-                    i -= 1;
-                }
-            });
+            }
         }
     }
 
@@ -368,8 +404,8 @@ mod tests {
                 Vec3::new(lcg(&mut st) * patch - 5.0, lcg(&mut st) * patch, lcg(&mut st) * 20.0);
             let hi = lo + Vec3::new(3.0, 2.0, 4.0);
             let (mut a, mut b) = (vec![], vec![]);
-            dense.for_each_near_box(lo, hi, 1.0, |e| a.push(e.id));
-            sparse.for_each_near_box(lo, hi, 1.0, |e| b.push(e.id));
+            dense.for_each_near_box(lo, hi, 1.0, |e, _| a.push(e.id));
+            sparse.for_each_near_box(lo, hi, 1.0, |e, _| b.push(e.id));
             a.sort();
             b.sort();
             assert_eq!(a, b);
@@ -402,11 +438,12 @@ mod tests {
 
     #[test]
     fn periodic_ranges_split_at_the_seam_and_cover_all_when_wide() {
-        assert_eq!(axis_cells(-0.5, 0.5, 1.0, 10, true), [(9, 10), (0, 1)]);
-        assert_eq!(axis_cells(-5.0, 5.0, 1.0, 10, true), [(0, 10), (0, 0)]);
-        assert_eq!(axis_cells(2.2, 3.7, 1.0, 10, true), [(2, 4), (0, 0)]);
-        assert_eq!(axis_cells(-0.5, 0.5, 1.0, 10, false), [(0, 1), (0, 0)]);
-        assert_eq!(axis_cells(10.5, 11.0, 1.0, 10, false), [(0, 0), (0, 0)]);
+        assert_eq!(axis_cells(-0.5, 0.5, 1.0, 10, true), [(9, 10, false), (0, 1, true)]);
+        assert_eq!(axis_cells(-5.0, 5.0, 1.0, 10, true), [(0, 10, false), (0, 0, true)]);
+        assert_eq!(axis_cells(2.2, 3.7, 1.0, 10, true), [(2, 4, true), (0, 0, true)]);
+        assert_eq!(axis_cells(9.5, 10.5, 1.0, 10, true), [(9, 10, true), (0, 1, false)]);
+        assert_eq!(axis_cells(-0.5, 0.5, 1.0, 10, false), [(0, 1, true), (0, 0, true)]);
+        assert_eq!(axis_cells(10.5, 11.0, 1.0, 10, false), [(0, 0, true), (0, 0, true)]);
     }
 
     #[test]
@@ -423,7 +460,7 @@ mod tests {
         }
         let mut seen = vec![];
         // A box around x = 0 (the seam) reaches both the big sphere and the small one at 39.5.
-        g.for_each_near_box(Vec3::new(-0.1, 0.0, 0.0), Vec3::new(0.1, 21.0, 5.0), 0.5, |e| {
+        g.for_each_near_box(Vec3::new(-0.1, 0.0, 0.0), Vec3::new(0.1, 21.0, 5.0), 0.5, |e, _| {
             seen.push(e.id)
         });
         seen.sort();

@@ -201,9 +201,12 @@ pub fn deposit_with_stats(
         let c = settled.center;
         // Coordination: every pair is counted once, when its later sphere is placed.
         let mut touching: Vec<u32> = Vec::new();
-        grid.for_each_near_box(c, c, r * (1.0 + 2.0 * COORDINATION_GAP_REL), |e| {
-            let dx = min_image(e.x - c.x, px);
-            let dy = min_image(e.y - c.y, py);
+        grid.for_each_near_box(c, c, r * (1.0 + 2.0 * COORDINATION_GAP_REL), |e, plain| {
+            let (dx, dy) = if plain {
+                (e.x - c.x, e.y - c.y)
+            } else {
+                (min_image(e.x - c.x, px), min_image(e.y - c.y, py))
+            };
             let dz = e.z - c.z;
             let gap = (dx * dx + dy * dy + dz * dz).sqrt() - (e.r + r);
             if gap < COORDINATION_GAP_REL * 2.0 * e.r.min(r) {

@@ -61,7 +61,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
             err(format!("outside the domain: {:?}", s.center));
         }
         // Overlaps with earlier spheres.
-        grid.for_each_near_box(s.center, s.center, r, |e| {
+        grid.for_each_near_box(s.center, s.center, r, |e, _| {
             let j = e.id;
             let d = rel(i, j as usize).norm();
             let reach = r + p.spheres[j as usize].radius;
