@@ -47,10 +47,13 @@ impl World<'_> {
         // Candidates the line passes within touching distance of: (entry, rho^2, reach).
         let mut near: Few<(Entry, Real, Real)> = Few::new();
         let mut best = Real::NEG_INFINITY;
-        self.grid.for_each_below_line(f.x, f.y, f.z, r, |e| {
+        self.grid.for_each_below_line(f.x, f.y, f.z, r, |e, plain| {
             let reach = e.r + r;
-            let dx = min_image(e.x - f.x, px);
-            let dy = min_image(e.y - f.y, py);
+            let (dx, dy) = if plain {
+                (e.x - f.x, e.y - f.y)
+            } else {
+                (min_image(e.x - f.x, px), min_image(e.y - f.y, py))
+            };
             let rho2 = dx * dx + dy * dy;
             let lim = reach * (1.0 + CONTACT_PREFILTER_REL);
             if rho2 > lim * lim || contacts.iter().any(|c| c.obstacle == Obstacle::Sphere(e.id)) {

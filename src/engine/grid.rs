@@ -110,19 +110,6 @@ fn axis_cells(lo: Real, hi: Real, inv_c: Real, n: usize, periodic: bool) -> [Run
     }
 }
 
-/// Runs `$body` for every column `($ix, $iy)` of the runs `$xs` (along x) and `$ys`.
-macro_rules! for_columns {
-    ($xs:expr, $ys:expr, |$ix:ident, $iy:ident| $body:block) => {
-        for &(ya, yb, _) in &$ys {
-            for $iy in ya..yb {
-                for &(xa, xb, _) in &$xs {
-                    for $ix in xa..xb $body
-                }
-            }
-        }
-    };
-}
-
 /// Whether a level of `columns` columns is stored densely for a job of `spheres` spheres.
 fn dense_level(columns: u128, spheres: u64) -> bool {
     columns <= DENSE_COLUMNS_ALWAYS
@@ -273,7 +260,7 @@ impl HGrid {
         y: Real,
         z_from: Real,
         reach: Real,
-        mut f: impl FnMut(&Entry) -> Real,
+        mut f: impl FnMut(&Entry, bool) -> Real,
     ) {
         let mut best = Real::NEG_INFINITY;
         for l in &self.levels {
@@ -284,33 +271,42 @@ impl HGrid {
             let xs = axis_cells(x - g, x + g, l.inv_cx, l.nx, self.periodic);
             let ys = axis_cells(y - g, y + g, l.inv_cy, l.ny, self.periodic);
             let z_lim = z_from + g;
+            let at = Vec3::new(x, y, 0.0);
+            let narrow = self.narrow(l, &at, &at, g);
             // The columns near the line, each with a cursor below `z_lim`.
-            let mut cursors: SmallVec<[(&[Entry], usize); 16]> = SmallVec::new();
-            for_columns!(xs, ys, |ix, iy| {
-                let col: &Column = match &l.columns {
-                    Columns::Dense(d) => &d.columns[iy * d.nx + ix],
-                    Columns::Sparse(s) => match s.column(ix, iy) {
-                        Some(c) => c,
-                        None => continue,
-                    },
-                };
-                let mut i = col.len();
-                while i > 0 && col[i - 1].z > z_lim {
-                    i -= 1;
+            let mut cursors: SmallVec<[(&[Entry], usize, bool); 16]> = SmallVec::new();
+            for &(ya, yb, plain_y) in &ys {
+                for iy in ya..yb {
+                    for &(xa, xb, plain_x) in &xs {
+                        let plain = narrow && plain_x && plain_y;
+                        for ix in xa..xb {
+                            let col: &Column = match &l.columns {
+                                Columns::Dense(d) => &d.columns[iy * d.nx + ix],
+                                Columns::Sparse(s) => match s.column(ix, iy) {
+                                    Some(c) => c,
+                                    None => continue,
+                                },
+                            };
+                            let mut i = col.len();
+                            while i > 0 && col[i - 1].z > z_lim {
+                                i -= 1;
+                            }
+                            if i > 0 {
+                                cursors.push((col.as_slice(), i, plain));
+                            }
+                        }
+                    }
                 }
-                if i > 0 {
-                    cursors.push((col.as_slice(), i));
-                }
-            });
+            }
             // Down in bands of the level's side: after each band, stop when every centre
             // left is too low to beat the best hit.
             while let Some(zt) =
                 cursors.iter().filter(|c| c.1 > 0).map(|c| c.0[c.1 - 1].z).reduce(max2)
             {
                 let band_lo = zt - l.cz;
-                for (col, i) in cursors.iter_mut() {
+                for (col, i, plain) in cursors.iter_mut() {
                     while *i > 0 && col[*i - 1].z > band_lo {
-                        best = max2(best, f(&col[*i - 1]));
+                        best = max2(best, f(&col[*i - 1], *plain));
                         *i -= 1;
                     }
                 }
@@ -410,11 +406,11 @@ mod tests {
             b.sort();
             assert_eq!(a, b);
             let (mut a, mut b) = (vec![], vec![]);
-            dense.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |e| {
+            dense.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |e, _| {
                 a.push(e.id);
                 Real::NEG_INFINITY
             });
-            sparse.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |e| {
+            sparse.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |e, _| {
                 b.push(e.id);
                 Real::NEG_INFINITY
             });
@@ -466,7 +462,7 @@ mod tests {
         seen.sort();
         assert_eq!(seen, vec![0, 1]);
         let mut hits = vec![];
-        g.for_each_below_line(20.0, 20.0, Real::INFINITY, 0.5, |e| {
+        g.for_each_below_line(20.0, 20.0, Real::INFINITY, 0.5, |e, _| {
             hits.push(e.id);
             30.0
         });
