@@ -200,7 +200,7 @@ pub fn deposit_with_stats(
         let id = spheres.len() as u32;
         let c = settled.center;
         // Coordination: every pair is counted once, when its later sphere is placed.
-        let mut touching: Vec<u32> = Vec::new();
+        let mut touching: smallvec::SmallVec<[u32; 16]> = smallvec::SmallVec::new();
         grid.for_each_near_box(c, c, r * (1.0 + 2.0 * COORDINATION_GAP_REL), |e, plain| {
             let (dx, dy) = if plain {
                 (e.x - c.x, e.y - c.y)
