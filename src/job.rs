@@ -7,12 +7,14 @@ use crate::engine::{EngineError, Observer, RunStats, deposit_with_stats};
 use crate::export::Summary;
 use crate::machine::OutOfMemory;
 use crate::packing::Packing;
-use crate::spec::{Drop, JobSpec, Limits, SpecError};
+use crate::spec::{Drop, JobRequest, JobSpec, Limits, SpecError};
 use std::time::Instant;
 
 /// Everything a finished job produces.
 #[derive(Clone, Debug)]
 pub struct JobOutput {
+    /// The job as given, with the seed it ran with (the run directory's `job.json`).
+    pub job: JobRequest,
     pub packing: Packing,
     pub analysis: Analysis,
     pub summary: Summary,
@@ -63,5 +65,5 @@ pub fn run_job(
     let analysed = Instant::now();
     let analysis = try_analyse(&packing, &spec.analysis)?;
     let summary = Summary::new(&analysis, seed, elapsed, analysed.elapsed().as_secs_f64());
-    Ok(JobOutput { packing, analysis, summary, stats })
+    Ok(JobOutput { job: spec.to_request(seed), packing, analysis, summary, stats })
 }

@@ -46,5 +46,5 @@ pub fn write_results(dir: &Path, out: &JobOutput) -> std::io::Result<()> {
     })?;
     let mut summary = out.summary.clone();
     summary.timings_s.write = started.elapsed().as_secs_f64();
-    write_run_dir(dir, &out.packing, &out.analysis, &summary)
+    write_run_dir(dir, &out.job, &out.packing, &out.analysis, &summary)
 }

@@ -10,6 +10,9 @@
 //! - `memory`: memory that follows the spheres (a 10 cm bed), and `OutOfMemory`;
 //! - `observer`: progress reports and cooperative cancellation;
 //! - `robustness`: the rarer paths (strong adhesion, walls, broad distributions);
+//! - `formats`: VTK, LAMMPS dump and extended XYZ read back by independent readers;
+//! - `figures`: every figure as SVG and PNG, the section's geometry, `figures`/`export` of a
+//!   run directory;
 //! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input;
 //! - `budget`: jobs over the memory budget exit 2 naming their field; the estimate against
 //!   the measured peak of real runs.
@@ -19,6 +22,8 @@ mod cli;
 mod degenerate;
 mod determinism;
 mod digest;
+mod figures;
+mod formats;
 mod fuzz;
 mod memory;
 mod observer;
