@@ -51,6 +51,11 @@ const PRESETS: &[(&str, &str, &str)] = &[
         "Co212-F, 16-31 um (the paper's second powder)",
         include_str!("../../configs/jobs/paper-Co212F-16-31um.json"),
     ),
+    (
+        "paper-Co212F-fig6-35000",
+        "Co212-F, 16-31 um: the paper's figure 6 (35,000 particles, about 1.3 mm deep)",
+        include_str!("../../configs/jobs/paper-Co212F-fig6-35000.json"),
+    ),
 ];
 
 /// One embedded file.
