@@ -116,13 +116,6 @@ fn packing_digest(p: &crate::packing::Packing) -> u64 {
     h
 }
 
-fn peak_rss_bytes() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
-}
-
 fn run_case(name: &str) -> ExitCode {
     let Some(spec) = case_spec(name) else {
         eprintln!("powderbed bench: unknown case {name}");
@@ -138,7 +131,7 @@ fn run_case(name: &str) -> ExitCode {
     };
     let secs = start.elapsed().as_secs_f64();
     let n = p.spheres.len() as f64;
-    let rss = peak_rss_bytes().unwrap_or(0);
+    let rss = crate::machine::peak_rss_bytes().unwrap_or(0);
     println!(
         "{}",
         serde_json::json!({
