@@ -60,6 +60,26 @@ fn jobs_over_the_budget_exit_2_naming_their_field() {
     }
 }
 
+/// The issue's job ("No job can take the service down"): ten 1 um spheres on a periodic
+/// 10 cm x 10 cm bed. Before 0.2.0 `powderbed run` aborted asking for 80 GB of surface
+/// columns; the sparse grid and surface admit it under a 100 MB limit, and it finishes.
+#[test]
+fn a_sparse_giant_bed_runs_and_finishes() {
+    let job = r#"{"psd":{"kind":"monodisperse","diameter_um":1},"box":{"x_um":1e5,"y_um":1e5},"particles":10}"#;
+    let dir = tempfile::tempdir().unwrap();
+    let (code, err) = run_in(dir.path(), job, &["--max-memory-mb", "100"]);
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(dir.path().join("out/packing.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 10, "{csv}");
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(summary["particles"], 10);
+    assert_eq!(summary["rest_counts"]["floor"], 10);
+    assert!(measured_peak(&err) < 100e6, "{err}");
+}
+
 /// The measured peak of `powderbed run` from its last line (`peak memory 12 MB`), bytes.
 fn measured_peak(stderr: &str) -> f64 {
     let s = stderr.rsplit("peak memory ").next().unwrap();
@@ -90,6 +110,10 @@ fn the_estimate_bounds_the_measured_peak_within_its_factor() {
         r#"{"psd":{"kind":"uniform","min_um":5,"max_um":15},"box":{"x_um":600,"y_um":600,"z_um":150},"boundary":"walls","seed":2}"#.to_string(),
         // Adhesion, a lognormal powder: the paper's 904L layer.
         preset,
+        // Size ratio 20 (90% by number of 1-1.2 um, 10% of 19-20 um): before the grid of
+        // columns its several dense levels, counted filled to the top, put the estimate
+        // beyond the factor; the columns' entries follow the spheres.
+        r#"{"psd":{"kind":"table","basis":"number","bins":[{"min_um":1.0,"max_um":1.2,"fraction":0.9},{"min_um":19.0,"max_um":20.0,"fraction":0.1}]},"box":{"x_um":400,"y_um":400},"particles":100000,"seed":1}"#.to_string(),
         // The analysis dominates: two million x bins.
         r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":200,"y_um":200},"particles":100,"seed":1,"analysis":{"bin_um":1e-4}}"#.to_string(),
     ];
