@@ -100,6 +100,26 @@ async fn jobs_over_the_limits_are_refused_naming_their_field_and_the_service_ser
     app.shutdown().await;
 }
 
+/// The job: ten 1 um spheres on a 10 cm x 10 cm bed. It used to abort the service
+/// asking for 80 GB of surface columns; the sparse grid and surface admit it under a 400 MB
+/// limit, and it ends `successful` with its ten spheres.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_sparse_giant_bed_is_admitted_and_finishes() {
+    let app = spawn_app_with(|s| s.max_job_memory_mb = 400, None).await;
+    let giant = json!({"psd": {"kind": "monodisperse", "diameter_um": 1},
+                       "box": {"x_um": 1e5, "y_um": 1e5}, "particles": 10});
+    let id = app.submit(&giant).await;
+    let done = app.wait_finished(&id).await;
+    assert_eq!(done["status"], "successful", "{done}");
+    assert_eq!(done["placed"], 10);
+    let res: Value = app.get(&format!("/jobs/{id}/results")).await.json().await.unwrap();
+    assert_eq!(res["summary"]["particles"], 10);
+    assert_eq!(res["summary"]["rest_counts"]["floor"], 10);
+    let next = app.submit(&job(300, 2)).await;
+    assert_eq!(app.wait_finished(&next).await["status"], "successful");
+    app.shutdown().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_job_out_of_memory_in_its_process_fails_alone_while_another_finishes() {
     // The estimate admits the big job (the limit is the machine's), but its process may map
