@@ -166,6 +166,12 @@ impl Footprint {
             ),
             part(
                 Phase::Deposition,
+                format!("the neighbour grid's copies of the {spheres} spheres"),
+                count_pointer,
+                e.grid_entries,
+            ),
+            part(
+                Phase::Deposition,
                 format!("the running surface's columns ({sides} for {} um spheres)", num(d_max)),
                 "/box/x_um",
                 e.surface,
@@ -314,15 +320,18 @@ mod tests {
     }
 
     #[test]
-    fn a_ten_centimetre_bed_of_micron_spheres_is_refused_for_its_box() {
-        let e = refused(
-            r#"{"psd":{"kind":"monodisperse","diameter_um":1},"box":{"x_um":1e5,"y_um":1e5},"particles":10}"#,
-            2 << 30,
+    fn a_ten_centimetre_bed_of_micron_spheres_is_admitted_in_megabytes() {
+        // The engine's grid and surface follow the spheres, not the box (engine 0.2.0):
+        // ten spheres need kilobytes however wide the bed.
+        let f = Footprint::of(
+            &spec(
+                r#"{"psd":{"kind":"monodisperse","diameter_um":1},"box":{"x_um":1e5,"y_um":1e5},"particles":10}"#,
+            ),
+            None,
         );
-        assert_eq!(e.len(), 1, "{e:?}");
-        assert_eq!(e[0].pointer, "/box/x_um");
-        assert!(e[0].detail.contains("GB"), "{}", e[0].detail);
-        assert!(e[0].detail.contains("max_job_memory_mb"), "{}", e[0].detail);
+        let limits = Limits { max_memory_bytes: 2 << 30, ..Limits::default() };
+        assert!(f.check(&limits).is_ok(), "{f:?}");
+        assert!(f.sum(&[Phase::Deposition]) < 64 << 10, "{f:?}");
     }
 
     #[test]

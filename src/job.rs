@@ -45,6 +45,9 @@ impl From<EngineError> for JobError {
     fn from(e: EngineError) -> Self {
         match e {
             EngineError::Cancelled { placed } => JobError::Cancelled { placed },
+            EngineError::OutOfMemory { what, bytes } => {
+                JobError::OutOfMemory(OutOfMemory { what, bytes })
+            }
         }
     }
 }

@@ -89,11 +89,32 @@ fn case_spec(name: &str) -> Option<JobSpec> {
     }
 }
 
-fn peak_rss_bytes() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
+/// A 64-bit FNV-1a hash of the packing (the count, `Lx`, `Ly`, then per sphere the bits of
+/// its centre and radius, its rest kind, supports and contact count): the same as the digest
+/// guard of `tests/it/digest.rs`, so two builds can be checked to give the same bed bit for
+/// bit on the benchmark's large cases.
+fn packing_digest(p: &crate::packing::Packing) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bs: &[u8]| {
+        for &b in bs {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    eat(&(p.spheres.len() as u64).to_le_bytes());
+    eat(&p.lx.to_bits().to_le_bytes());
+    eat(&p.ly.to_bits().to_le_bytes());
+    for s in &p.spheres {
+        for x in [s.center.x, s.center.y, s.center.z, s.radius] {
+            eat(&x.to_bits().to_le_bytes());
+        }
+        eat(&[s.rest as u8]);
+        for id in s.supports {
+            eat(&id.to_le_bytes());
+        }
+        eat(&s.contacts.to_le_bytes());
+    }
+    h
 }
 
 fn run_case(name: &str) -> ExitCode {
@@ -111,7 +132,7 @@ fn run_case(name: &str) -> ExitCode {
     };
     let secs = start.elapsed().as_secs_f64();
     let n = p.spheres.len() as f64;
-    let rss = peak_rss_bytes().unwrap_or(0);
+    let rss = crate::machine::peak_rss_bytes().unwrap_or(0);
     println!(
         "{}",
         serde_json::json!({
@@ -119,6 +140,8 @@ fn run_case(name: &str) -> ExitCode {
             "peak_rss_bytes": rss, "rss_bytes_per_sphere": rss as f64 / n,
             "engine_heap_bytes_per_sphere": stats.heap_bytes as f64 / n,
             "events_per_sphere": stats.events as f64 / n, "anomalies": stats.anomalies,
+            "tie_breaks": stats.tie_breaks,
+            "digest": format!("{:#018x}", packing_digest(&p)),
         })
     );
     ExitCode::SUCCESS

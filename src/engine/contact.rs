@@ -98,7 +98,7 @@ impl Contact {
 /// The chosen active set and motion.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Choice {
-    /// Indices into the contact slice; the first `len` are used.
+    /// Indices into the contact slice; the first `len` are used, in increasing order.
     pub members: [usize; 3],
     pub len: usize,
     /// Direction of motion per unit weight; zero means rest.
@@ -110,6 +110,16 @@ pub struct Choice {
 impl Choice {
     pub fn members(&self) -> &[usize] {
         &self.members[..self.len]
+    }
+
+    /// The members' sorted obstacle keys (see [`SetKeys`]).
+    pub fn keys(&self, contacts: &[Contact]) -> SetKeys {
+        let mut keys = [u64::MAX; 3];
+        for (k, &i) in self.members().iter().enumerate() {
+            keys[k] = contacts[i].obstacle.key();
+        }
+        keys[..self.len].sort_unstable();
+        keys
     }
 }
 
@@ -154,94 +164,113 @@ fn solve_set(ns: &[Vec3]) -> Option<([Real; 3], Vec3)> {
     }
 }
 
+/// The sorted obstacle keys of a subset, padded with `u64::MAX`: how a rejected subset is
+/// named.
+pub type SetKeys = [u64; 3];
+
 /// Chooses the active set among `contacts` at the centre `f` (docs/model.md 3.1). Contacts whose
-/// obstacle is in `released` (let go at this very point) are never members. `slack` scales
-/// the validity tolerance (1 normally). `None` when no subset is valid.
+/// obstacle is in `released` (let go at this very point) are never members; subsets named in
+/// `rejected` (their motion was found to enter another contact right away) are skipped.
+/// `slack` scales the validity tolerance (1 normally). `None` when no subset is valid.
 pub fn choose_motion(
     contacts: &[Contact],
     f: &Vec3,
     released: &[Obstacle],
+    rejected: &[SetKeys],
     slack: Real,
 ) -> Option<Choice> {
+    // Pushed one by one: `collect` into a small vector costs more than the work here.
     let n = contacts.len();
-    let normals: SmallVec<[Vec3; 8]> = contacts.iter().map(|c| c.normal(f)).collect();
-    let eligible: SmallVec<[usize; 8]> =
-        (0..n).filter(|&i| !released.contains(&contacts[i].obstacle)).collect();
     let eps = VALIDITY_EPS * slack;
-    for size in (0..=3usize.min(eligible.len())).rev() {
-        let mut best: Option<(Choice, Real, [u64; 3])> = None;
-        for_each_subset(&eligible, size, |set| {
-            let mut ns = [Vec3::zeros(); 3];
-            for (k, &i) in set.iter().enumerate() {
-                ns[k] = normals[i];
+    let mut normals: SmallVec<[Vec3; 8]> = SmallVec::new();
+    let mut eligible: SmallVec<[usize; 8]> = SmallVec::new();
+    for (i, c) in contacts.iter().enumerate() {
+        normals.push(c.normal(f));
+        if !released.contains(&c.obstacle) {
+            eligible.push(i);
+        }
+    }
+    let mut best: Option<Best> = None;
+    // Tries the subset `set` (indices into `contacts`, increasing: `C` is sorted by key, so
+    // the keys come out sorted too).
+    let try_set = |set: &[usize], best: &mut Option<Best>| {
+        let size = set.len();
+        let mut ns = [Vec3::zeros(); 3];
+        for (k, &i) in set.iter().enumerate() {
+            ns[k] = normals[i];
+        }
+        let Some((lambda, v)) = solve_set(&ns[..size]) else { return };
+        for (k, &i) in set.iter().enumerate() {
+            if lambda[k] < -contacts[i].bond - eps {
+                return;
             }
-            let Some((lambda, v)) = solve_set(&ns[..size]) else { return };
-            for (k, &i) in set.iter().enumerate() {
-                if lambda[k] < -contacts[i].bond - eps {
-                    return;
+        }
+        for j in 0..n {
+            if !set.contains(&j) && v.dot(&normals[j]) < -eps {
+                return;
+            }
+        }
+        let mut keys = [u64::MAX; 3];
+        for (k, &i) in set.iter().enumerate() {
+            keys[k] = contacts[i].obstacle.key();
+        }
+        debug_assert!(keys[..size].is_sorted());
+        if rejected.contains(&keys) {
+            return;
+        }
+        let v2 = v.norm_squared();
+        let better = match best {
+            None => true,
+            Some(b) => v2 > b.v2 || (v2 == b.v2 && keys < b.keys),
+        };
+        if better {
+            let mut members = [0usize; 3];
+            members[..size].copy_from_slice(set);
+            *best = Some(Best { choice: Choice { members, len: size, v, lambda }, v2, keys });
+        }
+    };
+    // The sets with most members first: the first size with a valid set decides.
+    let e = &eligible[..];
+    let m = e.len();
+    for size in (0..=3usize.min(m)).rev() {
+        match size {
+            3 => {
+                for a in 0..m {
+                    for b in a + 1..m {
+                        for c in b + 1..m {
+                            try_set(&[e[a], e[b], e[c]], &mut best);
+                        }
+                    }
                 }
             }
-            for j in 0..n {
-                if !set.contains(&j) && v.dot(&normals[j]) < -eps {
-                    return;
+            2 => {
+                for a in 0..m {
+                    for b in a + 1..m {
+                        try_set(&[e[a], e[b]], &mut best);
+                    }
                 }
             }
-            let mut keys = [u64::MAX; 3];
-            for (k, &i) in set.iter().enumerate() {
-                keys[k] = contacts[i].obstacle.key();
+            1 => {
+                for &a in e {
+                    try_set(&[a], &mut best);
+                }
             }
-            keys[..size].sort_unstable();
-            let v2 = v.norm_squared();
-            let better = match &best {
-                None => true,
-                Some((_, bv2, bkeys)) => v2 > *bv2 || (v2 == *bv2 && keys < *bkeys),
-            };
-            if better {
-                let mut members = [0usize; 3];
-                members[..size].copy_from_slice(set);
-                best = Some((Choice { members, len: size, v, lambda }, v2, keys));
-            }
-        });
-        if let Some((c, _, _)) = best {
-            return Some(c);
+            _ => try_set(&[], &mut best),
+        }
+        if let Some(b) = best {
+            return Some(b.choice);
         }
     }
     None
 }
 
-/// Calls `f` with every subset of `items` of the given size, in lexicographic order.
-fn for_each_subset(items: &[usize], size: usize, mut f: impl FnMut(&[usize])) {
-    let n = items.len();
-    if size > n {
-        return;
-    }
-    let mut idx = [0usize, 1, 2, 3];
-    let mut buf = [0usize; 4];
-    let (idx, buf) = (&mut idx[..size], &mut buf[..size]);
-    loop {
-        for (b, &i) in buf.iter_mut().zip(idx.iter()) {
-            *b = items[i];
-        }
-        f(buf);
-        // Advance to the next combination.
-        let mut k = size;
-        loop {
-            if k == 0 {
-                return;
-            }
-            k -= 1;
-            if idx[k] < n - size + k {
-                idx[k] += 1;
-                for m in k + 1..size {
-                    idx[m] = idx[m - 1] + 1;
-                }
-                break;
-            }
-            if k == 0 {
-                return;
-            }
-        }
-    }
+/// The best set of one size so far: its choice, `|v|^2` and sorted keys (docs/model.md 3.1's
+/// ties).
+#[derive(Clone, Copy)]
+struct Best {
+    choice: Choice,
+    v2: Real,
+    keys: SetKeys,
 }
 
 #[cfg(test)]
@@ -250,18 +279,6 @@ mod tests {
 
     fn ball(id: u32, c: Vec3, reach: Real) -> Contact {
         Contact { obstacle: Obstacle::Sphere(id), shape: Shape::Ball { c, reach }, bond: 0.0 }
-    }
-
-    #[test]
-    fn subsets_are_enumerated_once_each() {
-        let mut seen = vec![];
-        for_each_subset(&[4, 5, 6, 7], 2, |s| seen.push(s.to_vec()));
-        assert_eq!(seen.len(), 6);
-        assert_eq!(seen[0], vec![4, 5]);
-        assert_eq!(seen[5], vec![6, 7]);
-        let mut n0 = 0;
-        for_each_subset(&[1, 2], 0, |_| n0 += 1);
-        assert_eq!(n0, 1);
     }
 
     #[test]
@@ -277,7 +294,7 @@ mod tests {
             })
             .collect();
         let f = Vec3::new(0.0, 0.0, h);
-        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[], &[], 1.0).unwrap();
         assert_eq!(ch.len, 3);
         assert_eq!(ch.v, Vec3::zeros());
         // Equal reactions, summing to the weight along z.
@@ -293,12 +310,12 @@ mod tests {
         let mut cs = [ball(0, Vec3::new(0.0, 0.0, 2.0), 2.0)];
         let f = Vec3::zeros();
         // No adhesion: the support lets go, free fall.
-        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[], &[], 1.0).unwrap();
         assert_eq!(ch.len, 0);
         assert_eq!(ch.v, -Z);
         // Bo = 2 >= 1: it hangs (v = 0, lambda = -1 within the adhesion bound).
         cs[0].bond = 2.0;
-        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[], &[], 1.0).unwrap();
         assert_eq!(ch.len, 1);
         assert!(ch.v.norm() < 1e-15);
         assert!((ch.lambda[0] + 1.0).abs() < 1e-15);
@@ -316,7 +333,7 @@ mod tests {
         for k in &cs {
             assert!(k.touches(&f, 1.0), "gap {}", k.gap(&f));
         }
-        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[], &[], 1.0).unwrap();
         assert_eq!(ch.members(), &[0, 1]);
         assert!(ch.lambda[0] > 0.0 && ch.lambda[1] > 0.0);
         // Rolls away from C (+y) and down, tangent to both supports.
@@ -329,10 +346,10 @@ mod tests {
     fn sphere_on_the_equator_of_another_falls_free() {
         let cs = [ball(0, Vec3::zeros(), 2.0)];
         let f = Vec3::new(2.0, 0.0, 0.0);
-        let ch = choose_motion(&cs, &f, &[], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[], &[], 1.0).unwrap();
         // lambda = 0 >= -0: both {M} and {} are valid with the same v; the larger set wins.
         assert_eq!(ch.v, -Z);
-        let ch = choose_motion(&cs, &f, &[Obstacle::Sphere(0)], 1.0).unwrap();
+        let ch = choose_motion(&cs, &f, &[Obstacle::Sphere(0)], &[], 1.0).unwrap();
         assert_eq!(ch.len, 0);
     }
 }

@@ -4,16 +4,18 @@
 //! (spare capacity that is never written takes no memory), and is kept true when the
 //! structures change: the budget's tests compare it with the measured peak of real runs.
 
-use super::grid;
-use crate::packing::{BedGeometry, Sphere, surface_columns};
+use super::{grid, surface};
+use crate::packing::{BedGeometry, Sphere};
 
 /// Peak heap bytes of the engine's structures, by structure.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct EngineFootprint {
     /// The sphere records (`Sphere`, in drop order), which become the packing.
     pub spheres: u64,
-    /// The neighbour grid: every level's cells and the per-sphere links.
+    /// The neighbour grid's columns (what the box drives).
     pub grid: u64,
+    /// The neighbour grid's copies of the spheres (what the count drives).
+    pub grid_entries: u64,
     /// The running surface (the layer-height stop).
     pub surface: u64,
 }
@@ -23,14 +25,14 @@ pub fn footprint(bed: &BedGeometry) -> EngineFootprint {
     // The sphere vector is reserved for the job's count (its spare capacity is never
     // written, so it is not resident).
     let spheres = bed.spheres as f64 * std::mem::size_of::<Sphere>() as f64;
-    let grid =
-        grid::footprint_bytes(bed.lx, bed.ly, bed.d_min, bed.d_max, bed.spheres, bed.height_um);
-    let cols =
-        surface_columns(bed.lx, bed.d_max) as f64 * surface_columns(bed.ly, bed.d_max) as f64;
+    let (grid, grid_entries) =
+        grid::footprint_bytes(bed.lx, bed.ly, bed.d_min, bed.d_max, bed.spheres);
+    let surface = surface::footprint_bytes(bed.lx, bed.ly, bed.d_max, bed.spheres);
     EngineFootprint {
         spheres: saturate(spheres),
         grid: saturate(grid),
-        surface: saturate(8.0 * cols),
+        grid_entries: saturate(grid_entries),
+        surface: saturate(surface),
     }
 }
 

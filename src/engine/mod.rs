@@ -1,10 +1,13 @@
 //! The deposition engine (docs/model.md 2-4): drops spheres one at a time and moves each, in
 //! closed form, event to event, until it rests or sticks.
 //!
-//! - `grid`: the hierarchical neighbour grid;
+//! - `grid`: the hierarchical neighbour grid, its levels' columns stored by `columns`
+//!   densely or sparsely (memory that follows the spheres, not the box);
+//! - `memory`: fallible allocation ([`EngineError::OutOfMemory`]);
 //! - `contact`: contacts and the choice of motion (docs/model.md 3.1);
 //! - `path`: arcs, free fall and their event functions (docs/model.md 3.2);
-//! - `descent`: one sphere's descent, event to event;
+//! - `descent`: one sphere's descent, event to event: the choice of the next motion;
+//!   `fall` and `arc_events` the two kinds of path segment;
 //! - `surface`: the running mean surface height (the layer-height stop);
 //! - `footprint`: the peak memory of these structures, estimated from the job alone;
 //! - `validate`: the invariant checker; every test deposition and every deposition of a
@@ -12,10 +15,14 @@
 //! - `rk4_check` (tests only): the closed-form paths against RK4 integration of the paper's
 //!   equations.
 
+mod arc_events;
+mod columns;
 mod contact;
 mod descent;
+mod fall;
 mod footprint;
 mod grid;
+mod memory;
 mod path;
 #[cfg(test)]
 mod rk4_check;
@@ -29,7 +36,7 @@ use crate::adhesion::BondModel;
 use crate::math::{COORDINATION_GAP_REL, Real, min_image};
 use crate::packing::Boundary;
 use crate::packing::{Packing, Sphere};
-use crate::rng::JobRng;
+use crate::rng::{DropRng, TieBreakRng};
 use crate::spec::{Drop, JobSpec};
 use descent::World;
 use grid::HGrid;
@@ -66,6 +73,11 @@ impl Observer for NoObserver {}
 pub enum EngineError {
     #[error("cancelled after {placed} spheres")]
     Cancelled { placed: u64 },
+    /// One of the engine's large structures could not be allocated: `what` ("the neighbour
+    /// grid", "the sphere list", "the surface height map") would have needed about `bytes`
+    /// (`u64::MAX`: more than can be counted).
+    #[error("{what} needs {}", memory::amount(*bytes))]
+    OutOfMemory { what: &'static str, bytes: u64 },
 }
 
 /// Statistics of a deposition that are not part of the packing.
@@ -75,9 +87,15 @@ pub struct RunStats {
     pub events: u64,
     /// Descents that ended without a valid motion (should be 0; see `descent`).
     pub anomalies: u64,
-    /// Heap bytes of the engine's structures at the end (spheres and grid).
+    /// Tie-break draws over all spheres (dead-on-top landings and balances on top of two
+    /// supports, docs/model.md 2 and 3.2).
+    pub tie_breaks: u64,
+    /// Heap bytes of the engine's structures at the end (spheres, grid, surface columns).
     pub heap_bytes: usize,
 }
+
+/// What the sphere list's allocations are reported as.
+const SPHERES: &str = "the sphere list";
 
 /// How often (in spheres) progress is reported and cancellation checked.
 pub const PROGRESS_EVERY: u64 = 1000;
@@ -125,11 +143,17 @@ pub fn deposit_with_stats(
     // when the spheres placed pass an estimate.
     let (progress_total, total_is_estimate) = spec.planned_total(drops);
     let adhesion = spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold));
-    let mut rng = JobRng::new(seed);
-    let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic);
-    let mut surface = SurfaceTracker::new(lx, ly, d_max);
-    let mut spheres: Vec<Sphere> =
-        Vec::with_capacity(limit.min(estimate * 2).min(1 << 26) as usize);
+    let mut rng = DropRng::new(seed);
+    // The memory of the grid and the surface follows the spheres the job will place.
+    let expected = drops.map_or(estimate, |ds| ds.len() as u64);
+    let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic, expected);
+    let mut surface = SurfaceTracker::new(lx, ly, d_max, expected)?;
+    let mut spheres: Vec<Sphere> = Vec::new();
+    memory::reserve_exact(
+        &mut spheres,
+        limit.min(estimate.saturating_mul(2)).min(1 << 26) as usize,
+        SPHERES,
+    )?;
     let mut stats = RunStats::default();
     let (px, py) = if periodic { (lx, ly) } else { (Real::INFINITY, Real::INFINITY) };
     let mut placed: u64 = 0;
@@ -171,23 +195,26 @@ pub fn deposit_with_stats(
             }
         };
         let r = d / 2.0;
-        let settled =
-            World { spheres: &spheres, grid: &grid, lx, ly, boundary: spec.boundary, adhesion }
-                .descend(r, x0, y0, &mut rng);
+        let mut ties = TieBreakRng::new(seed, placed);
+        let settled = World { grid: &grid, lx, ly, boundary: spec.boundary, adhesion }
+            .descend(r, x0, y0, &mut ties);
         stats.events += settled.events as u64;
         stats.anomalies += settled.anomaly as u64;
+        stats.tie_breaks += ties.draws() as u64;
         let id = spheres.len() as u32;
         let c = settled.center;
         // Coordination: every pair is counted once, when its later sphere is placed.
-        let mut touching: Vec<u32> = Vec::new();
-        grid.for_each_near_box(c, c, r * (1.0 + 2.0 * COORDINATION_GAP_REL), |j| {
-            let s = &spheres[j as usize];
-            let dx = min_image(s.center.x - c.x, px);
-            let dy = min_image(s.center.y - c.y, py);
-            let dz = s.center.z - c.z;
-            let gap = (dx * dx + dy * dy + dz * dz).sqrt() - (s.radius + r);
-            if gap < COORDINATION_GAP_REL * 2.0 * s.radius.min(r) {
-                touching.push(j);
+        let mut touching: smallvec::SmallVec<[u32; 16]> = smallvec::SmallVec::new();
+        grid.for_each_near_box(c, c, r * (1.0 + 2.0 * COORDINATION_GAP_REL), |e, plain| {
+            let (dx, dy) = if plain {
+                (e.x - c.x, e.y - c.y)
+            } else {
+                (min_image(e.x - c.x, px), min_image(e.y - c.y, py))
+            };
+            let dz = e.z - c.z;
+            let gap = (dx * dx + dy * dy + dz * dz).sqrt() - (e.r + r);
+            if gap < COORDINATION_GAP_REL * 2.0 * e.r.min(r) {
+                touching.push(e.id);
             }
         });
         for &j in &touching {
@@ -195,6 +222,7 @@ pub fn deposit_with_stats(
             s.contacts = s.contacts.saturating_add(1);
         }
         let contacts = touching.len().min(u16::MAX as usize) as u16;
+        memory::reserve(&mut spheres, 1, SPHERES)?;
         spheres.push(Sphere {
             center: c,
             radius: r,
@@ -202,12 +230,17 @@ pub fn deposit_with_stats(
             supports: settled.supports,
             contacts,
         });
-        grid.insert(id, c, r);
-        surface.add(c.x, c.y, c.z, r);
+        grid.insert(id, c, r)?;
+        surface.add(c.x, c.y, c.z, r)?;
         placed += 1;
     }
     report(placed, &surface, observer);
-    stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>() + grid.heap_bytes();
+    stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>()
+        + grid.heap_bytes()
+        + surface.heap_bytes();
+    // Freed before the checker builds its own grid, so that a debug build peaks no higher.
+    drop(grid);
+    drop(surface);
     let packing = Packing { lx, ly, boundary: spec.boundary, spheres };
     #[cfg(debug_assertions)]
     if let Err(e) = validate_packing(&packing, spec.adhesion.as_ref()) {

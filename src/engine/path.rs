@@ -7,7 +7,7 @@
 //! centre plane. Every event along it (a gap closing, the floor, a wall, a support's
 //! reaction reaching `-Bo`) is a root of `g(t) = a cos t + b sin t + c`, solved exactly.
 
-use crate::math::{EVENT_ANGLE_EPS, Real, Vec3, det, wrap_angle};
+use crate::math::{EVENT_ANGLE_EPS, LEVEL_START_EPS, MISS_MARGIN, Real, Vec3, det, wrap_angle};
 use std::f64::consts::PI;
 #[cfg(test)]
 use std::f64::consts::TAU;
@@ -30,7 +30,16 @@ impl Trig {
     /// First `t` in `(EVENT_ANGLE_EPS, t_max]` where `g` crosses zero going down (from
     /// positive to negative), or `None`. A crossing at the very start is ignored: the
     /// contact-set rule has already checked that the motion does not enter there.
+    #[cfg(test)]
     pub fn first_descent_root(&self, t_max: Real) -> Option<Real> {
+        self.first_descent(t_max).map(|(t, _, _)| t)
+    }
+
+    /// [`Self::first_descent_root`], with the root's cosine and sine (from the root's algebra,
+    /// not from `cos` and `sin`: right to about `1e-16`, for the cheap tests of
+    /// [`Self::misses_before`] only).
+    #[inline]
+    pub fn first_descent(&self, t_max: Real) -> Option<(Real, Real, Real)> {
         // sqrt of a sum of squares is exactly rounded everywhere; `hypot` is the C library's.
         let r2 = self.a * self.a + self.b * self.b;
         // No crossing unless |c| < r (cheap test first: most candidates fail it).
@@ -46,14 +55,44 @@ impl Trig {
         // g = r cos(t - phi) + c; it decreases through zero at t - phi = acos(x) in (0, pi).
         let phi = det::atan2(self.b, self.a);
         let t = wrap_angle(phi + det::acos(x));
-        (t > EVENT_ANGLE_EPS && t <= t_max).then_some(t)
+        if !(t > EVENT_ANGLE_EPS && t <= t_max) {
+            return None;
+        }
+        // cos(phi + alpha), sin(phi + alpha) with cos alpha = x, sin alpha >= 0.
+        let sa = (1.0 - x * x).max(0.0).sqrt();
+        Some((t, (self.a * x - self.b * sa) / r, (self.b * x + self.a * sa) / r))
+    }
+
+    /// Whether `g` certainly has no down-crossing in `(0, t]` (`cos_t`, `sin_t` its cosine and
+    /// sine): positive at both ends, by a margin far above round-off, with its minimum (the
+    /// angle of `-(a, b)`) outside `[0, t]`. Then `g` is positive all along `[0, t]`. A cheap
+    /// test of a few products and a square root that spares [`Self::first_descent_root`] its
+    /// `atan2` and `acos` for most candidates; when it cannot decide, it says `false`.
+    #[inline]
+    pub fn misses_before(&self, t: Real, cos_t: Real, sin_t: Real) -> bool {
+        let r = (self.a * self.a + self.b * self.b).sqrt();
+        // Far above the round-off of the sums below (about 1e-16 r), far below any gap that
+        // matters. Near the minimum `g` is flat: an end whose value clears `m` is at least
+        // `sqrt(2 m / r)` (4e-5 rad) from the minimum's angle, so the angle test below can
+        // not be fooled by the last bits either.
+        let m = MISS_MARGIN * r;
+        let g0 = self.a + self.c;
+        let g1 = self.a * cos_t + self.b * sin_t + self.c;
+        g0 > m && g1 > m && r > 0.0 && !angle_within(-self.a / r, -self.b / r, t, cos_t)
+    }
+
+    /// Whether the function is already at zero (within `tol`) and decreasing at the start: a
+    /// reaction leaving its bound right away.
+    #[inline]
+    pub fn released_now(&self, tol: Real) -> bool {
+        self.a + self.c <= tol && self.b < 0.0
     }
 
     /// Like [`Self::first_descent_root`], but a function already at zero (within `tol`) and
     /// decreasing at the start gives `Some(0)`: a reaction leaving its bound right away.
+    #[cfg(test)]
     pub fn first_descent_or_now(&self, t_max: Real, tol: Real) -> Option<Real> {
-        let g0 = self.a + self.c;
-        if g0 <= tol && self.b < 0.0 {
+        if self.released_now(tol) {
             return Some(0.0);
         }
         self.first_descent_root(t_max)
@@ -75,6 +114,9 @@ pub struct Arc {
     /// Parameter of the circle's lowest point, in `(0, pi]` (a hair above `pi` from the top
     /// of the circle with a rounding-level upward `e2`): the path ends there.
     pub t_low: Real,
+    /// `cos t_low` and `sin t_low` from the algebra of `t_low` (for the cheap tests of
+    /// [`Trig::misses_before`] only: right to about `1e-16`, not to the bit).
+    pub cs_low: (Real, Real),
 }
 
 impl Arc {
@@ -93,12 +135,14 @@ impl Arc {
         let e2 = t / tn;
         // The path must descend; from the top of its circle (e1 up) a horizontal start is
         // the unstable balance that a drawn direction breaks (docs/model.md 2).
-        if e2.z > 1e-9 || (e2.z >= 0.0 && e1.z <= 0.0) {
+        if e2.z > LEVEL_START_EPS || (e2.z >= 0.0 && e1.z <= 0.0) {
             return None;
         }
         // z(t) = p.z + rho (e1.z cos t + e2.z sin t) is lowest at t = atan2(e2.z, e1.z) + pi.
         let t_low = det::atan2(e2.z, e1.z) + PI;
-        Some(Arc { p, rho, e1, e2, t_low })
+        let h = (e1.z * e1.z + e2.z * e2.z).sqrt();
+        let cs_low = if h > 0.0 { (-e1.z / h, -e2.z / h) } else { (-1.0, 0.0) };
+        Some(Arc { p, rho, e1, e2, t_low, cs_low })
     }
 
     /// The meridian of a sphere of centre `c` and contact distance `reach` through `f`,
@@ -114,6 +158,13 @@ impl Arc {
         let d = f - p;
         let e1 = (d - u * u.dot(&d)).try_normalize(0.0)?;
         Arc::new(p, rho, e1, dir)
+    }
+
+    /// The start point, `point(0)` to the bit without the trigonometry (`cos 0` and `sin 0`
+    /// are exactly 1 and 0).
+    #[inline]
+    pub fn start(&self) -> Vec3 {
+        self.p + (self.e1 * 1.0 + self.e2 * 0.0) * self.rho
     }
 
     /// The centre at parameter `t`.
@@ -152,10 +203,15 @@ impl Arc {
     }
 
     /// Axis-aligned bounds of the arc over `t in [0, t_end]`.
+    #[cfg(test)]
     pub fn bounds(&self, t_end: Real) -> (Vec3, Vec3) {
+        self.bounds_with(t_end, det::cos(t_end), det::sin(t_end))
+    }
+
+    /// [`Self::bounds`] given `c1 = cos t_end` and `s1 = sin t_end`.
+    pub fn bounds_with(&self, t_end: Real, c1: Real, s1: Real) -> (Vec3, Vec3) {
         let mut lo = Vec3::zeros();
         let mut hi = Vec3::zeros();
-        let (c1, s1) = (det::cos(t_end), det::sin(t_end));
         for i in 0..3 {
             let (a, b) = (self.e1[i], self.e2[i]);
             let x0 = a;
@@ -188,11 +244,10 @@ fn angle_within(ca: Real, sa: Real, t: Real, cos_t: Real) -> bool {
 }
 
 /// Height at which a sphere falling along the vertical line through `(x, y)` first touches
-/// a settled sphere whose centre is offset `(dx, dy)` horizontally and `cz` high, with
-/// contact distance `reach`; `None` when the line misses it.
+/// a settled sphere whose centre is at squared horizontal distance `rho2 = dx^2 + dy^2` and
+/// `cz` high, with contact distance `reach`; `None` when the line misses it.
 #[inline]
-pub fn fall_hit_height(dx: Real, dy: Real, cz: Real, reach: Real) -> Option<Real> {
-    let rho2 = dx * dx + dy * dy;
+pub fn fall_hit_height(rho2: Real, cz: Real, reach: Real) -> Option<Real> {
     let q = reach * reach - rho2;
     (q > 0.0).then(|| cz + q.sqrt())
 }
@@ -220,6 +275,22 @@ mod tests {
         // Root at start is ignored.
         assert!(Trig { a: 0.0, b: -1.0, c: 0.0 }.first_descent_root(1.0).is_none());
         assert_eq!(Trig { a: 0.0, b: -1.0, c: 0.0 }.first_descent_or_now(1.0, 1e-12), Some(0.0));
+    }
+
+    #[test]
+    fn the_start_point_is_point_zero_to_the_bit() {
+        let arc = Arc::circle(
+            Vec3::new(0.3, -1.7, 2.9),
+            Vec3::new(0.6, 0.0, 0.8),
+            1.3,
+            Vec3::new(1.1, 0.2, 3.3),
+            Vec3::new(0.1, 0.3, -1.0),
+        )
+        .unwrap();
+        let (a, b) = (arc.start(), arc.point(0.0));
+        for i in 0..3 {
+            assert_eq!(a[i].to_bits(), b[i].to_bits());
+        }
     }
 
     #[test]
@@ -273,10 +344,10 @@ mod tests {
 
     #[test]
     fn fall_hit_dead_on_top_and_grazing() {
-        assert_eq!(fall_hit_height(0.0, 0.0, 1.0, 2.0), Some(3.0));
-        assert_eq!(fall_hit_height(2.0, 0.0, 1.0, 2.0), None);
+        assert_eq!(fall_hit_height(0.0, 1.0, 2.0), Some(3.0));
+        assert_eq!(fall_hit_height(4.0, 1.0, 2.0), None);
         assert_abs_diff_eq!(
-            fall_hit_height(1.2, 1.6, 0.0, 2.0 + 1e-9).unwrap(),
+            fall_hit_height(1.2 * 1.2 + 1.6 * 1.6, 0.0, 2.0 + 1e-9).unwrap(),
             0.0,
             epsilon = 1e-3
         );

@@ -10,7 +10,7 @@
 
 use super::grid::HGrid;
 use crate::adhesion::BondModel;
-use crate::math::{CONTACT_REL, OVERLAP_REL, Real, Vec3, min_image};
+use crate::math::{OVERLAP_REL, Real, SUPPORT_TOUCH_REL, Vec3, min_image};
 use crate::packing::Boundary;
 use crate::packing::{NO_SUPPORT, Packing, RestKind, SUPPORT_FLOOR, SUPPORT_WALL0};
 use crate::spec::Adhesion;
@@ -31,7 +31,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
     let d_max = p.d_max();
     let d_min = p.spheres.iter().map(|s| 2.0 * s.radius).fold(Real::INFINITY, Real::min);
     let bonds = adhesion.map(BondModel::new);
-    let mut grid = HGrid::new(p.lx, p.ly, d_min, d_max, periodic);
+    let mut grid = HGrid::new(p.lx, p.ly, d_min, d_max, periodic, n as u64);
     let rel = |i: usize, j: usize| -> Vec3 {
         let (a, b) = (p.spheres[i].center, p.spheres[j].center);
         Vec3::new(min_image(a.x - b.x, px), min_image(a.y - b.y, py), a.z - b.z)
@@ -61,14 +61,18 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
             err(format!("outside the domain: {:?}", s.center));
         }
         // Overlaps with earlier spheres.
-        grid.for_each_near_box(s.center, s.center, r, |j| {
+        grid.for_each_near_box(s.center, s.center, r, |e, _| {
+            let j = e.id;
             let d = rel(i, j as usize).norm();
             let reach = r + p.spheres[j as usize].radius;
             if d < reach * (1.0 - OVERLAP_REL) {
                 err(format!("overlaps sphere {j}: distance {d}, contact distance {reach}"));
             }
         });
-        grid.insert(i as u32, s.center, r);
+        if let Err(e) = grid.insert(i as u32, s.center, r) {
+            errs.push(format!("cannot check further: {e}"));
+            break;
+        }
         for &k in &s.supports {
             if k < SUPPORT_WALL0 - 3 && k as usize >= i {
                 err(format!("support {k} was not placed earlier"));
@@ -92,7 +96,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
                     2 => (Vec3::y(), s.center.y - r),
                     _ => (-Vec3::y(), p.ly - r - s.center.y),
                 };
-                if gap.abs() > 1e3 * CONTACT_REL * r {
+                if gap.abs() > SUPPORT_TOUCH_REL * r {
                     err(format!("wall support {w} not touched (gap {gap})"));
                 }
                 normals.push((n, 0.0));
@@ -101,7 +105,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
                 let d = rel(i, k as usize);
                 let reach = r + o.radius;
                 let gap = d.norm() - reach;
-                if gap.abs() > 1e3 * CONTACT_REL * reach {
+                if gap.abs() > SUPPORT_TOUCH_REL * reach {
                     err(format!("support {k} not touched (gap {gap})"));
                 }
                 let bo = bonds.map_or(0.0, |b| b.bond_number(r, o.radius));
@@ -110,7 +114,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
         }
         match s.rest {
             RestKind::Floor => {
-                if (s.center.z - r).abs() > 1e3 * CONTACT_REL * r {
+                if (s.center.z - r).abs() > SUPPORT_TOUCH_REL * r {
                     err(format!("floor rest at z = {} for r = {r}", s.center.z));
                 }
             }

@@ -123,3 +123,107 @@ fn wall_contact_guides_the_sphere_down() {
     let dist = ((s.center - m.center).norm() - 2.0) / 2.0;
     assert!(dist >= -1e-9, "overlap {dist}");
 }
+
+/// Drops on a square lattice of spacing `d` (or at a few fixed points): floor spheres touch
+/// exactly, so later spheres meet several spheres at once, graze others, and balance on
+/// tops. Regression: before 0.2.0 these beds overlapped (seed 1: sphere 146 passed 2.3 um
+/// into sphere 127; a contact grazed at an event point was never put into `C`) and ended
+/// descents without a valid motion (seeds 5 and 13 of the five-point drops: a support
+/// released at the point where a new sphere was hit). `drop_all` checks both.
+#[test]
+fn lattice_drops_keep_every_invariant() {
+    let j = spec(
+        r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":80,"y_um":80},
+            "particles":2000}"#,
+    );
+    for (step, n) in [(10.0, 2000), (5.0, 1000), (20.0, 1000)] {
+        let m = (80.0 / step) as u64;
+        let drops: Vec<_> = (0..n as u64)
+            .map(|i| {
+                let h = i.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40;
+                d(10.0, (h % m) as f64 * step, ((h / m) % m) as f64 * step)
+            })
+            .collect();
+        for seed in 1..=4 {
+            let p = drop_all(&j, seed, &drops);
+            assert_eq!(p.spheres.len(), n);
+        }
+    }
+    let pts = [(20.0, 20.0), (40.0, 20.0), (30.0, 37.0), (60.0, 60.0), (61.0, 60.0)];
+    let drops: Vec<_> = (0..200).map(|i| d(10.0, pts[i % 5].0, pts[i % 5].1)).collect();
+    for seed in [5, 12, 13] {
+        drop_all(&j, seed, &drops);
+    }
+}
+
+/// The drops of a v2 bed that overlapped: seed 3417152331698959, 300,000 spheres of 10 um on
+/// a periodic 4000 x 4000 um bed; under engine 0.1.0 sphere 277717 settled 8 nm (8.1e-4 of
+/// the contact distance) into sphere 11071. These are the 44 drops of that run whose spheres
+/// settled within 30 um of the spot, in drop order: alone they reproduce it (0.1.0: one pair
+/// overlapping by 3.1e-3 of the contact distance). Checked by the validator and by every
+/// pair directly (the validator shares the engine's grid; this check does not).
+#[test]
+fn drops_of_the_overlapping_v2_bed_keep_every_invariant() {
+    let j = spec(
+        r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":4000,"y_um":4000},
+            "particles":44}"#,
+    );
+    let drops: Vec<_> = OVERLAP_3417152331698959.iter().map(|&(x, y)| d(10.0, x, y)).collect();
+    let p = drop_all(&j, 3417152331698959, &drops);
+    for (i, a) in p.spheres.iter().enumerate() {
+        for (k, b) in p.spheres[..i].iter().enumerate() {
+            let image = |t: f64| t - 4000.0 * (t / 4000.0).round();
+            let v = a.center - b.center;
+            let dist = (image(v.x).powi(2) + image(v.y).powi(2) + v.z.powi(2)).sqrt();
+            assert!(dist >= 10.0 * (1.0 - 1e-9), "sphere {i} overlaps {k}: distance {dist}");
+        }
+    }
+}
+
+/// Drop positions (x, y) in micrometres, in order, of `drops_of_the_overlapping_v2_bed_...`.
+const OVERLAP_3417152331698959: [(f64, f64); 44] = [
+    (3803.3060057253833, 74.2309363898368),
+    (3823.5826998365055, 70.59287701950234),
+    (3807.296609909906, 107.11861966015768),
+    (3802.412813113143, 80.19225805659414),
+    (3782.2069618890832, 89.94454621466419),
+    (3802.0289167701485, 80.30115991963393),
+    (3801.0950279019216, 110.45400963974616),
+    (3813.1891585535964, 110.47998521537127),
+    (3794.123358822179, 85.89139488574959),
+    (3785.7200984671017, 107.81018112454844),
+    (3814.921133826323, 57.80074408939484),
+    (3803.160754993488, 78.48095426485813),
+    (3820.610624359562, 82.51766198363386),
+    (3828.6113899532324, 108.14883644151996),
+    (3824.0945155365785, 79.89613902951653),
+    (3793.6139897441303, 62.56985406232918),
+    (3826.643426174787, 101.35415741456688),
+    (3781.234985776003, 113.28042898814638),
+    (3824.932788585694, 93.09106701266589),
+    (3818.425394285579, 114.33596740133333),
+    (3785.8231656672388, 89.36229376009442),
+    (3804.359891189292, 63.33568722125493),
+    (3786.751117430904, 93.29013367711481),
+    (3811.605531156399, 112.98489366354936),
+    (3793.070447050031, 87.04964606955468),
+    (3806.353574219829, 59.16809063569106),
+    (3805.334671618171, 78.35057068397776),
+    (3823.7779854524, 102.47149033764336),
+    (3816.9520904109268, 108.52018816352427),
+    (3807.8309066808533, 76.77860422819992),
+    (3793.8379349679967, 84.9810738315302),
+    (3785.4170829759128, 81.26327164231651),
+    (3779.16038200417, 94.32298560130326),
+    (3800.3900407109377, 92.29219079250672),
+    (3830.5143575799, 97.8873342491835),
+    (3766.860327331137, 80.59046416304571),
+    (3818.7646931473064, 121.39498357215616),
+    (3805.408350020566, 68.34719140592371),
+    (3829.071270129447, 80.91784749088626),
+    (3818.8505002999464, 108.19314163358928),
+    (3803.970440417376, 96.45282690500912),
+    (3812.1901403151483, 63.74553714386444),
+    (3828.7431643290806, 90.0921170901965),
+    (3802.263006672425, 88.86286100584772),
+];
