@@ -89,34 +89,6 @@ fn case_spec(name: &str) -> Option<JobSpec> {
     }
 }
 
-/// A 64-bit FNV-1a hash of the packing (the count, `Lx`, `Ly`, then per sphere the bits of
-/// its centre and radius, its rest kind, supports and contact count): the same as the digest
-/// guard of `tests/it/digest.rs`, so two builds can be checked to give the same bed bit for
-/// bit on the benchmark's large cases.
-fn packing_digest(p: &crate::packing::Packing) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |bs: &[u8]| {
-        for &b in bs {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
-    eat(&(p.spheres.len() as u64).to_le_bytes());
-    eat(&p.lx.to_bits().to_le_bytes());
-    eat(&p.ly.to_bits().to_le_bytes());
-    for s in &p.spheres {
-        for x in [s.center.x, s.center.y, s.center.z, s.radius] {
-            eat(&x.to_bits().to_le_bytes());
-        }
-        eat(&[s.rest as u8]);
-        for id in s.supports {
-            eat(&id.to_le_bytes());
-        }
-        eat(&s.contacts.to_le_bytes());
-    }
-    h
-}
-
 fn run_case(name: &str) -> ExitCode {
     let Some(spec) = case_spec(name) else {
         eprintln!("powderbed bench: unknown case {name}");
@@ -141,7 +113,7 @@ fn run_case(name: &str) -> ExitCode {
             "engine_heap_bytes_per_sphere": stats.heap_bytes as f64 / n,
             "events_per_sphere": stats.events as f64 / n, "anomalies": stats.anomalies,
             "tie_breaks": stats.tie_breaks,
-            "digest": format!("{:#018x}", packing_digest(&p)),
+            "digest": format!("{:#018x}", crate::digest::packing_digest(&p)),
         })
     );
     ExitCode::SUCCESS

@@ -5,57 +5,21 @@
 //! the contract did not change, so neither may a single bit of a packing. A digest that
 //! changes is a bug, unless the contract's version changes with it.
 //!
-//! The hash is FNV-1a (64-bit) over, in order: the sphere count, `Lx`, `Ly` (f64 bits), then
-//! per sphere the bits of `x, y, z, radius`, the rest kind's index in `RestKind::ALL`, the
-//! three support ids and the contact count (little-endian bytes).
+//! The hash is `powderbed::digest::packing_digest` (FNV-1a, 64-bit, whose published vectors
+//! that module tests) over, in order: the sphere count, `Lx`, `Ly` (f64 bits), then per
+//! sphere the bits of `x, y, z, radius`, the rest kind's index in `RestKind::ALL`, the three
+//! support ids and the contact count (little-endian bytes).
 
 use crate::support::spec;
 use powderbed::Drop;
 use powderbed::engine::{NoObserver, validate_packing};
 use powderbed::job::{JobOutput, run_job};
-use powderbed::packing::{Packing, RestKind};
+use powderbed::packing::Packing;
 use powderbed::spec::JobSpec;
-
-/// 64-bit FNV-1a.
-struct Fnv1a(u64);
-
-impl Fnv1a {
-    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
-
-    fn bytes(&mut self, bs: &[u8]) {
-        for &b in bs {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(Self::PRIME);
-        }
-    }
-    fn u64(&mut self, x: u64) {
-        self.bytes(&x.to_le_bytes());
-    }
-    fn f64(&mut self, x: f64) {
-        self.u64(x.to_bits());
-    }
-}
 
 /// The digest of a packing (module doc).
 fn digest(p: &Packing) -> u64 {
-    let mut h = Fnv1a(Fnv1a::OFFSET);
-    h.u64(p.spheres.len() as u64);
-    h.f64(p.lx);
-    h.f64(p.ly);
-    for s in &p.spheres {
-        h.f64(s.center.x);
-        h.f64(s.center.y);
-        h.f64(s.center.z);
-        h.f64(s.radius);
-        let kind = RestKind::ALL.iter().position(|&k| k == s.rest).expect("a rest kind");
-        h.bytes(&[kind as u8]);
-        for id in s.supports {
-            h.bytes(&id.to_le_bytes());
-        }
-        h.bytes(&s.contacts.to_le_bytes());
-    }
-    h.0
+    powderbed::digest::packing_digest(p)
 }
 
 fn run(job: &JobSpec, seed: u64, drops: Option<&[Drop]>) -> JobOutput {

@@ -61,6 +61,7 @@ fn a_job_past_any_address_space_is_out_of_memory() {
         adhesion: None,
         seed: Some(1),
         analysis: AnalysisParams::default(),
+        drops: None,
     };
     let e = deposit_with_stats(&job, 1, None, &mut NoObserver).unwrap_err();
     assert!(
