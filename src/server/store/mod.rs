@@ -11,8 +11,21 @@
 //!
 //! The trait returns boxed futures so the service can hold an `Arc<dyn JobStore>`.
 
+/// The columns of a [`Snapshot`], as [`rows::snapshot`] reads them.
+macro_rules! cols {
+    () => {
+        "id, status, message, seed, placed, total, total_is_estimate, created, started, finished, updated, version, attempts, mean_height_um, spheres_per_s"
+    };
+}
+
+/// A query of literal parts (the SQL is all constants).
+macro_rules! sql {
+    ($($part:expr),+ $(,)?) => { sqlx::query(sqlx::AssertSqlSafe(concat!($($part),+))) };
+}
+
 mod open;
 mod postgres;
+mod rows;
 mod sqlite;
 
 pub use open::{DatabaseUrl, open_store};
@@ -37,6 +50,11 @@ impl From<sqlx::Error> for StoreError {
 }
 
 pub type StoreResult<T> = Result<T, StoreError>;
+
+/// A `u64` column value (both dialects store signed 64-bit integers).
+fn to_i64(x: u64) -> i64 {
+    x as i64 // bit-preserving: seeds use the whole u64 range
+}
 
 /// A stored job with the request it was created from.
 pub type JobWithSpec = (JobRecord, Vec<u8>);
@@ -124,7 +142,10 @@ pub trait JobStore: Send + Sync + 'static {
     /// Stores a new job (status accepted), unless its idempotency key is taken or
     /// `max_queued` jobs are waiting.
     fn insert(&self, job: NewJob) -> BoxFuture<'_, StoreResult<Inserted>>;
-    fn get(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<JobRecord>>>;
+    /// The record alone of [`JobStore::snapshot`].
+    fn get(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
+        Box::pin(async move { Ok(self.snapshot(id).await?.map(|s| s.rec)) })
+    }
     /// The record with the progress its replica last saved (mean height, rate).
     fn snapshot(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Snapshot>>>;
     /// The job stored under an idempotency key, with its request.

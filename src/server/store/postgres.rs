@@ -10,9 +10,10 @@
 //! - The schema is versioned (`migrations/postgres/`, embedded); sqlx's migrator takes an
 //!   advisory lock, so replicas starting together migrate once.
 
+use super::rows::{self, JobRow};
 use super::{
     Claim, Heartbeat, Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Reaped, Recovered,
-    StoreError, StoreResult,
+    StoreError, StoreResult, to_i64,
 };
 use crate::server::model::{JobRecord, JobStatus, Snapshot};
 use futures_util::future::BoxFuture;
@@ -33,22 +34,12 @@ const INSERT_LOCK: i64 = 0x706f_7764_6572;
 /// or every connection is busy).
 const ACQUIRE_TIMEOUT: Duration = Duration::from_secs(5);
 
-macro_rules! cols {
-    () => {
-        "id, status, message, seed, placed, total, total_is_estimate, created, started, finished, updated, version, attempts, mean_height_um, spheres_per_s"
-    };
-}
-
 /// The running jobs whose claim is dead: `$1` names a replica all of whose claims are dead
 /// (it restarted), or is NULL: every lease that has expired.
 macro_rules! dead {
     () => {
         "(CASE WHEN $1::text IS NULL THEN COALESCE(lease_until, '-infinity') < now() ELSE replica = $1 END)"
     };
-}
-
-macro_rules! sql {
-    ($($part:expr),+ $(,)?) => { sqlx::query(sqlx::AssertSqlSafe(concat!($($part),+))) };
 }
 
 /// PostgreSQL-backed [`JobStore`].
@@ -77,50 +68,33 @@ impl PgStore {
     }
 }
 
-fn to_i64(x: u64) -> i64 {
-    x as i64 // bit-preserving: seeds use the whole u64 range
-}
-
 fn secs(d: Duration) -> f64 {
     d.as_secs_f64()
 }
 
-fn from_row(row: &PgRow) -> StoreResult<Snapshot> {
-    let status: String = row.try_get("status")?;
-    let rec = JobRecord {
-        id: row.try_get("id")?,
-        status: JobStatus::parse(&status)
-            .ok_or_else(|| StoreError(format!("corrupt row: status {status}")))?,
-        message: row.try_get("message")?,
-        seed: row.try_get::<i64, _>("seed")? as u64,
-        placed: row.try_get::<i64, _>("placed")? as u64,
-        total: row.try_get::<i64, _>("total")? as u64,
-        total_is_estimate: row.try_get("total_is_estimate")?,
-        created: row.try_get("created")?,
-        started: row.try_get("started")?,
-        finished: row.try_get("finished")?,
-        updated: row.try_get("updated")?,
-        version: row.try_get::<i64, _>("version")? as u64,
-        attempts: row.try_get::<i32, _>("attempts")? as u32,
-    };
-    Ok(Snapshot {
-        rec,
-        mean_height_um: row.try_get("mean_height_um")?,
-        spheres_per_s: row.try_get("spheres_per_s")?,
-    })
-}
-
-fn rec_from_row(row: &PgRow) -> StoreResult<JobRecord> {
-    from_row(row).map(|s| s.rec)
-}
-
-fn reaped(row: &PgRow, failed: bool) -> StoreResult<Reaped> {
-    Ok(Reaped {
-        id: row.try_get("id")?,
-        token: row.try_get("lease_token")?,
-        replica: row.try_get("replica")?,
-        failed,
-    })
+/// PostgreSQL's native types: `UUID`, `TIMESTAMPTZ`, `BOOLEAN`.
+impl JobRow for PgRow {
+    fn text(&self, col: &str) -> StoreResult<Option<String>> {
+        Ok(self.try_get(col)?)
+    }
+    fn int(&self, col: &str) -> StoreResult<i64> {
+        Ok(self.try_get(col)?)
+    }
+    fn attempts(&self) -> StoreResult<u32> {
+        Ok(self.try_get::<i32, _>("attempts")? as u32)
+    }
+    fn flag(&self, col: &str) -> StoreResult<bool> {
+        Ok(self.try_get(col)?)
+    }
+    fn real(&self, col: &str) -> StoreResult<Option<f64>> {
+        Ok(self.try_get(col)?)
+    }
+    fn uuid(&self, col: &str) -> StoreResult<Option<Uuid>> {
+        Ok(self.try_get(col)?)
+    }
+    fn time(&self, col: &str) -> StoreResult<Option<OffsetDateTime>> {
+        Ok(self.try_get(col)?)
+    }
 }
 
 impl PgStore {
@@ -129,7 +103,7 @@ impl PgStore {
             .bind(id)
             .fetch_optional(&self.pool)
             .await?;
-        row.as_ref().map(from_row).transpose()
+        row.as_ref().map(rows::snapshot).transpose()
     }
 
     async fn by_key<'c, E>(&self, key: &str, exec: E) -> StoreResult<Option<JobWithSpec>>
@@ -142,7 +116,7 @@ impl PgStore {
             .await?;
         match row {
             None => Ok(None),
-            Some(row) => Ok(Some((rec_from_row(&row)?, row.try_get("spec")?))),
+            Some(row) => Ok(Some((rows::record(&row)?, row.try_get("spec")?))),
         }
     }
 
@@ -202,7 +176,7 @@ impl PgStore {
             .bind(i64::from(q.limit))
             .fetch_all(&self.pool)
             .await?;
-        rows.iter().map(from_row).collect()
+        rows.iter().map(rows::snapshot).collect()
     }
 
     async fn claim_job(&self, c: Claim) -> StoreResult<Option<JobRecord>> {
@@ -213,7 +187,7 @@ impl PgStore {
             .bind(secs(c.lease))
             .fetch_optional(&self.pool)
             .await?;
-        row.as_ref().map(rec_from_row).transpose()
+        row.as_ref().map(rows::record).transpose()
     }
 
     async fn heartbeat_job(&self, b: Heartbeat) -> StoreResult<bool> {
@@ -262,14 +236,7 @@ impl PgStore {
             .fetch_all(&mut *tx)
             .await?;
         tx.commit().await?;
-        let mut out = Vec::with_capacity(failed.len() + requeued.len());
-        for row in &failed {
-            out.push(reaped(row, true)?);
-        }
-        for row in &requeued {
-            out.push(reaped(row, false)?);
-        }
-        Ok(out)
+        rows::ended(&failed, &requeued)
     }
 }
 
@@ -284,10 +251,6 @@ impl JobStore for PgStore {
 
     fn insert(&self, job: NewJob) -> BoxFuture<'_, StoreResult<Inserted>> {
         Box::pin(self.insert_job(job))
-    }
-
-    fn get(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
-        Box::pin(async move { Ok(self.get_snap(id).await?.map(|s| s.rec)) })
     }
 
     fn snapshot(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Snapshot>>> {
@@ -351,7 +314,7 @@ impl JobStore for PgStore {
                 .bind(id)
                 .fetch_optional(&self.pool)
                 .await?;
-            row.as_ref().map(rec_from_row).transpose()
+            row.as_ref().map(rows::record).transpose()
         })
     }
 
@@ -387,8 +350,7 @@ impl JobStore for PgStore {
                     at,
                 )
                 .await?;
-            let failed = ended.iter().filter(|r| r.failed).count() as u64;
-            Ok(Recovered { requeued: ended.len() as u64 - failed, failed })
+            Ok(Recovered::of(&ended))
         })
     }
 
@@ -435,18 +397,10 @@ impl JobStore for PgStore {
 
     fn count_by_status(&self) -> BoxFuture<'_, StoreResult<Vec<(JobStatus, u64)>>> {
         Box::pin(async move {
-            let rows = sqlx::query("SELECT status, COUNT(*) AS n FROM jobs GROUP BY status")
+            let counts = sqlx::query_as("SELECT status, COUNT(*) FROM jobs GROUP BY status")
                 .fetch_all(&self.pool)
                 .await?;
-            let mut out = Vec::new();
-            for r in rows {
-                let s: String = r.try_get("status")?;
-                let n: i64 = r.try_get("n")?;
-                if let Some(s) = JobStatus::parse(&s) {
-                    out.push((s, n as u64));
-                }
-            }
-            Ok(out)
+            Ok(rows::status_counts(counts))
         })
     }
 

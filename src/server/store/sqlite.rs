@@ -8,9 +8,10 @@
 //! `INSERT ... SELECT ... WHERE (SELECT COUNT(*) ...) < ?`. Leases are kept in this
 //! process's clock (unix milliseconds).
 
+use super::rows::{self, JobRow, corrupt};
 use super::{
     Claim, Heartbeat, Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Reaped, Recovered,
-    StoreError, StoreResult,
+    StoreError, StoreResult, to_i64,
 };
 use crate::server::model::{JobRecord, JobStatus, Snapshot, parse_rfc3339, rfc3339};
 use futures_util::future::BoxFuture;
@@ -51,13 +52,6 @@ pub(super) fn migrator(migrations: &[(i64, &'static str, &'static str)]) -> Migr
     )
 }
 
-/// The columns of a [`Snapshot`], in `from_row`'s names.
-macro_rules! cols {
-    () => {
-        "id, status, message, seed, placed, total, total_is_estimate, created, started, finished, updated, version, attempts, mean_height_um, spheres_per_s"
-    };
-}
-
 /// SQLite-backed [`JobStore`].
 #[derive(Clone)]
 pub struct SqliteStore {
@@ -82,10 +76,6 @@ impl SqliteStore {
     }
 }
 
-fn to_i64(x: u64) -> i64 {
-    x as i64 // bit-preserving: seeds use the whole u64 range
-}
-
 /// Unix milliseconds, the lease clock.
 fn millis(t: OffsetDateTime) -> i64 {
     (t.unix_timestamp_nanos() / 1_000_000) as i64
@@ -95,45 +85,31 @@ fn lease_end(at: OffsetDateTime, lease: Duration) -> i64 {
     millis(at) + lease.as_millis() as i64
 }
 
-fn from_row(row: &SqliteRow) -> StoreResult<Snapshot> {
-    let bad = |what: &str| StoreError(format!("corrupt row: {what}"));
-    let time = |col: &str| -> StoreResult<Option<OffsetDateTime>> {
-        let s: Option<String> = row.try_get(col)?;
-        match s {
-            None => Ok(None),
-            Some(s) => parse_rfc3339(&s).map(Some).ok_or_else(|| bad(col)),
-        }
-    };
-    let id: String = row.try_get("id")?;
-    let status: String = row.try_get("status")?;
-    let rec = JobRecord {
-        id: Uuid::parse_str(&id).map_err(|_| bad("id"))?,
-        status: JobStatus::parse(&status).ok_or_else(|| bad("status"))?,
-        message: row.try_get("message")?,
-        seed: row.try_get::<i64, _>("seed")? as u64,
-        placed: row.try_get::<i64, _>("placed")? as u64,
-        total: row.try_get::<i64, _>("total")? as u64,
-        total_is_estimate: row.try_get::<i64, _>("total_is_estimate")? != 0,
-        created: time("created")?.ok_or_else(|| bad("created"))?,
-        started: time("started")?,
-        finished: time("finished")?,
-        updated: time("updated")?.ok_or_else(|| bad("updated"))?,
-        version: row.try_get::<i64, _>("version")? as u64,
-        attempts: row.try_get::<i64, _>("attempts")? as u32,
-    };
-    Ok(Snapshot {
-        rec,
-        mean_height_um: row.try_get("mean_height_um")?,
-        spheres_per_s: row.try_get("spheres_per_s")?,
-    })
-}
-
-fn rec_from_row(row: &SqliteRow) -> StoreResult<JobRecord> {
-    from_row(row).map(|s| s.rec)
-}
-
-macro_rules! sql {
-    ($($part:expr),+ $(,)?) => { sqlx::query(sqlx::AssertSqlSafe(concat!($($part),+))) };
+/// SQLite's affinities: ids and times as text (RFC 3339), flags as integers.
+impl JobRow for SqliteRow {
+    fn text(&self, col: &str) -> StoreResult<Option<String>> {
+        Ok(self.try_get(col)?)
+    }
+    fn int(&self, col: &str) -> StoreResult<i64> {
+        Ok(self.try_get(col)?)
+    }
+    fn attempts(&self) -> StoreResult<u32> {
+        Ok(self.try_get::<i64, _>("attempts")? as u32)
+    }
+    fn flag(&self, col: &str) -> StoreResult<bool> {
+        Ok(self.try_get::<i64, _>(col)? != 0)
+    }
+    fn real(&self, col: &str) -> StoreResult<Option<f64>> {
+        Ok(self.try_get(col)?)
+    }
+    fn uuid(&self, col: &str) -> StoreResult<Option<Uuid>> {
+        let s: Option<String> = self.try_get(col)?;
+        s.map(|s| Uuid::parse_str(&s).map_err(|_| corrupt(col))).transpose()
+    }
+    fn time(&self, col: &str) -> StoreResult<Option<OffsetDateTime>> {
+        let s: Option<String> = self.try_get(col)?;
+        s.map(|s| parse_rfc3339(&s).ok_or_else(|| corrupt(col))).transpose()
+    }
 }
 
 impl SqliteStore {
@@ -142,7 +118,7 @@ impl SqliteStore {
             .bind(id.to_string())
             .fetch_optional(&self.pool)
             .await?;
-        row.as_ref().map(from_row).transpose()
+        row.as_ref().map(rows::snapshot).transpose()
     }
 
     async fn insert_job(&self, job: NewJob) -> StoreResult<Inserted> {
@@ -197,7 +173,7 @@ impl SqliteStore {
             .await?;
         match row {
             None => Ok(None),
-            Some(row) => Ok(Some((rec_from_row(&row)?, row.try_get("spec")?))),
+            Some(row) => Ok(Some((rows::record(&row)?, row.try_get("spec")?))),
         }
     }
 
@@ -225,7 +201,7 @@ impl SqliteStore {
             .bind(q.limit as i64)
             .fetch_all(&self.pool)
             .await?;
-        rows.iter().map(from_row).collect()
+        rows.iter().map(rows::snapshot).collect()
     }
 
     async fn claim_job(&self, c: Claim) -> StoreResult<Option<JobRecord>> {
@@ -237,7 +213,7 @@ impl SqliteStore {
             .bind(lease_end(c.at, c.lease))
             .fetch_optional(&self.pool)
             .await?;
-        row.as_ref().map(rec_from_row).transpose()
+        row.as_ref().map(rows::record).transpose()
     }
 
     async fn heartbeat_job(&self, b: Heartbeat) -> StoreResult<bool> {
@@ -292,24 +268,7 @@ impl SqliteStore {
             .fetch_all(&mut *tx)
             .await?;
         tx.commit().await?;
-        let reaped = |row: &SqliteRow, failed: bool| -> StoreResult<Reaped> {
-            let id: String = row.try_get("id")?;
-            let token: Option<String> = row.try_get("lease_token")?;
-            Ok(Reaped {
-                id: Uuid::parse_str(&id).map_err(|_| StoreError("corrupt row: id".into()))?,
-                token: token.and_then(|t| Uuid::parse_str(&t).ok()),
-                replica: row.try_get("replica")?,
-                failed,
-            })
-        };
-        let mut out = Vec::with_capacity(failed.len() + requeued.len());
-        for row in &failed {
-            out.push(reaped(row, true)?);
-        }
-        for row in &requeued {
-            out.push(reaped(row, false)?);
-        }
-        Ok(out)
+        rows::ended(&failed, &requeued)
     }
 }
 
@@ -324,10 +283,6 @@ impl JobStore for SqliteStore {
 
     fn insert(&self, job: NewJob) -> BoxFuture<'_, StoreResult<Inserted>> {
         Box::pin(self.insert_job(job))
-    }
-
-    fn get(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
-        Box::pin(async move { Ok(self.get_snap(id).await?.map(|s| s.rec)) })
     }
 
     fn snapshot(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Snapshot>>> {
@@ -392,7 +347,7 @@ impl JobStore for SqliteStore {
                 .bind(id.to_string())
                 .fetch_optional(&self.pool)
                 .await?;
-            row.as_ref().map(rec_from_row).transpose()
+            row.as_ref().map(rows::record).transpose()
         })
     }
 
@@ -428,8 +383,7 @@ impl JobStore for SqliteStore {
                     at,
                 )
                 .await?;
-            let failed = ended.iter().filter(|r| r.failed).count() as u64;
-            Ok(Recovered { requeued: ended.len() as u64 - failed, failed })
+            Ok(Recovered::of(&ended))
         })
     }
 
@@ -486,18 +440,10 @@ impl JobStore for SqliteStore {
 
     fn count_by_status(&self) -> BoxFuture<'_, StoreResult<Vec<(JobStatus, u64)>>> {
         Box::pin(async move {
-            let rows = sql!("SELECT status, COUNT(*) AS n FROM jobs GROUP BY status")
+            let counts = sqlx::query_as("SELECT status, COUNT(*) FROM jobs GROUP BY status")
                 .fetch_all(&self.pool)
                 .await?;
-            let mut out = Vec::new();
-            for r in rows {
-                let s: String = r.try_get("status")?;
-                let n: i64 = r.try_get("n")?;
-                if let Some(s) = JobStatus::parse(&s) {
-                    out.push((s, n as u64));
-                }
-            }
-            Ok(out)
+            Ok(rows::status_counts(counts))
         })
     }
 
