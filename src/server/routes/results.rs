@@ -283,23 +283,7 @@ pub(super) async fn serve_path(
     let path = &served.path;
     let f = tokio::fs::File::open(path).await.map_err(|e| missing(id, e))?;
     let meta = f.metadata().await.map_err(|e| missing(id, e))?;
-    let mtime = meta
-        .modified()
-        .ok()
-        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
-        .map(|d| d.as_nanos())
-        .unwrap_or(0);
-    let hash = crate::digest::stable_hash(&[
-        id.as_bytes(),
-        served.tag_name.as_bytes(),
-        &meta.len().to_le_bytes(),
-        &mtime.to_le_bytes(),
-    ]);
-    let gzip_ok = headers
-        .get(header::ACCEPT_ENCODING)
-        .and_then(|v| v.to_str().ok())
-        .is_some_and(|v| v.contains("gzip"));
-    let tag = format!("{}\"{hash:016x}\"", if gzip_ok { "W/" } else { "" });
+    let tag = file_tag(id, &served.tag_name, &meta, &[], headers);
     let mut resp = if none_match(headers, &tag) {
         StatusCode::NOT_MODIFIED.into_response()
     } else {
@@ -319,4 +303,31 @@ pub(super) async fn serve_path(
     h.insert(header::VARY, HeaderValue::from_static("accept, accept-encoding"));
     h.insert(header::CACHE_CONTROL, HeaderValue::from_static("private, max-age=0"));
     Ok(resp)
+}
+
+/// The `ETag` of a stored file of job `id` named `name`: a hash of the job, the name, the
+/// file's size and modification time (nanoseconds) and `more` (whatever else selects the
+/// body). Weak when the body may be gzipped on the fly (`Accept-Encoding: gzip`).
+pub(super) fn file_tag(
+    id: Uuid,
+    name: &str,
+    meta: &std::fs::Metadata,
+    more: &[&[u8]],
+    headers: &HeaderMap,
+) -> String {
+    let mtime = meta
+        .modified()
+        .ok()
+        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    let (len, mtime) = (meta.len().to_le_bytes(), mtime.to_le_bytes());
+    let mut parts: Vec<&[u8]> = vec![id.as_bytes(), name.as_bytes(), &len, &mtime];
+    parts.extend_from_slice(more);
+    let hash = crate::digest::stable_hash(&parts);
+    let gzip_ok = headers
+        .get(header::ACCEPT_ENCODING)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.contains("gzip"));
+    format!("{}\"{hash:016x}\"", if gzip_ok { "W/" } else { "" })
 }

@@ -9,7 +9,7 @@
 //! which never changes once written), never on the async runtime.
 
 use super::jobs::none_match;
-use super::results::missing;
+use super::results::{file_tag, missing};
 use crate::export::{F32_RECORD_BYTES, F32Header, ResultFile};
 use crate::server::error::ApiError;
 use crate::server::state::AppState;
@@ -61,25 +61,8 @@ pub(super) async fn serve_f32_subset(
     let head = sub.to_bytes();
     let len = head.len() as u64 + count * F32_RECORD_BYTES as u64;
 
-    let mtime = meta
-        .modified()
-        .ok()
-        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
-        .map(|d| d.as_nanos())
-        .unwrap_or(0);
-    let hash = crate::digest::stable_hash(&[
-        id.as_bytes(),
-        ResultFile::PackingF32.name().as_bytes(),
-        &meta.len().to_le_bytes(),
-        &mtime.to_le_bytes(),
-        &stride.to_le_bytes(),
-    ]);
-    let gzip_ok = headers
-        .get(header::ACCEPT_ENCODING)
-        .and_then(|v| v.to_str().ok())
-        .is_some_and(|v| v.contains("gzip"));
-    // Weak when the body may be gzipped on the fly (as for every result file).
-    let tag = format!("{}\"{:016x}\"", if gzip_ok { "W/" } else { "" }, hash);
+    let name = ResultFile::PackingF32.name();
+    let tag = file_tag(id, name, &meta, &[&stride.to_le_bytes()], headers);
 
     let mut resp = if none_match(headers, &tag) {
         StatusCode::NOT_MODIFIED.into_response()
