@@ -5,6 +5,7 @@
 
 use super::FigureError;
 use super::style::{self, HEIGHT, LABEL_PX, SUBTITLE_PX, TICK_PX, TITLE_PX};
+use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -102,6 +103,78 @@ pub fn label_font() -> TextStyle<'static> {
 }
 pub fn tick_font() -> TextStyle<'static> {
     ("sans-serif", TICK_PX).into_font().color(&BLACK)
+}
+
+/// The axes every figure's chart has: descriptions `x` and `y` in the label font, ticks in
+/// the tick font, tick values in [`short`](super::caption::short) form. Returns the mesh for
+/// the chart's own additions (grid lines, tick counts) before `draw()`.
+pub fn axes<'m, 'a, 'b, X, Y, DB>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+    x: &str,
+    y: &str,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+    DB: DrawingBackend,
+{
+    mesh.x_desc(x)
+        .y_desc(y)
+        .axis_desc_style(label_font())
+        .label_style(tick_font())
+        .x_label_formatter(&short_tick)
+        .y_label_formatter(&short_tick)
+}
+
+fn short_tick(v: &f64) -> String {
+    super::caption::short(*v)
+}
+
+/// The light grid lines of the line charts.
+pub const GRID: RGBColor = RGBColor(235, 235, 235);
+
+/// Draws the legend of `chart`'s labelled series at `position`: a white, bordered box.
+pub fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), FigureError> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font(tick_font())
+        .draw()?;
+    Ok(())
+}
+
+/// The legend key of a line series: a 24-pixel stroke in `style`.
+pub fn line_key(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style)
+}
+
+/// The legend key of a filled series (bars, bands): a 24 by 16 pixel box in `style`.
+pub fn box_key(style: ShapeStyle) -> impl Fn((i32, i32)) -> Rectangle<(i32, i32)> {
+    move |(x, y)| Rectangle::new([(x, y - 8), (x + 24, y + 8)], style)
+}
+
+/// A chart on `area` (below the title) whose plotting area is exactly `pw` by `ph` pixels,
+/// centred across the area's width and `MARGIN` below its top, with the standard label
+/// areas: the plot of a figure drawn at equal scale.
+pub fn fixed_plot<'a, 'b>(
+    area: &'a Area<'b>,
+    (pw, ph): (u32, u32),
+) -> ChartBuilder<'a, 'b, SVGBackend<'b>> {
+    let (w, h) = area.dim_in_pixel();
+    let left = (w - LEFT_LABELS - pw) / 2;
+    let mut c = ChartBuilder::on(area);
+    c.margin_left(left as i32)
+        .margin_right((w - left - LEFT_LABELS - pw) as i32)
+        .margin_top(MARGIN as i32)
+        .margin_bottom((h - MARGIN - ph - BOTTOM_LABELS) as i32)
+        .x_label_area_size(BOTTOM_LABELS)
+        .y_label_area_size(LEFT_LABELS);
+    c
 }
 
 /// Pixel size of a plot of `data_w` by `data_h` micrometres at equal scale, fitting

@@ -57,23 +57,15 @@ pub fn draw(l: &PorosityXLayout) -> Result<String, FigureError> {
             .x_label_area_size(chart::BOTTOM_LABELS)
             .y_label_area_size(chart::LEFT_LABELS)
             .build_cartesian_2d(0.0..l.lx_um.max(1e-9), l.range.0..l.range.1)?;
-        c.configure_mesh()
-            .x_desc("x (um)")
-            .y_desc("porosity")
-            .axis_desc_style(chart::label_font())
-            .label_style(chart::tick_font())
-            .x_label_formatter(&|v| short(*v))
-            .y_label_formatter(&|v| short(*v))
-            .light_line_style(RGBColor(235, 235, 235))
+        chart::axes(&mut c.configure_mesh(), "x (um)", "porosity")
+            .light_line_style(chart::GRID)
             .draw()?;
         let exact = style::rgb(REST_COLORS[0]);
         let pts: Vec<(f64, f64)> =
             l.exact.iter().map(|b| ((b.x_lo_um + b.x_hi_um) / 2.0, b.porosity)).collect();
         c.draw_series(LineSeries::new(pts, exact.stroke_width(2)))?
             .label("exact profile (x bins over 0..Ly, 0..H)")
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], exact.stroke_width(2))
-            });
+            .legend(chart::line_key(exact.stroke_width(2)));
         let seg = style::rgb(REST_COLORS[4]);
         let mut steps = Vec::new();
         for b in &l.segments {
@@ -82,7 +74,7 @@ pub fn draw(l: &PorosityXLayout) -> Result<String, FigureError> {
         }
         c.draw_series(LineSeries::new(steps, seg.stroke_width(3)))?
             .label("segment cubes of the row")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], seg.stroke_width(3)));
+            .legend(chart::line_key(seg.stroke_width(3)));
         c.draw_series(
             l.segments
                 .iter()
@@ -96,14 +88,8 @@ pub fn draw(l: &PorosityXLayout) -> Result<String, FigureError> {
                 BLACK.stroke_width(2),
             ))?
             .label(format!("mean of all cubes {m:.3}"))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+            .legend(chart::line_key(BLACK.stroke_width(2)));
         }
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(chart::tick_font())
-            .draw()?;
-        Ok(())
+        chart::legend(&mut c, SeriesLabelPosition::UpperRight)
     })
 }

@@ -47,29 +47,21 @@ pub fn draw(l: &PorosityZLayout) -> Result<String, FigureError> {
             .x_label_area_size(chart::BOTTOM_LABELS)
             .y_label_area_size(chart::LEFT_LABELS)
             .build_cartesian_2d(0.0..1.0, 0.0..l.z_max_um)?;
-        c.configure_mesh()
-            .x_desc("porosity")
-            .y_desc("z (um)")
-            .axis_desc_style(chart::label_font())
-            .label_style(chart::tick_font())
-            .x_label_formatter(&|v| short(*v))
-            .y_label_formatter(&|v| short(*v))
-            .light_line_style(RGBColor(235, 235, 235))
+        chart::axes(&mut c.configure_mesh(), "porosity", "z (um)")
+            .light_line_style(chart::GRID)
             .draw()?;
         if let Some([lo, hi]) = l.bulk_slab_um {
             let band = RGBColor(200, 225, 245);
             c.draw_series(std::iter::once(Rectangle::new([(0.0, lo), (1.0, hi)], band.filled())))?
                 .label(format!("bulk slab {} to {} um", short(lo), short(hi)))
-                .legend(move |(x, y)| Rectangle::new([(x, y - 8), (x + 24, y + 8)], band.filled()));
+                .legend(chart::box_key(band.filled()));
         }
         let line = style::rgb(REST_COLORS[0]);
         let pts: Vec<(f64, f64)> =
             l.bins.iter().map(|b| (b.porosity, (b.z_lo_um + b.z_hi_um) / 2.0)).collect();
         c.draw_series(LineSeries::new(pts, line.stroke_width(2)))?
             .label("porosity of z bins")
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], line.stroke_width(2))
-            });
+            .legend(chart::line_key(line.stroke_width(2)));
         let red = style::rgb(REST_COLORS[4]);
         let h = l.height_um;
         c.draw_series(std::iter::once(PathElement::new(
@@ -77,7 +69,7 @@ pub fn draw(l: &PorosityZLayout) -> Result<String, FigureError> {
             red.stroke_width(3),
         )))?
         .label(format!("mean surface height H = {} um", short(h)))
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], red.stroke_width(3)));
+        .legend(chart::line_key(red.stroke_width(3)));
         let s_h = l.roughness_um;
         for (k, z) in [h - s_h, h + s_h].into_iter().enumerate() {
             let anno = c.draw_series(DashedLineSeries::new(
@@ -100,14 +92,8 @@ pub fn draw(l: &PorosityZLayout) -> Result<String, FigureError> {
                 BLACK.stroke_width(2),
             ))?
             .label(format!("bulk porosity {p:.3}"))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+            .legend(chart::line_key(BLACK.stroke_width(2)));
         }
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(chart::tick_font())
-            .draw()?;
-        Ok(())
+        chart::legend(&mut c, SeriesLabelPosition::LowerLeft)
     })
 }

@@ -108,22 +108,17 @@ pub fn draw(l: &PsdLayout) -> Result<String, FigureError> {
                 .x_label_area_size(chart::BOTTOM_LABELS)
                 .y_label_area_size(chart::LEFT_LABELS + 10)
                 .build_cartesian_2d(lo..hi, 0.0..top)?;
-            c.configure_mesh()
-                .x_desc("diameter (um)")
-                .y_desc(format!("{} fraction per um", panel.basis))
-                .axis_desc_style(chart::label_font())
-                .label_style(chart::tick_font())
-                .x_label_formatter(&|v| short(*v))
-                .y_label_formatter(&|v| short(*v))
+            let y_desc = format!("{} fraction per um", panel.basis);
+            chart::axes(&mut c.configure_mesh(), "diameter (um)", &y_desc)
                 .x_labels(6)
-                .light_line_style(RGBColor(235, 235, 235))
+                .light_line_style(chart::GRID)
                 .draw()?;
             let bar = style::rgb(REST_COLORS[0]).mix(0.55);
             c.draw_series(panel.drawn.iter().enumerate().map(|(k, v)| {
                 Rectangle::new([(l.edges[k], 0.0), (l.edges[k + 1], *v)], bar.filled())
             }))?
             .label("drawn diameters")
-            .legend(move |(x, y)| Rectangle::new([(x, y - 8), (x + 24, y + 8)], bar.filled()));
+            .legend(chart::box_key(bar.filled()));
             if let Some(req) = &panel.requested {
                 let mut steps = Vec::with_capacity(2 * req.len());
                 for (k, v) in req.iter().enumerate() {
@@ -132,16 +127,9 @@ pub fn draw(l: &PsdLayout) -> Result<String, FigureError> {
                 }
                 c.draw_series(LineSeries::new(steps, BLACK.stroke_width(2)))?
                     .label("requested")
-                    .legend(|(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2))
-                    });
+                    .legend(chart::line_key(BLACK.stroke_width(2)));
             }
-            c.configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .label_font(chart::tick_font())
-                .draw()?;
+            chart::legend(&mut c, SeriesLabelPosition::UpperRight)?;
         }
         let _ = short(lo);
         Ok(())

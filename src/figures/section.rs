@@ -3,11 +3,10 @@
 //! everything else, the pore space, stays white.
 
 use super::caption::short;
-use super::chart::{self, BOTTOM_LABELS, Doc, LEFT_LABELS, MARGIN, PixelMap, TITLE_BLOCK};
+use super::chart::{self, Doc, LEFT_LABELS, MARGIN, PixelMap};
 use super::style::WIDTH;
 use super::{FigureError, Input, Options};
 use crate::packing::{Boundary, Packing};
-use plotters::prelude::*;
 use std::fmt::Write as _;
 
 /// Fill of the solid.
@@ -98,24 +97,11 @@ pub fn draw(l: &SectionLayout) -> Result<String, FigureError> {
     let doc = Doc::new(WIDTH, height);
     doc.render(|root, doc| {
         let area = chart::titled(root, &l.title, &l.subtitle)?;
-        let left = (WIDTH - LEFT_LABELS - pw) / 2;
-        let mut c = ChartBuilder::on(&area)
-            .margin_left(left as i32)
-            .margin_right((WIDTH - left - LEFT_LABELS - pw) as i32)
-            .margin_top(MARGIN as i32)
-            .margin_bottom((height - TITLE_BLOCK - MARGIN - ph - BOTTOM_LABELS) as i32)
-            .x_label_area_size(BOTTOM_LABELS)
-            .y_label_area_size(LEFT_LABELS)
+        let mut c = chart::fixed_plot(&area, (pw, ph))
             .build_cartesian_2d(0.0..l.lx_um, 0.0..l.top_um)?;
-        c.configure_mesh()
+        chart::axes(&mut c.configure_mesh(), "x (um)", "z (um)")
             .disable_x_mesh()
             .disable_y_mesh()
-            .x_desc("x (um)")
-            .y_desc("z (um)")
-            .axis_desc_style(chart::label_font())
-            .label_style(chart::tick_font())
-            .x_label_formatter(&|v| short(*v))
-            .y_label_formatter(&|v| short(*v))
             .draw()?;
         let map = PixelMap::of(&c, 0.0..l.lx_um, 0.0..l.top_um).equal();
         let (x, y, w, h) = map.rect();

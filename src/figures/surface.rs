@@ -3,14 +3,11 @@
 //! `s_H` of the column surface (docs/model.md 5) in the title.
 
 use super::caption::short;
-use super::chart::{
-    self, BOTTOM_LABELS, COLORBAR, Doc, LEFT_LABELS, MARGIN, PixelMap, TITLE_BLOCK,
-};
+use super::chart::{self, COLORBAR, Doc, LEFT_LABELS, MARGIN, PixelMap};
 use super::impostor::{self, Camera, Viewport};
 use super::style::{self, WIDTH};
 use super::{FigureError, Input};
 use crate::packing::{Boundary, Packing};
-use plotters::prelude::*;
 
 /// Tallest plot, pixels.
 const MAX_PLOT_H: u32 = 1200;
@@ -81,24 +78,11 @@ pub fn draw(l: &SurfaceLayout, p: &Packing) -> Result<String, FigureError> {
     Doc::new(WIDTH, height).render(|root, doc| {
         let area = chart::titled(root, &l.title, &l.subtitle)?;
         let (plot_area, bar) = area.split_horizontally(WIDTH - COLORBAR - MARGIN);
-        let left = (WIDTH - COLORBAR - MARGIN - LEFT_LABELS - pw) / 2;
-        let mut c = ChartBuilder::on(&plot_area)
-            .margin_left(left as i32)
-            .margin_right((WIDTH - COLORBAR - MARGIN - left - LEFT_LABELS - pw) as i32)
-            .margin_top(MARGIN as i32)
-            .margin_bottom((height - TITLE_BLOCK - MARGIN - ph - BOTTOM_LABELS) as i32)
-            .x_label_area_size(BOTTOM_LABELS)
-            .y_label_area_size(LEFT_LABELS)
+        let mut c = chart::fixed_plot(&plot_area, (pw, ph))
             .build_cartesian_2d(0.0..l.lx_um, 0.0..l.ly_um)?;
-        c.configure_mesh()
+        chart::axes(&mut c.configure_mesh(), "x (um)", "y (um)")
             .disable_x_mesh()
             .disable_y_mesh()
-            .x_desc("x (um)")
-            .y_desc("y (um)")
-            .axis_desc_style(chart::label_font())
-            .label_style(chart::tick_font())
-            .x_label_formatter(&|v| short(*v))
-            .y_label_formatter(&|v| short(*v))
             .draw()?;
         // The raster goes under the axes, exactly over the plotting area the chart chose.
         doc.under = chart::image_element(&png, PixelMap::of(&c, 0.0..l.lx_um, 0.0..l.ly_um).rect());
