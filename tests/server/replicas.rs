@@ -6,10 +6,9 @@
 use crate::support::postgres::TestPostgres;
 use crate::support::replica::Replica;
 use crate::support::sse::Reader;
-use crate::support::{PATIENCE, cli_run, job, partials};
+use crate::support::{PATIENCE, assert_no_partials, cli_run, job, partials};
 use serde_json::{Value, json};
 use std::collections::HashMap;
-use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// A job of `n` spheres in a 1 mm square bed: seconds of work, so a kill lands mid-job.
@@ -55,56 +54,29 @@ async fn metric(r: &Replica, name: &str) -> f64 {
         .sum()
 }
 
-/// How many times each job was recorded successful, over the logs of `replicas`.
-fn successes(replicas: &[&Replica]) -> HashMap<String, usize> {
-    let mut n = HashMap::new();
+/// Each of `ids` was recorded successful exactly once, over the logs of `replicas`.
+fn assert_successful_once(replicas: &[&Replica], ids: &[String]) {
+    let mut counts = HashMap::<String, usize>::new();
     for r in replicas {
         for e in r.events("job finished") {
             if e["fields"]["status"] == "successful" {
-                *n.entry(e["fields"]["job"].as_str().unwrap().to_string()).or_default() += 1;
+                *counts.entry(e["fields"]["job"].as_str().unwrap().to_string()).or_default() += 1;
             }
         }
     }
-    n
-}
-
-/// The served result files of `id` equal `powderbed run`'s in `cli` (the summary up to its
-/// timing fields).
-async fn assert_same_files(r: &Replica, id: &str, cli: &Path) {
-    let out = cli.join("out");
-    for (path, file) in [
-        ("packing", "packing.csv"),
-        ("porosity", "porosity.json"),
-        ("porosity?f=csv&axis=z", "porosity_z.csv"),
-        ("porosity?f=csv&axis=x", "porosity_x.csv"),
-    ] {
-        let served = r.get(&format!("/jobs/{id}/results/{path}")).await.bytes().await.unwrap();
-        let written = std::fs::read(out.join(file)).unwrap();
-        assert!(served == written, "job {id}: {path} on {} differs from `powderbed run`", r.name);
+    for id in ids {
+        assert_eq!(
+            counts.get(id),
+            Some(&1),
+            "job {id} recorded successful {:?} times",
+            counts.get(id)
+        );
     }
-    let mut served = r.get_json(&format!("/jobs/{id}/results")).await["summary"].clone();
-    let mut written: Value =
-        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
-    for v in [&mut served, &mut written] {
-        v.as_object_mut().unwrap().remove("elapsed_s");
-        v.as_object_mut().unwrap().remove("spheres_per_s");
-        v.as_object_mut().unwrap().remove("timings_s");
-    }
-    assert_eq!(served, written, "job {id}: summary");
 }
 
 /// `powderbed run` for each job, off the runtime's threads.
 async fn cli_runs(jobs: Vec<Value>) -> Vec<tempfile::TempDir> {
     tokio::task::spawn_blocking(move || jobs.iter().map(cli_run).collect()).await.unwrap()
-}
-
-fn no_partials_left(data: &Path) {
-    let left: Vec<String> = std::fs::read_dir(data.join("jobs"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-        .filter(|n| n.contains(".partial"))
-        .collect();
-    assert!(left.is_empty(), "partial directories left: {left:?}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -144,15 +116,7 @@ async fn three_replicas_thirty_jobs_and_a_sigkill_mid_job_every_job_successful_o
         + metric(&replicas[1], "powderbed_leases_expired_total").await;
     assert!(expired >= 1.0, "no replica counted the expired lease");
     // Each job was recorded successful exactly once, over all replicas' logs.
-    let counts = successes(&[&replicas[0], &replicas[1], &dead]);
-    for id in &ids {
-        assert_eq!(
-            counts.get(id),
-            Some(&1),
-            "job {id} recorded successful {:?} times",
-            counts.get(id)
-        );
-    }
+    assert_successful_once(&[&replicas[0], &replicas[1], &dead], &ids);
     let workers: std::collections::HashSet<String> = ids.iter().map(|id| row(&pg, id).1).collect();
     assert!(workers.len() >= 2, "jobs ran on {workers:?} only");
     // Every replica answers for every job: the list, and the files, byte-identical to
@@ -169,9 +133,9 @@ async fn three_replicas_thirty_jobs_and_a_sigkill_mid_job_every_job_successful_o
     for (id, reference) in ids.iter().zip(&references) {
         let ran_on = row(&pg, id).1;
         let other = replicas.iter().find(|r| r.name != ran_on).unwrap();
-        assert_same_files(other, id, reference.path()).await;
+        other.assert_serves_run(id, &reference.path().join("out")).await;
     }
-    no_partials_left(data.path());
+    assert_no_partials(data.path());
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -280,7 +244,7 @@ async fn a_dead_replicas_lease_expires_and_a_shutdown_hands_its_job_back_at_once
     assert!(metric(&survivor, "powderbed_leases_renewed_total").await >= 1.0);
     assert!(!data.path().join("jobs").join(&dead_partials[0]).exists());
     let reference = cli_runs(vec![spec]).await;
-    assert_same_files(&survivor, &id, reference[0].path()).await;
+    survivor.assert_serves_run(&id, &reference[0].path().join("out")).await;
 
     // SIGTERM: the replica hands its running job back at shutdown, not after the lease,
     // and the hand-back does not count as an attempt (a lease expiry would).
@@ -366,18 +330,10 @@ async fn the_database_restarted_under_running_replicas_loses_no_job() {
     for r in &replicas {
         assert_eq!(r.get_json("/ready").await["status"], "ready");
     }
-    let counts = successes(&[&replicas[0], &replicas[1]]);
-    for id in &ids {
-        assert_eq!(
-            counts.get(id),
-            Some(&1),
-            "job {id} recorded successful {:?} times",
-            counts.get(id)
-        );
-    }
+    assert_successful_once(&[&replicas[0], &replicas[1]], &ids);
     let references = cli_runs(specs).await;
     for (id, reference) in ids.iter().zip(&references) {
-        assert_same_files(&replicas[0], id, reference.path()).await;
+        replicas[0].assert_serves_run(id, &reference.path().join("out")).await;
     }
-    no_partials_left(data.path());
+    assert_no_partials(data.path());
 }

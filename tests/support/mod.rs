@@ -8,6 +8,7 @@ pub mod postgres;
 pub mod replica;
 pub mod runners;
 pub mod schema;
+pub mod server_process;
 pub mod sse;
 
 use powderbed::server::{Application, Runner, Settings};
@@ -198,6 +199,16 @@ pub fn partials(data_dir: &Path, id: &str) -> Vec<String> {
     dir.map(|e| e.unwrap().file_name().to_string_lossy().to_string())
         .filter(|n| n.starts_with(&format!("{id}.partial")))
         .collect()
+}
+
+/// No job under `data_dir` has a partial results directory left (`jobs/*.partial-*`).
+pub fn assert_no_partials(data_dir: &Path) {
+    let left: Vec<String> = std::fs::read_dir(data_dir.join("jobs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.contains(".partial"))
+        .collect();
+    assert!(left.is_empty(), "partial directories left: {left:?}");
 }
 
 /// A problem document: checks the media type, the status member and the schema.

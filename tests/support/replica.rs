@@ -1,163 +1,36 @@
-//! A replica: the built binary (`powderbed serve`) on a free loopback port against a
-//! PostgreSQL database and a data directory shared with the other replicas. [`Drop`] kills
-//! it, so a failing test never leaves one running.
+//! A replica: the built binary as a server against a PostgreSQL database and a data
+//! directory shared with the other replicas, under a short lease.
 
-use crate::support::PATIENCE;
-use serde_json::Value;
-use std::io::{BufRead, BufReader};
+use crate::support::server_process::ServerProcess;
+use std::ops::{Deref, DerefMut};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
-use std::sync::{Arc, Mutex, mpsc};
-use std::time::{Duration, Instant};
 
 /// Lease of the replicas in tests: short, so takeovers happen within seconds.
 pub const TEST_LEASE_S: &str = "2";
 
-/// A running `powderbed serve` process.
-pub struct Replica {
-    pub name: String,
-    child: Child,
-    pub base: String,
-    pub client: reqwest::Client,
-    log: Arc<Mutex<Vec<String>>>,
-}
+/// A running replica; everything else is its [`ServerProcess`] (which kills it on drop).
+pub struct Replica(ServerProcess);
 
 impl Replica {
     /// Starts replica `name` on `database_url` with `data_dir` (shared), one worker, the
     /// test lease, JSON logs; `env` adds or overrides settings.
     pub fn start(name: &str, database_url: &str, data_dir: &Path, env: &[(&str, &str)]) -> Self {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_powderbed"))
-            .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
-            .arg(data_dir)
-            .args(["--database-url", database_url])
-            .env("POWDERBED_WORKERS", "1")
-            .env("POWDERBED_LEASE_S", TEST_LEASE_S)
-            .env("POWDERBED_REPLICA_ID", name)
-            .env("POWDERBED_SHUTDOWN_DEADLINE_S", "5")
-            .env("POWDERBED_LOG_FORMAT", "json")
-            .env("RUST_LOG", "info")
-            .envs(env.iter().copied())
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("the binary starts");
-        let stderr = child.stderr.take().unwrap();
-        let (tx, rx) = mpsc::channel();
-        let log = Arc::new(Mutex::new(Vec::<String>::new()));
-        let lines = log.clone();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-                if let Some(rest) = line.split("listening on http://").nth(1) {
-                    let addr: String = rest
-                        .chars()
-                        .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == ':')
-                        .collect();
-                    let _ = tx.send(addr);
-                }
-                lines.lock().unwrap().push(line);
-            }
-        });
-        let addr = rx.recv_timeout(PATIENCE).unwrap_or_else(|e| {
-            let _ = child.kill();
-            panic!(
-                "replica {name} did not log its address ({e}); its log:\n{}",
-                log.lock().unwrap().join("\n")
-            )
-        });
-        Replica {
-            name: name.to_string(),
-            child,
-            base: format!("http://{addr}"),
-            client: reqwest::Client::builder().no_proxy().build().unwrap(),
-            log,
-        }
-    }
-
-    pub fn url(&self, path: &str) -> String {
-        format!("{}{path}", self.base)
-    }
-
-    pub async fn get(&self, path: &str) -> reqwest::Response {
-        self.client.get(self.url(path)).send().await.expect("GET")
-    }
-
-    pub async fn get_json(&self, path: &str) -> Value {
-        let r = self.get(path).await;
-        assert_eq!(r.status(), 200, "GET {path} on {}", self.name);
-        r.json().await.unwrap()
-    }
-
-    /// POSTs a job and returns its id, asserting 201.
-    pub async fn submit(&self, job: &Value) -> String {
-        let r = self.client.post(self.url("/jobs")).json(job).send().await.unwrap();
-        assert_eq!(r.status(), 201, "POST /jobs on {}", self.name);
-        let doc: Value = r.json().await.unwrap();
-        doc["jobID"].as_str().unwrap().to_string()
-    }
-
-    /// Polls the job's status here until `done` holds.
-    pub async fn wait_for(&self, id: &str, what: &str, done: impl Fn(&Value) -> bool) -> Value {
-        let t = Instant::now();
-        loop {
-            let doc = self.get_json(&format!("/jobs/{id}")).await;
-            if done(&doc) {
-                return doc;
-            }
-            assert!(
-                t.elapsed() < PATIENCE,
-                "job {id} never became {what} on {}; last: {doc}",
-                self.name
-            );
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
-    }
-
-    /// Polls until the job has ended, whichever way.
-    pub async fn wait_finished(&self, id: &str) -> Value {
-        self.wait_for(id, "finished", |d| {
-            matches!(d["status"].as_str(), Some("successful" | "failed" | "dismissed"))
-        })
-        .await
-    }
-
-    /// SIGKILL, as the out-of-memory killer or a lost machine would; waits for the exit.
-    pub fn kill(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-
-    /// SIGTERM (a graceful shutdown); waits for the exit, at most `within`.
-    pub fn terminate(&mut self, within: Duration) -> std::process::ExitStatus {
-        let pid = self.child.id().to_string();
-        assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
-        let t = Instant::now();
-        loop {
-            if let Some(s) = self.child.try_wait().unwrap() {
-                return s;
-            }
-            assert!(t.elapsed() < within, "replica {} did not exit within {within:?}", self.name);
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-
-    /// Every log line so far (JSON).
-    pub fn log(&self) -> Vec<String> {
-        self.log.lock().unwrap().clone()
-    }
-
-    /// The log lines (parsed) whose message is `msg`.
-    pub fn events(&self, msg: &str) -> Vec<Value> {
-        self.log()
-            .iter()
-            .filter_map(|l| serde_json::from_str::<Value>(l).ok())
-            .filter(|v| v["fields"]["message"] == msg)
-            .collect()
+        let replica = [("POWDERBED_LEASE_S", TEST_LEASE_S), ("POWDERBED_REPLICA_ID", name)];
+        let env: Vec<(&str, &str)> = replica.into_iter().chain(env.iter().copied()).collect();
+        let args = ["--database-url", database_url];
+        Replica(ServerProcess::start(name, data_dir, &args, &env))
     }
 }
 
-impl Drop for Replica {
-    fn drop(&mut self) {
-        self.kill();
+impl Deref for Replica {
+    type Target = ServerProcess;
+    fn deref(&self) -> &ServerProcess {
+        &self.0
+    }
+}
+
+impl DerefMut for Replica {
+    fn deref_mut(&mut self) -> &mut ServerProcess {
+        &mut self.0
     }
 }
