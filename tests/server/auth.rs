@@ -19,14 +19,7 @@ async fn bearer_tokens_guard_everything_but_health() {
         let r = app.client.get(app.url("/jobs")).bearer_auth(token).send().await.unwrap();
         assert_eq!(r.status(), 200);
     }
-    let r = app
-        .client
-        .post(app.url("/jobs"))
-        .bearer_auth("beta")
-        .json(&job(10, 1))
-        .send()
-        .await
-        .unwrap();
+    let r = app.post_as("/jobs", "beta", &job(10, 1)).await;
     assert_eq!(r.status(), 201);
     app.shutdown().await;
 }

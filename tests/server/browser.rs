@@ -167,14 +167,7 @@ async fn cancel_turns_a_running_job_dismissed() {
 async fn with_tokens_the_page_shows_the_401_and_works_once_given_one() {
     let Some(b) = Browser::start().await else { return };
     let app = spawn_app_with(|s| s.auth_tokens = vec!["s3cret".into()], None).await;
-    let r = app
-        .client
-        .post(app.url("/jobs"))
-        .bearer_auth("s3cret")
-        .json(&job(3000, 5))
-        .send()
-        .await
-        .unwrap();
+    let r = app.post_as("/jobs", "s3cret", &job(3000, 5)).await;
     assert_eq!(r.status(), 201);
     let id = r.json::<Value>().await.unwrap()["jobID"].as_str().unwrap().to_string();
     b.goto(&app.url(&format!("/jobs/{id}"))).await;

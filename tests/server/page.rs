@@ -153,14 +153,7 @@ async fn with_tokens_the_shell_and_assets_are_open_and_the_api_is_not() {
     let r =
         app.client.post(app.url("/processes/deposition/preview")).json(&job(10, 1)).send().await;
     assert_problem(r.unwrap(), 401, "unauthorized").await;
-    let r = app
-        .client
-        .post(app.url("/processes/deposition/preview"))
-        .bearer_auth("s3cret")
-        .json(&job(10, 1))
-        .send()
-        .await
-        .unwrap();
+    let r = app.post_as("/processes/deposition/preview", "s3cret", &job(10, 1)).await;
     assert_eq!(r.status(), 200);
     app.shutdown().await;
 }

@@ -122,6 +122,12 @@ impl TestApp {
         self.client.post(self.url("/jobs")).json(job).send().await.expect("POST /jobs")
     }
 
+    /// POSTs `body` as JSON to `path` with the bearer `token`.
+    pub async fn post_as(&self, path: &str, token: &str, body: &Value) -> Response {
+        let r = self.client.post(self.url(path)).bearer_auth(token).json(body).send().await;
+        r.expect("POST")
+    }
+
     /// POSTs a job and returns its id, asserting 201.
     pub async fn submit(&self, job: &Value) -> String {
         let r = self.post_job(job).await;
