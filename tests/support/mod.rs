@@ -8,6 +8,7 @@ pub mod postgres;
 pub mod replica;
 pub mod runners;
 pub mod schema;
+pub mod server_process;
 pub mod sse;
 
 use powderbed::server::{Application, Runner, Settings};
@@ -121,6 +122,12 @@ impl TestApp {
         self.client.post(self.url("/jobs")).json(job).send().await.expect("POST /jobs")
     }
 
+    /// POSTs `body` as JSON to `path` with the bearer `token`.
+    pub async fn post_as(&self, path: &str, token: &str, body: &Value) -> Response {
+        let r = self.client.post(self.url(path)).bearer_auth(token).json(body).send().await;
+        r.expect("POST")
+    }
+
     /// POSTs a job and returns its id, asserting 201.
     pub async fn submit(&self, job: &Value) -> String {
         let r = self.post_job(job).await;
@@ -198,6 +205,16 @@ pub fn partials(data_dir: &Path, id: &str) -> Vec<String> {
     dir.map(|e| e.unwrap().file_name().to_string_lossy().to_string())
         .filter(|n| n.starts_with(&format!("{id}.partial")))
         .collect()
+}
+
+/// No job under `data_dir` has a partial results directory left (`jobs/*.partial-*`).
+pub fn assert_no_partials(data_dir: &Path) {
+    let left: Vec<String> = std::fs::read_dir(data_dir.join("jobs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.contains(".partial"))
+        .collect();
+    assert!(left.is_empty(), "partial directories left: {left:?}");
 }
 
 /// A problem document: checks the media type, the status member and the schema.
