@@ -3,7 +3,7 @@
 
 use crate::analysis::{Analysis, try_analyse};
 use crate::budget::Footprint;
-use crate::engine::{EngineError, Observer, RunStats, deposit_with_stats};
+use crate::engine::{EngineError, Observer, RunStats, deposit_on};
 use crate::export::Summary;
 use crate::machine::OutOfMemory;
 use crate::packing::Packing;
@@ -52,15 +52,27 @@ impl From<EngineError> for JobError {
     }
 }
 
-/// Runs `spec` with `seed` (and the explicit `drops`, if any) to its results.
+/// Runs `spec` with `seed` (and the explicit `drops`, if any) to its results, on one thread.
 pub fn run_job(
     spec: &JobSpec,
     seed: u64,
     drops: Option<&[Drop]>,
     observer: &mut dyn Observer,
 ) -> Result<JobOutput, JobError> {
+    run_job_on(spec, seed, drops, 1, observer)
+}
+
+/// [`run_job`] with the deposition on `threads` threads (`engine::deposit_on`): the same
+/// results, sooner.
+pub fn run_job_on(
+    spec: &JobSpec,
+    seed: u64,
+    drops: Option<&[Drop]>,
+    threads: usize,
+    observer: &mut dyn Observer,
+) -> Result<JobOutput, JobError> {
     let start = Instant::now();
-    let (packing, stats) = deposit_with_stats(spec, seed, drops, observer)?;
+    let (packing, stats) = deposit_on(spec, seed, drops, threads, observer)?;
     let elapsed = start.elapsed().as_secs_f64();
     let analysed = Instant::now();
     let analysis = try_analyse(&packing, &spec.analysis)?;

@@ -6,8 +6,14 @@
 //! the ratio of times measures the scaling alone), and 10^5 spheres of the 904L preset with
 //! adhesion (its box widened to hold them at the preset's layer height), and 10^5 spheres of
 //! a size ratio of 20 (90% by number of 1-1.2 um, 10% of 19-20 um; no adhesion).
+//! `mono-1e7` (10^7 spheres, the same bed height) runs only when named in `--cases`.
+//!
+//! `--threads 1,2` runs every case on each thread count; the repetitions are interleaved
+//! (every case and count once, then again), so that a machine whose speed drifts by the
+//! hour still gives a fair ratio, and the table ends with each count's speed-up over one
+//! thread and the share of descents the parallel scheduler computed again.
 
-use crate::engine::{NoObserver, deposit_with_stats};
+use crate::engine::{NoObserver, deposit_on};
 use crate::psd::SizeDistribution;
 use crate::spec::{AnalysisParams, Boundary, JobSpec, Limits};
 use std::process::{Command, ExitCode};
@@ -29,6 +35,9 @@ pub struct BenchArgs {
         default_value = "mono-1e4,mono-1e5,mono-1e6,904L-1e5,ratio20-1e5"
     )]
     pub cases: Vec<String>,
+    /// Deposition threads, one or several counts (comma-separated); default: every core.
+    #[arg(long, value_delimiter = ',', value_name = "N")]
+    pub threads: Vec<std::num::NonZeroUsize>,
     /// Repetitions of each case; the fastest is reported.
     #[arg(long, default_value_t = 1)]
     pub repeat: u32,
@@ -64,6 +73,7 @@ fn case_spec(name: &str) -> Option<JobSpec> {
         "mono-1e4" => Some(mono(10_000)),
         "mono-1e5" => Some(mono(100_000)),
         "mono-1e6" => Some(mono(1_000_000)),
+        "mono-1e7" => Some(mono(10_000_000)),
         "ratio20-1e5" => {
             // Size ratio 20, the neighbour grid's hardest case.
             let json = r#"{"psd":{"kind":"table","basis":"number","bins":[
@@ -123,13 +133,13 @@ fn peak_rss_bytes() -> Option<u64> {
     Some(kb * 1024)
 }
 
-fn run_case(name: &str) -> ExitCode {
+fn run_case(name: &str, threads: usize) -> ExitCode {
     let Some(spec) = case_spec(name) else {
         eprintln!("powderbed bench: unknown case {name}");
         return ExitCode::from(2);
     };
     let start = Instant::now();
-    let (p, stats) = match deposit_with_stats(&spec, 1, None, &mut NoObserver) {
+    let (p, stats) = match deposit_on(&spec, 1, None, threads, &mut NoObserver) {
         Ok(x) => x,
         Err(e) => {
             eprintln!("powderbed bench: {e}");
@@ -146,7 +156,8 @@ fn run_case(name: &str) -> ExitCode {
             "peak_rss_bytes": rss, "rss_bytes_per_sphere": rss as f64 / n,
             "engine_heap_bytes_per_sphere": stats.heap_bytes as f64 / n,
             "events_per_sphere": stats.events as f64 / n, "anomalies": stats.anomalies,
-            "tie_breaks": stats.tie_breaks,
+            "tie_breaks": stats.tie_breaks, "threads": threads,
+            "recomputed_share": stats.recomputed as f64 / n,
             "digest": format!("{:#018x}", packing_digest(&p)),
         })
     );
@@ -161,8 +172,13 @@ pub fn bench(a: BenchArgs) -> ExitCode {
     if a.job {
         return super::bench_job::bench_job(a.spheres);
     }
+    let counts: Vec<usize> = if a.threads.is_empty() {
+        vec![super::run::threads_or_all(None)]
+    } else {
+        a.threads.iter().map(|t| t.get()).collect()
+    };
     if let Some(c) = &a.case {
-        return run_case(c);
+        return run_case(c, counts[0]);
     }
     let exe = match std::env::current_exe() {
         Ok(e) => e,
@@ -171,53 +187,72 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    println!(
-        "| case | spheres | seconds | spheres/s | peak RSS (MB) | RSS bytes/sphere | engine heap bytes/sphere | events/sphere |"
-    );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|");
-    let mut secs_by_case = std::collections::HashMap::new();
-    for case in &a.cases {
-        let mut best: Option<serde_json::Value> = None;
-        for _ in 0..a.repeat.max(1) {
-            let out = match Command::new(&exe).args(["bench", "--case", case]).output() {
-                Ok(o) if o.status.success() => o,
-                Ok(o) => {
-                    eprintln!("{case}: {}", String::from_utf8_lossy(&o.stderr));
-                    return ExitCode::FAILURE;
+    // The fastest run of each (case, threads), the repetitions interleaved.
+    let mut best: Vec<Option<serde_json::Value>> = vec![None; a.cases.len() * counts.len()];
+    for _ in 0..a.repeat.max(1) {
+        for (ci, case) in a.cases.iter().enumerate() {
+            for (ti, t) in counts.iter().enumerate() {
+                let args = ["bench", "--case", case, "--threads", &t.to_string()];
+                let out = match Command::new(&exe).args(args).output() {
+                    Ok(o) if o.status.success() => o,
+                    Ok(o) => {
+                        eprintln!("{case}: {}", String::from_utf8_lossy(&o.stderr));
+                        return ExitCode::FAILURE;
+                    }
+                    Err(e) => {
+                        eprintln!("{case}: {e}");
+                        return ExitCode::FAILURE;
+                    }
+                };
+                let v: serde_json::Value = match serde_json::from_slice(&out.stdout) {
+                    Ok(v) => v,
+                    Err(e) => {
+                        eprintln!("{case}: bad output: {e}");
+                        return ExitCode::FAILURE;
+                    }
+                };
+                let slot = &mut best[ci * counts.len() + ti];
+                if slot.as_ref().is_none_or(|b| v["seconds"].as_f64() < b["seconds"].as_f64()) {
+                    *slot = Some(v);
                 }
-                Err(e) => {
-                    eprintln!("{case}: {e}");
-                    return ExitCode::FAILURE;
-                }
-            };
-            let v: serde_json::Value = match serde_json::from_slice(&out.stdout) {
-                Ok(v) => v,
-                Err(e) => {
-                    eprintln!("{case}: bad output: {e}");
-                    return ExitCode::FAILURE;
-                }
-            };
-            let faster =
-                best.as_ref().is_none_or(|b| v["seconds"].as_f64() < b["seconds"].as_f64());
-            if faster {
-                best = Some(v);
             }
         }
-        let Some(v) = best else { continue };
-        let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
-        secs_by_case.insert(case.clone(), f("seconds"));
-        println!(
-            "| {case} | {} | {:.3} | {:.0} | {:.1} | {:.0} | {:.0} | {:.2} |",
-            v["spheres"],
-            f("seconds"),
-            f("spheres_per_s"),
-            f("peak_rss_bytes") / 1e6,
-            f("rss_bytes_per_sphere"),
-            f("engine_heap_bytes_per_sphere"),
-            f("events_per_sphere"),
-        );
     }
-    if let (Some(a6), Some(a5)) = (secs_by_case.get("mono-1e6"), secs_by_case.get("mono-1e5")) {
+    println!(
+        "| case | threads | spheres | seconds | spheres/s | peak RSS (MB) | RSS bytes/sphere | engine heap bytes/sphere | events/sphere | recomputed |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let secs = |ci: usize, ti: usize| {
+        best[ci * counts.len() + ti].as_ref().and_then(|v| v["seconds"].as_f64())
+    };
+    for (ci, case) in a.cases.iter().enumerate() {
+        for (ti, t) in counts.iter().enumerate() {
+            let Some(v) = &best[ci * counts.len() + ti] else { continue };
+            let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+            println!(
+                "| {case} | {t} | {} | {:.3} | {:.0} | {:.1} | {:.0} | {:.0} | {:.2} | {:.2}% |",
+                v["spheres"],
+                f("seconds"),
+                f("spheres_per_s"),
+                f("peak_rss_bytes") / 1e6,
+                f("rss_bytes_per_sphere"),
+                f("engine_heap_bytes_per_sphere"),
+                f("events_per_sphere"),
+                100.0 * f("recomputed_share"),
+            );
+        }
+    }
+    if let Some(one) = counts.iter().position(|&t| t == 1) {
+        for (ci, case) in a.cases.iter().enumerate() {
+            for (ti, t) in counts.iter().enumerate() {
+                if let (Some(s1), Some(st), true) = (secs(ci, one), secs(ci, ti), *t != 1) {
+                    println!("\n{case}: {t} threads {:.2}x one thread", s1 / st);
+                }
+            }
+        }
+    }
+    let case_secs = |name: &str| a.cases.iter().position(|c| c == name).and_then(|ci| secs(ci, 0));
+    if let (Some(a6), Some(a5)) = (case_secs("mono-1e6"), case_secs("mono-1e5")) {
         println!("\ntime(10^6) / time(10^5) = {:.2}", a6 / a5);
     }
     ExitCode::SUCCESS

@@ -4,7 +4,7 @@ use crate::budget::Footprint;
 use crate::engine::{Observer, Progress};
 use crate::export::{ResultFile, write_packing_file, write_run_dir};
 use crate::figures::Figure;
-use crate::job::{admit_job, run_job};
+use crate::job::{admit_job, run_job_on};
 use crate::rng::fresh_seed;
 use crate::spec::{Limits, read_drops_csv};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -40,6 +40,16 @@ pub struct RunArgs {
     /// quarters of the machine's memory. A job over it is refused before it runs.
     #[arg(long, value_name = "MB")]
     pub max_memory_mb: Option<u64>,
+    /// Threads of the deposition (default: every core). The result does not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<std::num::NonZeroUsize>,
+}
+
+/// The threads a run uses: `requested`, or every core the process may use.
+pub fn threads_or_all(requested: Option<std::num::NonZeroUsize>) -> usize {
+    requested
+        .or_else(|| std::thread::available_parallelism().ok())
+        .map_or(1, std::num::NonZeroUsize::get)
 }
 
 impl RunArgs {
@@ -111,7 +121,8 @@ pub fn run(a: RunArgs) -> ExitCode {
         b
     });
     let mut obs = Bar(bar);
-    let out = match run_job(&spec, seed, drops.as_deref(), &mut obs) {
+    let threads = threads_or_all(a.threads);
+    let out = match run_job_on(&spec, seed, drops.as_deref(), threads, &mut obs) {
         Ok(o) => o,
         Err(e) => {
             eprintln!("powderbed run: {e}");

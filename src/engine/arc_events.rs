@@ -233,6 +233,7 @@ impl World<'_> {
         let (lo, hi) = arc.bounds_with(t0, det::cos(t0), det::sin(t0));
         let (px, py) = self.periods();
         let p = arc.p;
+        self.record_query(&lo, &hi, r);
         self.grid.for_each_near_box(lo, hi, r, |e, plain| {
             let id = e.id;
             let reach = e.r + r;

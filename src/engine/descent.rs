@@ -36,6 +36,54 @@ pub struct World<'a> {
     pub boundary: Boundary,
     /// Adhesion model and sticking threshold; `None` without adhesion.
     pub adhesion: Option<(BondModel, Real)>,
+    /// Where the grid queries of a speculative descent are recorded (`parallel`); `None`
+    /// on the serial path.
+    pub sweep: Option<&'a Sweep>,
+}
+
+/// The lateral region a descent's grid queries read: the union of their boxes, each grown by
+/// the query's reach (the falling radius), in the descent's unwrapped coordinates. A grid
+/// query visits, on a level whose largest radius is `R_k`, the columns that overlap its
+/// region grown by `R_k` more; `parallel` turns that into a test against a newer sphere.
+/// Empty (`lo > hi`) until the first query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Region {
+    pub lo: [Real; 2],
+    pub hi: [Real; 2],
+}
+
+impl Region {
+    pub const EMPTY: Self = Self { lo: [Real::INFINITY; 2], hi: [Real::NEG_INFINITY; 2] };
+
+    /// The union with the box `[lo, hi]` grown by `reach` laterally.
+    #[inline]
+    pub fn with(self, lo: &Vec3, hi: &Vec3, reach: Real) -> Self {
+        Self {
+            lo: [self.lo[0].min(lo.x - reach), self.lo[1].min(lo.y - reach)],
+            hi: [self.hi[0].max(hi.x + reach), self.hi[1].max(hi.y + reach)],
+        }
+    }
+}
+
+/// The recorder of a speculative descent's [`Region`].
+#[derive(Debug)]
+pub struct Sweep(std::cell::Cell<Region>);
+
+impl Default for Sweep {
+    fn default() -> Self {
+        Self(std::cell::Cell::new(Region::EMPTY))
+    }
+}
+
+impl Sweep {
+    pub fn region(&self) -> Region {
+        self.0.get()
+    }
+
+    #[inline]
+    pub fn add(&self, lo: &Vec3, hi: &Vec3, reach: Real) {
+        self.0.set(self.0.get().with(lo, hi, reach));
+    }
 }
 
 /// Where and how a sphere came to rest.
@@ -140,6 +188,14 @@ enum Motion {
 }
 
 impl World<'_> {
+    /// Records a grid query over `[lo, hi]` with `reach` when the descent is speculative.
+    #[inline]
+    pub(super) fn record_query(&self, lo: &Vec3, hi: &Vec3, reach: Real) {
+        if let Some(s) = self.sweep {
+            s.add(lo, hi, reach);
+        }
+    }
+
     pub(super) fn periods(&self) -> (Real, Real) {
         match self.boundary {
             Boundary::Periodic => (self.lx, self.ly),

@@ -47,6 +47,7 @@ impl World<'_> {
         // Candidates the line passes within touching distance of: (entry, rho^2, reach).
         let mut near: Few<(Entry, Real, Real)> = Few::new();
         let mut best = Real::NEG_INFINITY;
+        self.record_query(f, f, r);
         self.grid.for_each_below_line(f.x, f.y, f.z, r, |e, plain| {
             let reach = e.r + r;
             let (dx, dy) = if plain {

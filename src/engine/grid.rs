@@ -34,6 +34,7 @@
 use super::EngineError;
 pub use super::columns::Entry;
 use super::columns::{Column, Columns, Dense, Sparse, capacity_hint};
+use super::descent::Region;
 use crate::math::{Real, Vec3, det, floor_i64, max2};
 use smallvec::SmallVec;
 
@@ -71,6 +72,14 @@ pub struct HGrid {
     ly: Real,
     /// Spheres inserted (ids must arrive as 0, 1, 2, ...).
     count: u32,
+}
+
+/// A column of one level: level `level`, indices `(ix, iy)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColumnId {
+    pub level: usize,
+    pub ix: usize,
+    pub iy: usize,
 }
 
 /// A run of columns along one axis, `[start, end)`, and whether the images of its spheres
@@ -173,6 +182,44 @@ impl HGrid {
         l.count += 1;
         self.count += 1;
         Ok(())
+    }
+
+    /// Whether inserting a sphere of `radius` would raise the largest radius of its level
+    /// (or make the level non-empty): every query would then reach further (`parallel`).
+    pub fn raises_r_max(&self, radius: Real) -> bool {
+        radius > self.levels[self.level_of(radius)].r_max
+    }
+
+    /// Where a sphere of `radius` centred at `c` (wrapped) is stored: its level and
+    /// column, as [`HGrid::may_visit`] tests them.
+    pub fn column_of(&self, c: &Vec3, radius: Real) -> ColumnId {
+        let k = self.level_of(radius);
+        let l = &self.levels[k];
+        let ix = ((c.x * l.inv_cx).floor() as usize).min(l.nx - 1);
+        let iy = ((c.y * l.inv_cy).floor() as usize).min(l.ny - 1);
+        ColumnId { level: k, ix, iy }
+    }
+
+    /// Whether queries whose boxes grown by their reach lie in `region` may have visited
+    /// `column`: the column ranges of the region grown by the level's largest radius, as
+    /// [`axis_cells`] computes them (wrapped on a periodic bed), widened by a millionth of a
+    /// column against rounding. Exact while the level's largest radius stays as it is.
+    pub fn may_visit(&self, region: &Region, column: &ColumnId) -> bool {
+        let l = &self.levels[column.level];
+        let axis = |lo: Real, hi: Real, inv_c: Real, n: usize, i: usize| {
+            let eps = 1e-6 / inv_c;
+            let a = floor_i64((lo - l.r_max - eps) * inv_c);
+            let b = floor_i64((hi + l.r_max + eps) * inv_c);
+            let (n, i) = (n as i64, i as i64);
+            // `!(a <= b)` too: an empty or NaN region counts as visited.
+            if !(a <= b) || (self.periodic && b - a + 1 >= n) {
+                return true;
+            }
+            let i = if self.periodic { a + (i - a).rem_euclid(n) } else { i };
+            a <= i && i <= b
+        };
+        axis(region.lo[0], region.hi[0], l.inv_cx, l.nx, column.ix)
+            && axis(region.lo[1], region.hi[1], l.inv_cy, l.ny, column.iy)
     }
 
     /// Whether a query over `[lo, hi]` (grown by `g`) on level `l` is narrow enough that a

@@ -8,6 +8,9 @@
 //! - `path`: arcs, free fall and their event functions (docs/model.md 3.2);
 //! - `descent`: one sphere's descent, event to event: the choice of the next motion;
 //!   `fall` and `arc_events` the two kinds of path segment;
+//! - `parallel`: the scheduler of one job on many threads: descents computed speculatively
+//!   against the bed as it stands, committed in drop order, the few whose region a newer
+//!   sphere entered computed again;
 //! - `surface`: the running mean surface height (the layer-height stop);
 //! - `footprint`: the peak memory of these structures, estimated from the job alone;
 //! - `validate`: the invariant checker; every test deposition and every deposition of a
@@ -23,6 +26,7 @@ mod fall;
 mod footprint;
 mod grid;
 mod memory;
+mod parallel;
 mod path;
 #[cfg(test)]
 mod rk4_check;
@@ -33,12 +37,12 @@ pub use footprint::{EngineFootprint, footprint};
 pub use validate::validate_packing;
 
 use crate::adhesion::BondModel;
-use crate::math::{COORDINATION_GAP_REL, Real, min_image};
+use crate::math::{COORDINATION_GAP_REL, Real, Vec3, min_image};
 use crate::packing::Boundary;
 use crate::packing::{Packing, Sphere};
 use crate::rng::{DropRng, TieBreakRng};
 use crate::spec::{Drop, JobSpec};
-use descent::World;
+use descent::{Settled, Sweep, World};
 use grid::HGrid;
 use surface::SurfaceTracker;
 
@@ -91,6 +95,10 @@ pub struct RunStats {
     pub tie_breaks: u64,
     /// Heap bytes of the engine's structures at the end (spheres, grid, surface columns).
     pub heap_bytes: usize,
+    /// Speculative descents computed again because a sphere placed after their snapshot
+    /// entered the region they read (`parallel`; 0 on one thread). The only figure that
+    /// depends on the number of threads: not part of the result.
+    pub recomputed: u64,
 }
 
 /// What the sphere list's allocations are reported as.
@@ -122,6 +130,20 @@ pub fn deposit_with_stats(
     drops: Option<&[Drop]>,
     observer: &mut dyn Observer,
 ) -> Result<(Packing, RunStats), EngineError> {
+    deposit_on(spec, seed, drops, 1, observer)
+}
+
+/// [`deposit_with_stats`] on `threads` threads (`parallel`): descents computed
+/// speculatively side by side, committed in drop order. The packing, the statistics, the
+/// progress reports and the point of cancellation are those of one thread, bit for bit;
+/// `threads <= 1` runs the serial loop.
+pub fn deposit_on(
+    spec: &JobSpec,
+    seed: u64,
+    drops: Option<&[Drop]>,
+    threads: usize,
+    observer: &mut dyn Observer,
+) -> Result<(Packing, RunStats), EngineError> {
     let (lx, ly) = (spec.lx_um, spec.ly_um);
     let (mut d_min, mut d_max) = (spec.psd.d_min(), spec.psd.d_max());
     if let Some(ds) = drops {
@@ -137,100 +159,49 @@ pub fn deposit_with_stats(
         (None, Some(n), _) => (n, false),
         (None, None, _) => (estimate.saturating_mul(HEIGHT_JOB_CAP_FACTOR), true),
     };
-    let progress_total = if total_is_estimate { estimate } else { limit };
-    let adhesion = spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold));
-    let mut rng = DropRng::new(seed);
+    let rules = Rules {
+        lx,
+        ly,
+        boundary: spec.boundary,
+        adhesion: spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold)),
+        seed,
+    };
+    let mut source = DropSource { drops, spec, rng: DropRng::new(seed), periodic };
     // The memory of the grid and the surface follows the spheres the job will place.
     let expected = drops.map_or(estimate, |ds| ds.len() as u64);
     let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic, expected);
-    let mut surface = SurfaceTracker::new(lx, ly, d_max, expected)?;
     let mut spheres: Vec<Sphere> = Vec::new();
     memory::reserve_exact(
         &mut spheres,
         limit.min(estimate.saturating_mul(2)).min(1 << 26) as usize,
         SPHERES,
     )?;
-    let mut stats = RunStats::default();
-    let (px, py) = if periodic { (lx, ly) } else { (Real::INFINITY, Real::INFINITY) };
-    let mut placed: u64 = 0;
-    let report = |placed: u64, surface: &SurfaceTracker, observer: &mut dyn Observer| {
-        observer.on_progress(&Progress {
-            placed,
-            total: progress_total.max(placed),
-            total_is_estimate,
-            mean_height_um: surface.mean(),
-        });
+    let mut bed = Bed {
+        spheres,
+        surface: SurfaceTracker::new(lx, ly, d_max, expected)?,
+        stats: RunStats::default(),
+        placed: 0,
+        limit,
+        progress_total: if total_is_estimate { estimate } else { limit },
+        total_is_estimate,
+        stop_height: if drops.is_none() { spec.layer_height_um } else { None },
     };
-    while placed < limit {
-        if let Some(h) = spec.layer_height_um
-            && drops.is_none()
-            && surface.mean() >= h
-        {
-            break;
+    if threads > 1 {
+        grid = parallel::deposit(&rules, &mut source, &mut bed, grid, threads, observer)?;
+    } else {
+        while bed.placed < bed.limit {
+            if !bed.before_drop(observer)? {
+                break;
+            }
+            let (r, x0, y0) = source.next(bed.placed);
+            let mut ties = TieBreakRng::new(seed, bed.placed);
+            let settled = rules.world(&grid, None).descend(r, x0, y0, &mut ties);
+            let touching = touching(&grid, settled.center, r, rules.periods());
+            bed.commit(&mut grid, r, &settled, ties.draws(), &touching)?;
         }
-        if placed.is_multiple_of(PROGRESS_EVERY) && placed > 0 {
-            report(placed, &surface, observer);
-            if observer.is_cancelled() {
-                return Err(EngineError::Cancelled { placed });
-            }
-        }
-        let (d, x0, y0) = match drops {
-            Some(ds) => {
-                let d = ds[placed as usize];
-                (d.diameter_um, d.x_um, d.y_um)
-            }
-            None => {
-                let d = spec.psd.sample(rng.uniform());
-                let (ux, uy) = (rng.uniform(), rng.uniform());
-                if periodic {
-                    (d, ux * lx, uy * ly)
-                } else {
-                    let r = d / 2.0;
-                    (d, r + ux * (lx - d), r + uy * (ly - d))
-                }
-            }
-        };
-        let r = d / 2.0;
-        let mut ties = TieBreakRng::new(seed, placed);
-        let settled = World { grid: &grid, lx, ly, boundary: spec.boundary, adhesion }
-            .descend(r, x0, y0, &mut ties);
-        stats.events += settled.events as u64;
-        stats.anomalies += settled.anomaly as u64;
-        stats.tie_breaks += ties.draws() as u64;
-        let id = spheres.len() as u32;
-        let c = settled.center;
-        // Coordination: every pair is counted once, when its later sphere is placed.
-        let mut touching: smallvec::SmallVec<[u32; 16]> = smallvec::SmallVec::new();
-        grid.for_each_near_box(c, c, r * (1.0 + 2.0 * COORDINATION_GAP_REL), |e, plain| {
-            let (dx, dy) = if plain {
-                (e.x - c.x, e.y - c.y)
-            } else {
-                (min_image(e.x - c.x, px), min_image(e.y - c.y, py))
-            };
-            let dz = e.z - c.z;
-            let gap = (dx * dx + dy * dy + dz * dz).sqrt() - (e.r + r);
-            if gap < COORDINATION_GAP_REL * 2.0 * e.r.min(r) {
-                touching.push(e.id);
-            }
-        });
-        for &j in &touching {
-            let s = &mut spheres[j as usize];
-            s.contacts = s.contacts.saturating_add(1);
-        }
-        let contacts = touching.len().min(u16::MAX as usize) as u16;
-        memory::reserve(&mut spheres, 1, SPHERES)?;
-        spheres.push(Sphere {
-            center: c,
-            radius: r,
-            rest: settled.rest,
-            supports: settled.supports,
-            contacts,
-        });
-        grid.insert(id, c, r)?;
-        surface.add(c.x, c.y, c.z, r)?;
-        placed += 1;
     }
-    report(placed, &surface, observer);
+    bed.report(observer);
+    let Bed { spheres, surface, mut stats, .. } = bed;
     stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>()
         + grid.heap_bytes()
         + surface.heap_bytes();
@@ -244,4 +215,174 @@ pub fn deposit_with_stats(
         panic!("engine bug, invariants broken (seed {seed}):\n{}", e.join("\n"));
     }
     Ok((packing, stats))
+}
+
+/// The job's rules, as every descent reads them; shared by the threads of `parallel`.
+#[derive(Clone, Copy, Debug)]
+struct Rules {
+    lx: Real,
+    ly: Real,
+    boundary: Boundary,
+    /// Adhesion model and sticking threshold; `None` without adhesion.
+    adhesion: Option<(BondModel, Real)>,
+    /// The job's seed (the tie-break draws of drop `i` are keyed by `(seed, i)`).
+    seed: u64,
+}
+
+impl Rules {
+    /// The bed as `grid` holds it, for one descent; `sweep` records its queries.
+    #[inline]
+    fn world<'a>(&self, grid: &'a HGrid, sweep: Option<&'a Sweep>) -> World<'a> {
+        let (lx, ly, boundary, adhesion) = (self.lx, self.ly, self.boundary, self.adhesion);
+        World { grid, lx, ly, boundary, adhesion, sweep }
+    }
+
+    /// The periods along x and y (infinite between walls).
+    fn periods(&self) -> (Real, Real) {
+        match self.boundary {
+            Boundary::Periodic => (self.lx, self.ly),
+            Boundary::Walls => (Real::INFINITY, Real::INFINITY),
+        }
+    }
+}
+
+/// The drops in order: the explicit list, or three draws each from the drop generator.
+struct DropSource<'a> {
+    drops: Option<&'a [Drop]>,
+    spec: &'a JobSpec,
+    rng: DropRng,
+    periodic: bool,
+}
+
+impl DropSource<'_> {
+    /// Drop `index` (the drops must be taken in order) as `(radius, x0, y0)`.
+    #[inline]
+    fn next(&mut self, index: u64) -> (Real, Real, Real) {
+        let (d, x0, y0) = match self.drops {
+            Some(ds) => {
+                let d = ds[index as usize];
+                (d.diameter_um, d.x_um, d.y_um)
+            }
+            None => {
+                let (lx, ly) = (self.spec.lx_um, self.spec.ly_um);
+                let d = self.spec.psd.sample(self.rng.uniform());
+                let (ux, uy) = (self.rng.uniform(), self.rng.uniform());
+                if self.periodic {
+                    (d, ux * lx, uy * ly)
+                } else {
+                    let r = d / 2.0;
+                    (d, r + ux * (lx - d), r + uy * (ly - d))
+                }
+            }
+        };
+        (d / 2.0, x0, y0)
+    }
+}
+
+/// The spheres already touching a sphere of radius `r` at `c` (its coordination, counted
+/// when it is placed: every pair once, at its later sphere).
+type Touching = smallvec::SmallVec<[u32; 16]>;
+
+/// The spheres of `grid` within the coordination gap of a sphere of radius `r` at `c`.
+#[inline]
+fn touching(grid: &HGrid, c: Vec3, r: Real, (px, py): (Real, Real)) -> Touching {
+    let mut touching = Touching::new();
+    grid.for_each_near_box(c, c, coordination_reach(r), |e, plain| {
+        let (dx, dy) = if plain {
+            (e.x - c.x, e.y - c.y)
+        } else {
+            (min_image(e.x - c.x, px), min_image(e.y - c.y, py))
+        };
+        let dz = e.z - c.z;
+        let gap = (dx * dx + dy * dy + dz * dz).sqrt() - (e.r + r);
+        if gap < COORDINATION_GAP_REL * 2.0 * e.r.min(r) {
+            touching.push(e.id);
+        }
+    });
+    touching
+}
+
+/// The reach of the coordination query of a sphere of radius `r`.
+#[inline]
+fn coordination_reach(r: Real) -> Real {
+    r * (1.0 + 2.0 * COORDINATION_GAP_REL)
+}
+
+/// The deposition's state beside the grid: the spheres, the surface, the counts.
+struct Bed {
+    spheres: Vec<Sphere>,
+    surface: SurfaceTracker,
+    stats: RunStats,
+    /// Spheres placed so far (the index of the next drop).
+    placed: u64,
+    /// Drops at most.
+    limit: u64,
+    progress_total: u64,
+    total_is_estimate: bool,
+    /// The layer height that stops the job (`None`: a count or explicit drops do).
+    stop_height: Option<Real>,
+}
+
+impl Bed {
+    /// Before drop `placed`: `false` when the layer height is reached; every
+    /// [`PROGRESS_EVERY`] spheres a progress report and the cancellation check.
+    #[inline]
+    fn before_drop(&self, observer: &mut dyn Observer) -> Result<bool, EngineError> {
+        if let Some(h) = self.stop_height
+            && self.surface.mean() >= h
+        {
+            return Ok(false);
+        }
+        if self.placed.is_multiple_of(PROGRESS_EVERY) && self.placed > 0 {
+            self.report(observer);
+            if observer.is_cancelled() {
+                return Err(EngineError::Cancelled { placed: self.placed });
+            }
+        }
+        Ok(true)
+    }
+
+    fn report(&self, observer: &mut dyn Observer) {
+        observer.on_progress(&Progress {
+            placed: self.placed,
+            total: self.progress_total.max(self.placed),
+            total_is_estimate: self.total_is_estimate,
+            mean_height_um: self.surface.mean(),
+        });
+    }
+
+    /// Places the next sphere (radius `r`) where its descent `settled` ended, touching
+    /// `touching`; `draws` is the descent's count of tie-break draws.
+    #[inline]
+    fn commit(
+        &mut self,
+        grid: &mut HGrid,
+        r: Real,
+        settled: &Settled,
+        draws: u32,
+        touching: &[u32],
+    ) -> Result<(), EngineError> {
+        self.stats.events += settled.events as u64;
+        self.stats.anomalies += settled.anomaly as u64;
+        self.stats.tie_breaks += draws as u64;
+        let id = self.spheres.len() as u32;
+        let c = settled.center;
+        for &j in touching {
+            let s = &mut self.spheres[j as usize];
+            s.contacts = s.contacts.saturating_add(1);
+        }
+        let contacts = touching.len().min(u16::MAX as usize) as u16;
+        memory::reserve(&mut self.spheres, 1, SPHERES)?;
+        self.spheres.push(Sphere {
+            center: c,
+            radius: r,
+            rest: settled.rest,
+            supports: settled.supports,
+            contacts,
+        });
+        grid.insert(id, c, r)?;
+        self.surface.add(c.x, c.y, c.z, r)?;
+        self.placed += 1;
+        Ok(())
+    }
 }

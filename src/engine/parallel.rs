@@ -1,0 +1,293 @@
+//! One job on many cores: the scheduler that runs the serial engine's descents side by side
+//! and keeps its result bit for bit.
+//!
+//! A descent is a pure function of the bed as it stands and of its drop (contract v3 keys a
+//! drop's tie-break draws by its index), so the job runs in *batches*:
+//! 1. the bed frozen, the next `B` drops (drawn in order, as the serial loop draws them)
+//!    are descended on `T` threads against it, each descent recording the [`Region`] its
+//!    grid queries read (its coordination query included);
+//! 2. one thread commits them in drop order, exactly as the serial loop does (layer-height
+//!    stop, progress and cancellation before each drop). A speculative descent is kept only
+//!    if no sphere committed after its snapshot (earlier in the same batch) lies in a column
+//!    one of its queries visited; otherwise it is computed again against the bed as it now
+//!    stands (a *conflict*).
+//!
+//! **Why the kept descents are exact.** A grid query visits, on each level, the columns
+//! that overlap its box grown by its reach and by the level's largest radius `R_k`, and in
+//! each column the entries within its heights, in column order. A newer sphere changes what
+//! a query sees only if it is put into one of those columns or raises an `R_k` (or fills an
+//! empty level). The first is tested laterally, on the newer sphere's level, against the
+//! column ranges of the union of the descent's query boxes ([`HGrid::may_visit`]: a superset
+//! of the columns the queries visited, wrapped on a periodic bed); the second makes every
+//! later descent of the batch a conflict. Heights are not tested: every descent starts with a fall from
+//! infinitely high, whose query reads a column down from its top.
+//!
+//! **Threads.** `T - 1` workers live for the whole run (`std::thread::scope`); the calling
+//! thread draws the drops, descends its share and commits. The bed sits in a `RwLock`: the
+//! descents read it together, the commit writes it alone. A batch starts by bumping an
+//! epoch, which workers wait for by spinning briefly, then yielding, then parking; the
+//! drops are claimed one at a time from an atomic counter, so a slow descent holds up no
+//! thread. `B` adapts to the conflict rate: halved above 1 in 25, doubled below 1 in 64.
+
+use super::descent::{Region, Settled, Sweep};
+use super::grid::{ColumnId, HGrid};
+use super::{
+    Bed, DropSource, EngineError, Observer, Rules, Touching, coordination_reach, touching,
+};
+use crate::math::{Real, Vec3, min_image};
+use crate::rng::TieBreakRng;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Mutex, RwLock};
+use std::thread;
+
+/// Drops per thread in the first batch, and the bounds of the adapted batch.
+const FIRST_BATCH_PER_THREAD: usize = 16;
+const MIN_BATCH_PER_THREAD: usize = 1;
+const MAX_BATCH_PER_THREAD: usize = 128;
+
+/// The epoch that tells the workers to leave.
+const QUIT: u64 = u64::MAX;
+
+/// One drop of a batch: its index (the tie-break key) and `(radius, x0, y0)`.
+#[derive(Clone, Copy, Debug)]
+struct DropAt {
+    index: u64,
+    r: Real,
+    x0: Real,
+    y0: Real,
+}
+
+/// A descent computed against the frozen bed, with what it read.
+#[derive(Clone, Debug)]
+struct Speculation {
+    settled: Settled,
+    draws: u32,
+    touching: Touching,
+    region: Region,
+}
+
+/// The bed the descents read and the batch's drops.
+struct Frozen {
+    grid: HGrid,
+    drops: Vec<DropAt>,
+}
+
+/// What the threads share.
+struct Shared {
+    frozen: RwLock<Frozen>,
+    /// Bumped to start a batch; [`QUIT`] to end the run.
+    epoch: AtomicU64,
+    /// The next drop of the batch to claim.
+    next: AtomicUsize,
+    /// Descents of the batch finished.
+    done: AtomicUsize,
+    results: Mutex<Vec<(usize, Speculation)>>,
+    /// A worker panicked: the batch will never finish.
+    failed: AtomicBool,
+}
+
+/// The descent of `d` against `grid` and its coordination there, recording what they read.
+fn speculate(rules: &Rules, grid: &HGrid, d: DropAt) -> Speculation {
+    let sweep = Sweep::default();
+    let mut ties = TieBreakRng::new(rules.seed, d.index);
+    let settled = rules.world(grid, Some(&sweep)).descend(d.r, d.x0, d.y0, &mut ties);
+    let (px, py) = rules.periods();
+    let mut region = sweep.region();
+    // The coordination query, at the image of the (wrapped) centre nearest the descent's
+    // region, so that a descent across a periodic seam keeps a narrow region.
+    let c = settled.center;
+    let near = |x: Real, lo: Real, hi: Real, p: Real| {
+        if lo <= hi { 0.5 * (lo + hi) + min_image(x - 0.5 * (lo + hi), p) } else { x }
+    };
+    let at = Vec3::new(
+        near(c.x, region.lo[0], region.hi[0], px),
+        near(c.y, region.lo[1], region.hi[1], py),
+        c.z,
+    );
+    region = region.with(&at, &at, coordination_reach(d.r));
+    let touching = touching(grid, c, d.r, (px, py));
+    Speculation { settled, draws: ties.draws(), touching, region }
+}
+
+/// Claims and descends drops of the current batch until none is left.
+fn descend_batch(shared: &Shared, rules: &Rules) {
+    let frozen = shared.frozen.read().unwrap_or_else(|e| e.into_inner());
+    let mut mine = Vec::new();
+    loop {
+        let i = shared.next.fetch_add(1, Ordering::Relaxed);
+        let Some(&d) = frozen.drops.get(i) else { break };
+        mine.push((i, speculate(rules, &frozen.grid, d)));
+    }
+    drop(frozen);
+    let n = mine.len();
+    shared.results.lock().unwrap_or_else(|e| e.into_inner()).extend(mine);
+    shared.done.fetch_add(n, Ordering::Release);
+}
+
+/// Waits until `ready()`: spins for a moment (a batch takes tens of microseconds), then
+/// yields, then parks (woken by `unpark`, or after a millisecond to look again).
+fn wait_until(mut ready: impl FnMut() -> bool, may_park: bool) {
+    for i in 0u32.. {
+        if ready() {
+            return;
+        }
+        if i < 64 {
+            std::hint::spin_loop();
+        } else if i < 256 || !may_park {
+            thread::yield_now();
+        } else {
+            thread::park_timeout(std::time::Duration::from_millis(1));
+        }
+    }
+}
+
+/// Marks the run as failed if a worker unwinds, so that the committing thread stops
+/// waiting for it.
+struct FailOnPanic<'a>(&'a AtomicBool);
+impl Drop for FailOnPanic<'_> {
+    fn drop(&mut self) {
+        if thread::panicking() {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+}
+
+fn worker(shared: &Shared, rules: &Rules) {
+    let _guard = FailOnPanic(&shared.failed);
+    let mut seen = 0;
+    loop {
+        wait_until(|| shared.epoch.load(Ordering::Acquire) != seen, true);
+        seen = shared.epoch.load(Ordering::Acquire);
+        if seen == QUIT {
+            return;
+        }
+        descend_batch(shared, rules);
+    }
+}
+
+/// Tells the workers to leave when the run ends, however it ends.
+struct Quit<'a, 'scope> {
+    shared: &'a Shared,
+    workers: &'a [thread::ScopedJoinHandle<'scope, ()>],
+}
+impl Drop for Quit<'_, '_> {
+    fn drop(&mut self) {
+        self.shared.epoch.store(QUIT, Ordering::Release);
+        for w in self.workers {
+            w.thread().unpark();
+        }
+    }
+}
+
+/// Runs the deposition loop of `deposit_on` on `threads` threads; returns the grid, and
+/// counts the descents computed again in `bed.stats.recomputed`.
+pub(super) fn deposit(
+    rules: &Rules,
+    source: &mut DropSource,
+    bed: &mut Bed,
+    grid: HGrid,
+    threads: usize,
+    observer: &mut dyn Observer,
+) -> Result<HGrid, EngineError> {
+    let shared = Shared {
+        frozen: RwLock::new(Frozen { grid, drops: Vec::new() }),
+        epoch: AtomicU64::new(0),
+        next: AtomicUsize::new(0),
+        done: AtomicUsize::new(0),
+        results: Mutex::new(Vec::new()),
+        failed: AtomicBool::new(false),
+    };
+    let outcome = thread::scope(|scope| {
+        let workers: Vec<_> =
+            (1..threads).map(|_| scope.spawn(|| worker(&shared, rules))).collect();
+        let quit = Quit { shared: &shared, workers: &workers };
+        let outcome = schedule(&shared, quit.workers, rules, source, bed, threads, observer);
+        drop(quit);
+        outcome
+    });
+    bed.stats.recomputed = outcome?;
+    Ok(shared.frozen.into_inner().unwrap_or_else(|e| e.into_inner()).grid)
+}
+
+/// The batches, on the calling thread: draw, descend (with the workers), commit.
+fn schedule(
+    shared: &Shared,
+    workers: &[thread::ScopedJoinHandle<'_, ()>],
+    rules: &Rules,
+    source: &mut DropSource,
+    bed: &mut Bed,
+    threads: usize,
+    observer: &mut dyn Observer,
+) -> Result<u64, EngineError> {
+    let mut batch = FIRST_BATCH_PER_THREAD * threads;
+    let mut drops: Vec<DropAt> = Vec::new();
+    let mut slots: Vec<Option<Speculation>> = Vec::new();
+    let mut marks: Vec<ColumnId> = Vec::new();
+    let mut conflicts = 0;
+    while bed.placed < bed.limit {
+        let n = batch.min((bed.limit - bed.placed) as usize);
+        drops.clear();
+        for index in bed.placed..bed.placed + n as u64 {
+            let (r, x0, y0) = source.next(index);
+            drops.push(DropAt { index, r, x0, y0 });
+        }
+        {
+            // Under the lock, so that a worker late for the last batch sees the new drops
+            // with their counters or neither.
+            let mut frozen = shared.frozen.write().unwrap_or_else(|e| e.into_inner());
+            frozen.drops.clone_from(&drops);
+            shared.next.store(0, Ordering::Relaxed);
+            shared.done.store(0, Ordering::Relaxed);
+        }
+        shared.epoch.fetch_add(1, Ordering::AcqRel);
+        for w in workers {
+            w.thread().unpark();
+        }
+        descend_batch(shared, rules);
+        wait_until(
+            || shared.done.load(Ordering::Acquire) == n || shared.failed.load(Ordering::Acquire),
+            false,
+        );
+        if shared.failed.load(Ordering::Acquire) {
+            panic!("a deposition thread panicked");
+        }
+        slots.clear();
+        slots.resize(n, None);
+        for (i, s) in shared.results.lock().unwrap_or_else(|e| e.into_inner()).drain(..) {
+            slots[i] = Some(s);
+        }
+        let mut frozen = shared.frozen.write().unwrap_or_else(|e| e.into_inner());
+        let grid = &mut frozen.grid;
+        marks.clear();
+        // An `R_k` raised (or a level filled) during the batch: every later descent is stale.
+        let mut stale = false;
+        let mut recomputed = 0;
+        for (d, slot) in drops.iter().zip(&mut slots) {
+            if !bed.before_drop(observer)? {
+                return Ok(conflicts + recomputed);
+            }
+            let s = slot.take().expect("every drop of the batch descended");
+            let valid = !stale && !marks.iter().any(|m| grid.may_visit(&s.region, m));
+            let s = if valid {
+                s
+            } else {
+                recomputed += 1;
+                speculate(rules, grid, *d)
+            };
+            let c = s.settled.center;
+            stale |= grid.raises_r_max(d.r);
+            bed.commit(grid, d.r, &s.settled, s.draws, &s.touching)?;
+            marks.push(grid.column_of(&c, d.r));
+        }
+        drop(frozen);
+        conflicts += recomputed;
+        // Aim at a few conflicts in a hundred: each costs a descent on one thread, each
+        // batch a synchronisation of all.
+        if recomputed * 25 > n as u64 {
+            batch = (batch / 2).max(MIN_BATCH_PER_THREAD * threads);
+        } else if recomputed * 64 < n as u64 {
+            batch = (batch * 2).min(MAX_BATCH_PER_THREAD * threads);
+        }
+    }
+    Ok(conflicts)
+}
