@@ -200,6 +200,21 @@ impl HGrid {
         ColumnId { level: k, ix, iy }
     }
 
+    /// The largest distance, along x and y, beyond a region at which
+    /// [`HGrid::may_visit`] may still report a column as visited: over the levels, the
+    /// largest radius and a column side and a little more (1.001 times).
+    pub fn visit_margin(&self) -> [Real; 2] {
+        let m = |inv_c: Real, l: &Level| l.r_max + 1.001 / inv_c;
+        self.levels
+            .iter()
+            .fold([0.0; 2], |a, l| [a[0].max(m(l.inv_cx, l)), a[1].max(m(l.inv_cy, l))])
+    }
+
+    /// The largest diameter the grid was built for, micrometres.
+    pub fn d_max(&self) -> Real {
+        self.d_max
+    }
+
     /// Whether queries whose boxes grown by their reach lie in `region` may have visited
     /// `column`: the column ranges of the region grown by the level's largest radius, as
     /// [`axis_cells`] computes them (wrapped on a periodic bed), widened by a millionth of a
@@ -466,6 +481,55 @@ mod tests {
             assert_eq!(a, b);
         }
         assert!(sparse.heap_bytes() < dense.heap_bytes());
+    }
+
+    #[test]
+    fn may_visit_covers_every_column_a_query_visits() {
+        // Diameters 1 to 8 (four levels) on a periodic and a walled 60 x 40 bed; query
+        // boxes anywhere, across the seams too: every sphere a query visits sits in a
+        // column `may_visit` reports for the query's region, and far columns are not.
+        for periodic in [true, false] {
+            let (lx, ly) = (60.0, 40.0);
+            let mut g = HGrid::new(lx, ly, 1.0, 8.0, periodic, 400);
+            let mut st = 11u64;
+            for id in 0..400 {
+                let c = Vec3::new(lcg(&mut st) * lx, lcg(&mut st) * ly, lcg(&mut st) * 20.0);
+                g.insert(id, c, 0.5 + 3.5 * lcg(&mut st) * lcg(&mut st)).unwrap();
+            }
+            let (mut visited, mut spared) = (0, 0);
+            for _ in 0..300 {
+                let lo = Vec3::new(
+                    lcg(&mut st) * (lx + 10.0) - 5.0,
+                    lcg(&mut st) * (ly + 10.0) - 5.0,
+                    lcg(&mut st) * 20.0,
+                );
+                let hi = lo + Vec3::new(4.0 * lcg(&mut st), 4.0 * lcg(&mut st), 3.0);
+                let reach = 0.5 + 3.0 * lcg(&mut st);
+                let mut seen = std::collections::HashSet::new();
+                let region = Region::EMPTY.with(&lo, &hi, reach);
+                g.for_each_near_box(lo, hi, reach, |e, _| {
+                    seen.insert(e.id);
+                    let col = g.column_of(&Vec3::new(e.x, e.y, e.z), e.r);
+                    assert!(g.may_visit(&region, &col), "{e:?} outside {region:?}");
+                });
+                let line = Region::EMPTY.with(&lo, &lo, reach);
+                g.for_each_below_line(lo.x, lo.y, Real::INFINITY, reach, |e, _| {
+                    let col = g.column_of(&Vec3::new(e.x, e.y, e.z), e.r);
+                    assert!(g.may_visit(&line, &col), "{e:?} outside {line:?}");
+                    Real::NEG_INFINITY
+                });
+                visited += seen.len();
+                // A sphere of the finest level half the bed away is not visited.
+                let far = Vec3::new(
+                    (0.5 * (lo.x + hi.x) + 0.5 * lx).rem_euclid(lx),
+                    (0.5 * (lo.y + hi.y) + 0.5 * ly).rem_euclid(ly),
+                    0.0,
+                );
+                spared += !g.may_visit(&region, &g.column_of(&far, 0.5)) as usize;
+            }
+            assert!(visited > 300, "{visited}");
+            assert_eq!(spared, 300);
+        }
     }
 
     #[test]

@@ -34,7 +34,8 @@ use super::grid::{ColumnId, HGrid};
 use super::{
     Bed, DropSource, EngineError, Observer, Rules, Touching, coordination_reach, touching,
 };
-use crate::math::{Real, Vec3, min_image};
+use crate::math::{Real, Vec3, floor_i64, min_image};
+use crate::packing::Boundary;
 use crate::rng::TieBreakRng;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Mutex, RwLock};
@@ -84,6 +85,82 @@ struct Shared {
     results: Mutex<Vec<(usize, Speculation)>>,
     /// A worker panicked: the batch will never finish.
     failed: AtomicBool,
+}
+
+/// The coarse tiles of the bed that a sphere committed in the current batch lies in: a
+/// filter before the exact test, so that checking a descent costs a few tile reads instead
+/// of one [`HGrid::may_visit`] per sphere committed before it in the batch. Tiles are about
+/// two largest diameters wide (at most about one per sphere of the job, so a small job on a
+/// huge bed does not pay for its area).
+struct Stamps {
+    n: [usize; 2],
+    /// Tiles per micrometre along x and y.
+    inv: [Real; 2],
+    periodic: bool,
+    /// The batch each tile last had a sphere committed in (0: never).
+    stamp: Vec<u32>,
+    batch: u32,
+}
+
+impl Stamps {
+    fn new(lx: Real, ly: Real, d_max: Real, periodic: bool, spheres: u64) -> Self {
+        let most = spheres.clamp(1 << 12, 1 << 22) as f64;
+        let mut side = 2.0 * d_max;
+        let count = |side: Real| (lx / side).floor().max(1.0) * (ly / side).floor().max(1.0);
+        while count(side) > most {
+            side *= 2.0;
+        }
+        let n = [(lx / side).floor().max(1.0) as usize, (ly / side).floor().max(1.0) as usize];
+        Self {
+            n,
+            inv: [n[0] as Real / lx, n[1] as Real / ly],
+            periodic,
+            stamp: vec![0; n[0] * n[1]],
+            batch: 0,
+        }
+    }
+
+    fn next_batch(&mut self) {
+        self.batch = self.batch.wrapping_add(1);
+        if self.batch == 0 {
+            self.stamp.fill(0);
+            self.batch = 1;
+        }
+    }
+
+    fn tile(&self, x: Real, axis: usize) -> usize {
+        ((x * self.inv[axis]).floor().max(0.0) as usize).min(self.n[axis] - 1)
+    }
+
+    /// Records a sphere committed at `(x, y)` (wrapped) in this batch.
+    fn mark(&mut self, x: Real, y: Real) {
+        let i = self.tile(y, 1) * self.n[0] + self.tile(x, 0);
+        self.stamp[i] = self.batch;
+    }
+
+    /// Whether a sphere committed in this batch may lie within `margin` of `region`: then
+    /// the exact test decides.
+    fn may_hit(&self, region: &Region, margin: [Real; 2]) -> bool {
+        let range = |axis: usize| {
+            let eps = 1e-6 / self.inv[axis];
+            let n = self.n[axis] as i64;
+            let a = floor_i64((region.lo[axis] - margin[axis] - eps) * self.inv[axis]);
+            let b = floor_i64((region.hi[axis] + margin[axis] + eps) * self.inv[axis]);
+            if !(a <= b) || (self.periodic && b - a + 1 >= n) {
+                (0, n - 1)
+            } else if self.periodic {
+                (a, b)
+            } else {
+                (a.max(0), b.min(n - 1))
+            }
+        };
+        let ((xa, xb), (ya, yb)) = (range(0), range(1));
+        let wrap = |t: i64, axis: usize| t.rem_euclid(self.n[axis] as i64) as usize;
+        (ya..=yb).any(|ty| {
+            let row = wrap(ty, 1) * self.n[0];
+            (xa..=xb).any(|tx| self.stamp[row + wrap(tx, 0)] == self.batch)
+        })
+    }
 }
 
 /// The descent of `d` against `grid` and its coordination there, recording what they read.
@@ -223,6 +300,16 @@ fn schedule(
     let mut drops: Vec<DropAt> = Vec::new();
     let mut slots: Vec<Option<Speculation>> = Vec::new();
     let mut marks: Vec<ColumnId> = Vec::new();
+    let mut stamps = {
+        let grid = &shared.frozen.read().unwrap_or_else(|e| e.into_inner()).grid;
+        Stamps::new(
+            rules.lx,
+            rules.ly,
+            grid.d_max(),
+            rules.boundary == Boundary::Periodic,
+            bed.limit,
+        )
+    };
     let mut conflicts = 0;
     while bed.placed < bed.limit {
         let n = batch.min((bed.limit - bed.placed) as usize);
@@ -259,6 +346,8 @@ fn schedule(
         let mut frozen = shared.frozen.write().unwrap_or_else(|e| e.into_inner());
         let grid = &mut frozen.grid;
         marks.clear();
+        stamps.next_batch();
+        let margin = grid.visit_margin();
         // An `R_k` raised (or a level filled) during the batch: every later descent is stale.
         let mut stale = false;
         let mut recomputed = 0;
@@ -267,7 +356,9 @@ fn schedule(
                 return Ok(conflicts + recomputed);
             }
             let s = slot.take().expect("every drop of the batch descended");
-            let valid = !stale && !marks.iter().any(|m| grid.may_visit(&s.region, m));
+            let valid = !stale
+                && !(stamps.may_hit(&s.region, margin)
+                    && marks.iter().any(|m| grid.may_visit(&s.region, m)));
             let s = if valid {
                 s
             } else {
@@ -278,6 +369,7 @@ fn schedule(
             stale |= grid.raises_r_max(d.r);
             bed.commit(grid, d.r, &s.settled, s.draws, &s.touching)?;
             marks.push(grid.column_of(&c, d.r));
+            stamps.mark(c.x, c.y);
         }
         drop(frozen);
         conflicts += recomputed;

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 pub const DEFAULTS_TOML: &str = include_str!("../../configs/powderbed.toml");
 
 /// Every setting's key (also the environment suffix, in capitals).
-const KEYS: [&str; 17] = [
+const KEYS: [&str; 18] = [
     "bind",
     "data_dir",
     "workers",
@@ -24,6 +24,7 @@ const KEYS: [&str; 17] = [
     "worker_exe",
     "max_job_memory_mb",
     "max_job_seconds",
+    "threads_per_job",
     "max_attempts",
     "job_address_space_mb",
     "database_url",
@@ -34,6 +35,9 @@ const KEYS: [&str; 17] = [
 /// Address space a job's process maps beyond the heap its job needs: the executable and
 /// its libraries, thread stacks, and glibc's per-thread malloc arenas (64 MB reserved each).
 pub const ADDRESS_SPACE_HEADROOM_BYTES: u64 = 512 << 20;
+/// ... and per deposition thread beyond the first (`threads_per_job`): its stack (2 MiB)
+/// and the malloc arena glibc reserves for it (64 MiB), rounded up.
+pub const ADDRESS_SPACE_PER_THREAD_BYTES: u64 = 72 << 20;
 
 /// Log output format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -59,6 +63,9 @@ pub struct Settings {
     pub max_job_memory_mb: u64,
     /// Longest a job may run, seconds; 0: no limit.
     pub max_job_seconds: u64,
+    /// Threads of one job's deposition (`engine::deposit_on`; the result does not depend on
+    /// it); 0: every core. Default 1, so that the workers do not compete for the cores.
+    pub threads_per_job: usize,
     /// Starts of a job whose process keeps ending before it finishes, before it is failed.
     pub max_attempts: u32,
     /// Address-space limit of each job's process, MB; 0: from `max_job_memory_mb` with
@@ -162,9 +169,20 @@ impl Settings {
     /// thread stacks and the allocator's reserved arenas count against an address space).
     pub fn job_address_space_bytes(&self) -> u64 {
         if self.job_address_space_mb == 0 {
-            self.max_job_memory_bytes().saturating_add(ADDRESS_SPACE_HEADROOM_BYTES)
+            let threads = self.job_threads().saturating_sub(1) as u64;
+            self.max_job_memory_bytes()
+                .saturating_add(ADDRESS_SPACE_HEADROOM_BYTES)
+                .saturating_add(threads.saturating_mul(ADDRESS_SPACE_PER_THREAD_BYTES))
         } else {
             self.job_address_space_mb.saturating_mul(1_000_000)
+        }
+    }
+
+    /// The threads each job's deposition runs on: `threads_per_job`, or every core.
+    pub fn job_threads(&self) -> usize {
+        match self.threads_per_job {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            n => n,
         }
     }
 

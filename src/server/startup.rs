@@ -124,6 +124,7 @@ impl Application {
             },
             max_job_time: (settings.max_job_seconds > 0)
                 .then(|| Duration::from_secs(settings.max_job_seconds)),
+            threads_per_job: settings.job_threads(),
             rt: tokio::runtime::Handle::current(),
             alive: AtomicUsize::new(0),
             busy: AtomicUsize::new(0),

@@ -79,6 +79,8 @@ pub struct WorkerCtx {
     pub executor: Executor,
     /// Longest a job may run; `None`: no limit.
     pub max_job_time: Option<Duration>,
+    /// Threads of each job's deposition in its process (`threads_per_job`, resolved).
+    pub threads_per_job: usize,
     pub rt: Handle,
     /// Threads still running their loop.
     pub alive: AtomicUsize,
@@ -288,6 +290,7 @@ fn execute(ctx: &WorkerCtx, rec: &JobRecord, token: Uuid, obs: &mut JobObserver<
                 out_dir: dir,
                 address_space_bytes: *address_space_bytes,
                 max_particles: ctx.limits.max_particles,
+                threads: ctx.threads_per_job,
             };
             let live = obs.live;
             let stop =

@@ -9,6 +9,8 @@
 //! - `fuzz`: thousands of random and mutated jobs through admission and a capped run;
 //! - `memory`: memory that follows the spheres (a 10 cm bed), and `OutOfMemory`;
 //! - `observer`: progress reports and cooperative cancellation;
+//! - `threads`: one job on many threads, bit-identical to one thread (packings, statistics,
+//!   progress, cancellation) over many seeds, boundaries, distributions and adhesion;
 //! - `robustness`: the rarer paths (strong adhesion, walls, broad distributions);
 //! - `formats`: VTK, LAMMPS dump and extended XYZ read back by independent readers;
 //! - `figures`: every figure as SVG and PNG, the section's geometry, `figures`/`export` of a
@@ -29,4 +31,5 @@ mod memory;
 mod observer;
 mod robustness;
 mod support;
+mod threads;
 mod validation;

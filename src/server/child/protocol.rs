@@ -16,6 +16,14 @@ pub struct Order {
     pub address_space_bytes: u64,
     /// The service's particle limit (the child validates the job against it).
     pub max_particles: u64,
+    /// Threads of the deposition (`threads_per_job`); absent from an older service's order:
+    /// one.
+    #[serde(default = "one_thread")]
+    pub threads: usize,
+}
+
+fn one_thread() -> usize {
+    1
 }
 
 /// Written by the service after the order to ask the job to stop (it stops at the engine's

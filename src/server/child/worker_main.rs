@@ -3,7 +3,7 @@
 
 use super::protocol::{CANCEL, EXIT_BAD_ORDER, EXIT_ORPHANED, Order, Report};
 use crate::engine::{Observer, Progress};
-use crate::job::{JobError, run_job};
+use crate::job::{JobError, run_job_on};
 use crate::server::library;
 use crate::spec::{JobSpec, Limits};
 use std::io::{BufRead, Write};
@@ -98,7 +98,7 @@ fn run(order: &Order, cancel: Arc<AtomicBool>) -> Report {
     };
     let mut obs = PipeObserver { cancel };
     let ran = catch_unwind(AssertUnwindSafe(|| {
-        let out = run_job(&spec, order.seed, None, &mut obs)?;
+        let out = run_job_on(&spec, order.seed, None, order.threads.max(1), &mut obs)?;
         Ok::<_, JobError>((
             out.packing.spheres.len() as u64,
             library::write_results(&order.out_dir, &out),
