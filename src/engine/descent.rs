@@ -55,6 +55,11 @@ pub struct Region {
 impl Region {
     pub const EMPTY: Self = Self { lo: [Real::INFINITY; 2], hi: [Real::NEG_INFINITY; 2] };
 
+    /// Whether the region holds a query (and no infinite or NaN bound).
+    pub fn is_finite(&self) -> bool {
+        self.lo.iter().chain(&self.hi).all(|v| v.is_finite()) && self.lo[0] <= self.hi[0]
+    }
+
     /// The union with the box `[lo, hi]` grown by `reach` laterally.
     #[inline]
     pub fn with(self, lo: &Vec3, hi: &Vec3, reach: Real) -> Self {

@@ -220,14 +220,17 @@ impl HGrid {
     /// [`axis_cells`] computes them (wrapped on a periodic bed), widened by a millionth of a
     /// column against rounding. Exact while the level's largest radius stays as it is.
     pub fn may_visit(&self, region: &Region, column: &ColumnId) -> bool {
+        if !region.is_finite() {
+            // No query (or a broken one): counted as visited.
+            return true;
+        }
         let l = &self.levels[column.level];
         let axis = |lo: Real, hi: Real, inv_c: Real, n: usize, i: usize| {
             let eps = 1e-6 / inv_c;
             let a = floor_i64((lo - l.r_max - eps) * inv_c);
             let b = floor_i64((hi + l.r_max + eps) * inv_c);
             let (n, i) = (n as i64, i as i64);
-            // `!(a <= b)` too: an empty or NaN region counts as visited.
-            if !(a <= b) || (self.periodic && b - a + 1 >= n) {
+            if a > b || (self.periodic && b - a + 1 >= n) {
                 return true;
             }
             let i = if self.periodic { a + (i - a).rem_euclid(n) } else { i };

@@ -27,7 +27,7 @@
 //! descents read it together, the commit writes it alone. A batch starts by bumping an
 //! epoch, which workers wait for by spinning briefly, then yielding, then parking; the
 //! drops are claimed one at a time from an atomic counter, so a slow descent holds up no
-//! thread. `B` adapts to the conflict rate: halved above 1 in 25, doubled below 1 in 64.
+//! thread. `B` adapts to the conflicts: about one or two a batch (see `schedule`).
 
 use super::descent::{Region, Settled, Sweep};
 use super::grid::{ColumnId, HGrid};
@@ -44,7 +44,7 @@ use std::thread;
 /// Drops per thread in the first batch, and the bounds of the adapted batch.
 const FIRST_BATCH_PER_THREAD: usize = 16;
 const MIN_BATCH_PER_THREAD: usize = 1;
-const MAX_BATCH_PER_THREAD: usize = 128;
+const MAX_BATCH_PER_THREAD: usize = 256;
 
 /// The epoch that tells the workers to leave.
 const QUIT: u64 = u64::MAX;
@@ -141,12 +141,15 @@ impl Stamps {
     /// Whether a sphere committed in this batch may lie within `margin` of `region`: then
     /// the exact test decides.
     fn may_hit(&self, region: &Region, margin: [Real; 2]) -> bool {
+        if !region.is_finite() {
+            return true;
+        }
         let range = |axis: usize| {
             let eps = 1e-6 / self.inv[axis];
             let n = self.n[axis] as i64;
             let a = floor_i64((region.lo[axis] - margin[axis] - eps) * self.inv[axis]);
             let b = floor_i64((region.hi[axis] + margin[axis] + eps) * self.inv[axis]);
-            if !(a <= b) || (self.periodic && b - a + 1 >= n) {
+            if a > b || (self.periodic && b - a + 1 >= n) {
                 (0, n - 1)
             } else if self.periodic {
                 (a, b)
@@ -311,6 +314,8 @@ fn schedule(
         )
     };
     let mut conflicts = 0;
+    // Recomputed descents per batch, a running average.
+    let mut per_batch = 1.0;
     while bed.placed < bed.limit {
         let n = batch.min((bed.limit - bed.placed) as usize);
         drops.clear();
@@ -356,14 +361,14 @@ fn schedule(
                 return Ok(conflicts + recomputed);
             }
             let s = slot.take().expect("every drop of the batch descended");
-            let valid = !stale
-                && !(stamps.may_hit(&s.region, margin)
+            let conflict = stale
+                || (stamps.may_hit(&s.region, margin)
                     && marks.iter().any(|m| grid.may_visit(&s.region, m)));
-            let s = if valid {
-                s
-            } else {
+            let s = if conflict {
                 recomputed += 1;
                 speculate(rules, grid, *d)
+            } else {
+                s
             };
             let c = s.settled.center;
             stale |= grid.raises_r_max(d.r);
@@ -373,13 +378,73 @@ fn schedule(
         }
         drop(frozen);
         conflicts += recomputed;
-        // Aim at a few conflicts in a hundred: each costs a descent on one thread, each
-        // batch a synchronisation of all.
-        if recomputed * 25 > n as u64 {
+        // A conflict costs a descent on one thread, a batch a synchronisation of all
+        // (about a descent or two): the batch is best when it has about as many conflicts,
+        // which grow as its square (pairs of drops). Kept between 1/2 and 3 a batch, on
+        // average over the last few batches.
+        per_batch += (recomputed as f64 - per_batch) / 4.0;
+        if per_batch > 3.0 && batch > MIN_BATCH_PER_THREAD * threads {
             batch = (batch / 2).max(MIN_BATCH_PER_THREAD * threads);
-        } else if recomputed * 64 < n as u64 {
+            per_batch /= 4.0;
+        } else if per_batch < 0.5 && batch < MAX_BATCH_PER_THREAD * threads {
             batch = (batch * 2).min(MAX_BATCH_PER_THREAD * threads);
+            per_batch *= 4.0;
         }
     }
     Ok(conflicts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator for the tests' points.
+    fn lcg(state: &mut u64) -> Real {
+        *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (*state >> 11) as Real / (1u64 << 53) as Real
+    }
+
+    #[test]
+    fn the_stamps_never_filter_out_a_column_the_exact_test_would_report() {
+        // Diameters 1 to 8 on periodic and walled beds; spheres committed in a batch and
+        // regions anywhere (across the seams too): whenever `may_visit` reports a committed
+        // sphere's column, the stamps report a hit; and most regions are filtered out.
+        for periodic in [true, false] {
+            let (lx, ly) = (400.0, 300.0);
+            let mut g = HGrid::new(lx, ly, 1.0, 8.0, periodic, 1000);
+            let mut st = 5u64;
+            let mut sphere = |st: &mut u64| {
+                let c = Vec3::new(lcg(st) * lx, lcg(st) * ly, lcg(st) * 10.0);
+                (c, 0.5 + 3.5 * lcg(st) * lcg(st))
+            };
+            for id in 0..300 {
+                let (c, r) = sphere(&mut st);
+                g.insert(id, c, r).unwrap();
+            }
+            let mut stamps = Stamps::new(lx, ly, g.d_max(), periodic, 1000);
+            let (mut hits, mut filtered) = (0, 0);
+            for _ in 0..40 {
+                stamps.next_batch();
+                let margin = g.visit_margin();
+                let marks: Vec<ColumnId> = (0..8)
+                    .map(|_| {
+                        let (c, r) = sphere(&mut st);
+                        stamps.mark(c.x, c.y);
+                        g.column_of(&c, r)
+                    })
+                    .collect();
+                for _ in 0..50 {
+                    let lo = Vec3::new(lcg(&mut st) * (lx + 20.0) - 10.0, lcg(&mut st) * ly, 0.0);
+                    let hi = lo + Vec3::new(6.0 * lcg(&mut st), 6.0 * lcg(&mut st), 0.0);
+                    let region = Region::EMPTY.with(&lo, &hi, 0.5 + 3.0 * lcg(&mut st));
+                    let exact = marks.iter().any(|m| g.may_visit(&region, m));
+                    let filter = stamps.may_hit(&region, margin);
+                    assert!(filter || !exact, "{region:?} filtered out");
+                    hits += exact as usize;
+                    filtered += !filter as usize;
+                }
+            }
+            assert!(hits > 20 && filtered > 1000, "{hits} {filtered}");
+        }
+    }
 }

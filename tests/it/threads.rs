@@ -28,9 +28,11 @@ impl Observer for Recorder {
     }
 }
 
-/// Every bit of a packing: per sphere its centre and radius bits, rest kind, supports,
-/// contact count.
-fn bits(p: &Packing) -> Vec<(u64, u64, u64, u64, u8, [u32; 3], u16)> {
+/// One sphere's bits: centre and radius, rest kind, supports, contact count.
+type SphereBits = (u64, u64, u64, u64, u8, [u32; 3], u16);
+
+/// Every bit of a packing.
+fn bits(p: &Packing) -> Vec<SphereBits> {
     p.spheres
         .iter()
         .map(|s| {
@@ -45,7 +47,7 @@ fn bits(p: &Packing) -> Vec<(u64, u64, u64, u64, u8, [u32; 3], u16)> {
 /// reports with their heights' bits.
 #[derive(Debug, PartialEq)]
 struct Outcome {
-    result: Result<(Vec<(u64, u64, u64, u64, u8, [u32; 3], u16)>, RunStats), EngineError>,
+    result: Result<(Vec<SphereBits>, RunStats), EngineError>,
     progress: Vec<(u64, u64, bool, u64)>,
 }
 
