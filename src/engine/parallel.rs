@@ -204,22 +204,34 @@ fn descend_batch(shared: &Shared, rules: &Rules) {
     shared.done.fetch_add(n, Ordering::Release);
 }
 
-/// Waits until `ready()`: spins for a moment (a batch takes tens of microseconds), then
-/// yields, then parks (woken by `unpark`, or after a millisecond to look again).
+/// Waits until `ready()`: spins for [`SPIN_FOR`] (a commit takes tens of microseconds, and
+/// a thread that yields or sleeps on a busy machine comes back a time slice later, after
+/// the batch is over), then yields until [`YIELD_FOR`], then parks (woken by `unpark`, or
+/// after a millisecond to look again) if `may_park`.
 fn wait_until(mut ready: impl FnMut() -> bool, may_park: bool) {
-    for i in 0u32.. {
-        if ready() {
-            return;
-        }
-        if i < 64 {
+    let start = std::time::Instant::now();
+    loop {
+        for _ in 0..64 {
+            if ready() {
+                return;
+            }
             std::hint::spin_loop();
-        } else if i < 256 || !may_park {
+        }
+        let waited = start.elapsed();
+        if waited < SPIN_FOR {
+            continue;
+        }
+        if waited < YIELD_FOR || !may_park {
             thread::yield_now();
         } else {
             thread::park_timeout(std::time::Duration::from_millis(1));
         }
     }
 }
+
+/// How long a waiting thread spins, then yields, before it sleeps.
+const SPIN_FOR: std::time::Duration = std::time::Duration::from_micros(200);
+const YIELD_FOR: std::time::Duration = std::time::Duration::from_millis(2);
 
 /// Marks the run as failed if a worker unwinds, so that the committing thread stops
 /// waiting for it.
