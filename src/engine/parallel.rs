@@ -425,7 +425,7 @@ mod tests {
             let (lx, ly) = (400.0, 300.0);
             let mut g = HGrid::new(lx, ly, 1.0, 8.0, periodic, 1000);
             let mut st = 5u64;
-            let mut sphere = |st: &mut u64| {
+            let sphere = |st: &mut u64| {
                 let c = Vec3::new(lcg(st) * lx, lcg(st) * ly, lcg(st) * 10.0);
                 (c, 0.5 + 3.5 * lcg(st) * lcg(st))
             };
