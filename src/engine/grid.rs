@@ -34,6 +34,7 @@
 use super::EngineError;
 pub use super::columns::Entry;
 use super::columns::{Column, Columns, Dense, Sparse, capacity_hint};
+use super::descent::Region;
 use crate::math::{Real, Vec3, det, floor_i64, max2};
 use smallvec::SmallVec;
 
@@ -71,6 +72,14 @@ pub struct HGrid {
     ly: Real,
     /// Spheres inserted (ids must arrive as 0, 1, 2, ...).
     count: u32,
+}
+
+/// A column of one level: level `level`, indices `(ix, iy)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColumnId {
+    pub level: usize,
+    pub ix: usize,
+    pub iy: usize,
 }
 
 /// A run of columns along one axis, `[start, end)`, and whether the images of its spheres
@@ -173,6 +182,62 @@ impl HGrid {
         l.count += 1;
         self.count += 1;
         Ok(())
+    }
+
+    /// Whether inserting a sphere of `radius` would raise the largest radius of its level
+    /// (or make the level non-empty): every query would then reach further (`parallel`).
+    pub fn raises_r_max(&self, radius: Real) -> bool {
+        radius > self.levels[self.level_of(radius)].r_max
+    }
+
+    /// Where a sphere of `radius` centred at `c` (wrapped) is stored: its level and
+    /// column, as [`HGrid::may_visit`] tests them.
+    pub fn column_of(&self, c: &Vec3, radius: Real) -> ColumnId {
+        let k = self.level_of(radius);
+        let l = &self.levels[k];
+        let ix = ((c.x * l.inv_cx).floor() as usize).min(l.nx - 1);
+        let iy = ((c.y * l.inv_cy).floor() as usize).min(l.ny - 1);
+        ColumnId { level: k, ix, iy }
+    }
+
+    /// The largest distance, along x and y, beyond a region at which
+    /// [`HGrid::may_visit`] may still report a column as visited: over the levels, the
+    /// largest radius and a column side and a little more (1.001 times).
+    pub fn visit_margin(&self) -> [Real; 2] {
+        let m = |inv_c: Real, l: &Level| l.r_max + 1.001 / inv_c;
+        self.levels
+            .iter()
+            .fold([0.0; 2], |a, l| [a[0].max(m(l.inv_cx, l)), a[1].max(m(l.inv_cy, l))])
+    }
+
+    /// The largest diameter the grid was built for, micrometres.
+    pub fn d_max(&self) -> Real {
+        self.d_max
+    }
+
+    /// Whether queries whose boxes grown by their reach lie in `region` may have visited
+    /// `column`: the column ranges of the region grown by the level's largest radius, as
+    /// [`axis_cells`] computes them (wrapped on a periodic bed), widened by a millionth of a
+    /// column against rounding. Exact while the level's largest radius stays as it is.
+    pub fn may_visit(&self, region: &Region, column: &ColumnId) -> bool {
+        if !region.is_finite() {
+            // No query (or a broken one): counted as visited.
+            return true;
+        }
+        let l = &self.levels[column.level];
+        let axis = |lo: Real, hi: Real, inv_c: Real, n: usize, i: usize| {
+            let eps = 1e-6 / inv_c;
+            let a = floor_i64((lo - l.r_max - eps) * inv_c);
+            let b = floor_i64((hi + l.r_max + eps) * inv_c);
+            let (n, i) = (n as i64, i as i64);
+            if a > b || (self.periodic && b - a + 1 >= n) {
+                return true;
+            }
+            let i = if self.periodic { a + (i - a).rem_euclid(n) } else { i };
+            a <= i && i <= b
+        };
+        axis(region.lo[0], region.hi[0], l.inv_cx, l.nx, column.ix)
+            && axis(region.lo[1], region.hi[1], l.inv_cy, l.ny, column.iy)
     }
 
     /// Whether a query over `[lo, hi]` (grown by `g`) on level `l` is narrow enough that a
@@ -419,6 +484,55 @@ mod tests {
             assert_eq!(a, b);
         }
         assert!(sparse.heap_bytes() < dense.heap_bytes());
+    }
+
+    #[test]
+    fn may_visit_covers_every_column_a_query_visits() {
+        // Diameters 1 to 8 (four levels) on a periodic and a walled 60 x 40 bed; query
+        // boxes anywhere, across the seams too: every sphere a query visits sits in a
+        // column `may_visit` reports for the query's region, and far columns are not.
+        for periodic in [true, false] {
+            let (lx, ly) = (60.0, 40.0);
+            let mut g = HGrid::new(lx, ly, 1.0, 8.0, periodic, 400);
+            let mut st = 11u64;
+            for id in 0..400 {
+                let c = Vec3::new(lcg(&mut st) * lx, lcg(&mut st) * ly, lcg(&mut st) * 20.0);
+                g.insert(id, c, 0.5 + 3.5 * lcg(&mut st) * lcg(&mut st)).unwrap();
+            }
+            let (mut visited, mut spared) = (0, 0);
+            for _ in 0..300 {
+                let lo = Vec3::new(
+                    lcg(&mut st) * (lx + 10.0) - 5.0,
+                    lcg(&mut st) * (ly + 10.0) - 5.0,
+                    lcg(&mut st) * 20.0,
+                );
+                let hi = lo + Vec3::new(4.0 * lcg(&mut st), 4.0 * lcg(&mut st), 3.0);
+                let reach = 0.5 + 3.0 * lcg(&mut st);
+                let mut seen = std::collections::HashSet::new();
+                let region = Region::EMPTY.with(&lo, &hi, reach);
+                g.for_each_near_box(lo, hi, reach, |e, _| {
+                    seen.insert(e.id);
+                    let col = g.column_of(&Vec3::new(e.x, e.y, e.z), e.r);
+                    assert!(g.may_visit(&region, &col), "{e:?} outside {region:?}");
+                });
+                let line = Region::EMPTY.with(&lo, &lo, reach);
+                g.for_each_below_line(lo.x, lo.y, Real::INFINITY, reach, |e, _| {
+                    let col = g.column_of(&Vec3::new(e.x, e.y, e.z), e.r);
+                    assert!(g.may_visit(&line, &col), "{e:?} outside {line:?}");
+                    Real::NEG_INFINITY
+                });
+                visited += seen.len();
+                // A sphere of the finest level half the bed away is not visited.
+                let far = Vec3::new(
+                    (0.5 * (lo.x + hi.x) + 0.5 * lx).rem_euclid(lx),
+                    (0.5 * (lo.y + hi.y) + 0.5 * ly).rem_euclid(ly),
+                    0.0,
+                );
+                spared += !g.may_visit(&region, &g.column_of(&far, 0.5)) as usize;
+            }
+            assert!(visited > 300, "{visited}");
+            assert_eq!(spared, 300);
+        }
     }
 
     #[test]
