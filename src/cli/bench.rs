@@ -53,23 +53,46 @@ pub struct BenchArgs {
     pub spheres: u64,
 }
 
-fn case_spec(name: &str) -> Option<JobSpec> {
-    let mono = |n: u64| {
-        let d = 10.0;
-        let l = d * (n as f64 / 40.0).sqrt();
-        JobSpec {
-            psd: SizeDistribution::monodisperse(d),
-            lx_um: l,
-            ly_um: l,
-            layer_height_um: None,
-            particles: Some(n),
-            boundary: Boundary::Periodic,
-            adhesion: None,
-            seed: Some(1),
-            analysis: AnalysisParams::default(),
-            drops: None,
+/// The monodisperse bed of `n` spheres every engine case, the figures and the whole-job
+/// benchmark use: 10 um, periodic, in a square box sized so that every bed is about 36
+/// diameters deep.
+pub(super) fn mono_bed(n: u64) -> JobSpec {
+    let d = 10.0;
+    let l = d * (n as f64 / 40.0).sqrt();
+    JobSpec {
+        psd: SizeDistribution::monodisperse(d),
+        lx_um: l,
+        ly_um: l,
+        layer_height_um: None,
+        particles: Some(n),
+        boundary: Boundary::Periodic,
+        adhesion: None,
+        seed: Some(1),
+        analysis: AnalysisParams::default(),
+        drops: None,
+    }
+}
+
+/// Runs `body` in a fresh scratch directory named after `label` (removed afterwards,
+/// whatever happens) and turns its outcome into the benchmark's exit status.
+pub(super) fn in_scratch_dir(
+    label: &str,
+    body: impl FnOnce(&std::path::Path) -> Result<(), String>,
+) -> ExitCode {
+    let tmp = std::env::temp_dir().join(format!("powderbed-bench-{label}-{}", std::process::id()));
+    let result = body(&tmp);
+    let _ = std::fs::remove_dir_all(&tmp);
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("powderbed bench: {e}");
+            ExitCode::FAILURE
         }
-    };
+    }
+}
+
+fn case_spec(name: &str) -> Option<JobSpec> {
+    let mono = mono_bed;
     match name {
         "mono-1e4" => Some(mono(10_000)),
         "mono-1e5" => Some(mono(100_000)),

@@ -8,27 +8,12 @@ use crate::analysis::analyse;
 use crate::engine::{NoObserver, deposit_with_stats};
 use crate::export::{PACKING_FORMATS, read_run_dir, write_packing_file};
 use crate::figures::{self, Figure, Input, Options};
-use crate::psd::SizeDistribution;
-use crate::spec::{AnalysisParams, Boundary, JobSpec};
 use std::process::ExitCode;
 use std::time::Instant;
 
 /// Runs the figure benchmark on a bed of `n` spheres.
 pub fn bench_figures(n: u64) -> ExitCode {
-    let d = 10.0;
-    let l = d * (n as f64 / 40.0).sqrt();
-    let spec = JobSpec {
-        psd: SizeDistribution::monodisperse(d),
-        lx_um: l,
-        ly_um: l,
-        layer_height_um: None,
-        particles: Some(n),
-        boundary: Boundary::Periodic,
-        adhesion: None,
-        seed: Some(1),
-        analysis: AnalysisParams::default(),
-        drops: None,
-    };
+    let spec = super::bench::mono_bed(n);
     let t = Instant::now();
     let packing = match deposit_with_stats(&spec, 1, None, &mut NoObserver) {
         Ok((p, _)) => p,
@@ -38,8 +23,7 @@ pub fn bench_figures(n: u64) -> ExitCode {
         }
     };
     eprintln!("deposited {} spheres in {:.1} s", packing.spheres.len(), t.elapsed().as_secs_f64());
-    let tmp = std::env::temp_dir().join(format!("powderbed-bench-figures-{}", std::process::id()));
-    let result = (|| -> Result<(), String> {
+    super::bench::in_scratch_dir("figures", |tmp| {
         let a = analyse(&packing, &spec.analysis);
         let summary = crate::export::Summary::new(&a, 1, 0.0, 0.0);
         crate::export::write_run_dir(&tmp, &spec.to_request(1), &packing, &a, &summary)
@@ -82,13 +66,5 @@ pub fn bench_figures(n: u64) -> ExitCode {
             bound as f64 / 1e6
         );
         Ok(())
-    })();
-    let _ = std::fs::remove_dir_all(&tmp);
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("powderbed bench: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    })
 }

@@ -9,18 +9,14 @@ use crate::export::{RUN_DIR_FILES, Summary, read_run_dir, write_run_file};
 use std::process::{Command, ExitCode};
 use std::time::Instant;
 
-/// The job of `n` monodisperse spheres the engine cases use (10 um, ~36 diameters deep).
+/// The job file of the engine cases' bed of `n` spheres (`bench::mono_bed`).
 fn job_json(n: u64) -> String {
-    let l = 10.0 * (n as f64 / 40.0).sqrt();
-    format!(
-        r#"{{"psd":{{"kind":"monodisperse","diameter_um":10}},"box":{{"x_um":{l},"y_um":{l}}},"particles":{n},"seed":1}}"#
-    )
+    serde_json::to_string(&super::bench::mono_bed(n).to_request(1)).expect("a job serialises")
 }
 
 /// Runs the whole-job benchmark on `n` spheres.
 pub fn bench_job(n: u64) -> ExitCode {
-    let tmp = std::env::temp_dir().join(format!("powderbed-bench-job-{}", std::process::id()));
-    let result = (|| -> Result<(), String> {
+    super::bench::in_scratch_dir("job", |tmp| {
         std::fs::create_dir_all(&tmp).map_err(|e| e.to_string())?;
         let job = tmp.join("job.json");
         std::fs::write(&job, job_json(n)).map_err(|e| e.to_string())?;
@@ -62,13 +58,5 @@ pub fn bench_job(n: u64) -> ExitCode {
             println!("| {} | {secs:.3} | {:.1} |", file.name(), size as f64 / 1e6);
         }
         Ok(())
-    })();
-    let _ = std::fs::remove_dir_all(&tmp);
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("powderbed bench: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    })
 }
