@@ -26,17 +26,17 @@ pub fn bench_figures(n: u64) -> ExitCode {
     super::bench::in_scratch_dir("figures", |tmp| {
         let a = analyse(&packing, &spec.analysis);
         let summary = crate::export::Summary::new(&a, 1, 0.0, 0.0);
-        crate::export::write_run_dir(&tmp, &spec.to_request(1), &packing, &a, &summary)
+        crate::export::write_run_dir(tmp, &spec.to_request(1), &packing, &a, &summary)
             .map_err(|e| e.to_string())?;
         println!("| step ({} spheres) | seconds | output (MB) |", packing.spheres.len());
         println!("|---|---:|---:|");
         let t = Instant::now();
-        let back = read_run_dir(&tmp).map_err(|e| e.to_string())?;
+        let back = read_run_dir(tmp).map_err(|e| e.to_string())?;
         let analysis = analyse(&back.packing, &spec.analysis);
         println!("| read run directory + analyse | {:.3} | |", t.elapsed().as_secs_f64());
         for f in PACKING_FORMATS {
             let t = Instant::now();
-            write_packing_file(&tmp, f, &back.packing).map_err(|e| e.to_string())?;
+            write_packing_file(tmp, f, &back.packing).map_err(|e| e.to_string())?;
             let secs = t.elapsed().as_secs_f64();
             let mb = std::fs::metadata(tmp.join(f.name())).map_or(0.0, |m| m.len() as f64 / 1e6);
             println!("| export {} | {secs:.3} | {mb:.1} |", f.format_name().unwrap_or_default());

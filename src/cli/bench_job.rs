@@ -17,7 +17,7 @@ fn job_json(n: u64) -> String {
 /// Runs the whole-job benchmark on `n` spheres.
 pub fn bench_job(n: u64) -> ExitCode {
     super::bench::in_scratch_dir("job", |tmp| {
-        std::fs::create_dir_all(&tmp).map_err(|e| e.to_string())?;
+        std::fs::create_dir_all(tmp).map_err(|e| e.to_string())?;
         let job = tmp.join("job.json");
         std::fs::write(&job, job_json(n)).map_err(|e| e.to_string())?;
         let exe = std::env::current_exe().map_err(|e| e.to_string())?;
