@@ -122,6 +122,26 @@ pub mod det {
     }
 }
 
+/// A number as a message or a file name shows it: the shortest round trip (`Display`) when
+/// that is short, scientific notation when it would be long (`5e-324` and `1.3e-216`, which
+/// `{}` writes with hundreds of digits); `-0` as `0`. For people and paths, never for data
+/// files (the CSV's format is `export::decimal`'s).
+#[derive(Clone, Copy, Debug)]
+pub struct Brief(pub f64);
+
+impl std::fmt::Display for Brief {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        /// Longest plain decimal kept plain (`0.000001` and `123456789012345680` are).
+        const PLAIN_MAX_LEN: usize = 24;
+        let v = self.0;
+        if v == 0.0 {
+            return f.write_str("0");
+        }
+        let plain = format!("{v}");
+        if plain.len() <= PLAIN_MAX_LEN { f.write_str(&plain) } else { write!(f, "{v:e}") }
+    }
+}
+
 /// Minimum-image difference of one coordinate on a periodic axis of length `l`
 /// (`l = INFINITY` for a bounded axis: no wrap).
 #[inline]
@@ -177,6 +197,16 @@ pub fn wrap(x: Real, l: Real) -> Real {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn brief_numbers_stay_short() {
+        assert_eq!(Brief(2.5).to_string(), "2.5");
+        assert_eq!(Brief(-0.0).to_string(), "0");
+        assert_eq!(Brief(1e-6).to_string(), "0.000001");
+        assert_eq!(Brief(5e-324).to_string(), "5e-324");
+        assert_eq!(Brief(1.7976931348623157e308).to_string(), "1.7976931348623157e308");
+        assert_eq!(Brief(1.3351174529655101e-216).to_string(), "1.3351174529655101e-216");
+    }
+
     use super::*;
 
     #[test]

@@ -196,13 +196,16 @@ impl Options {
         if !(0.0..=90.0).contains(&self.elevation_deg) {
             return Err(format!(
                 "elevation must lie in [0, 90] degrees, not {}",
-                self.elevation_deg
+                crate::math::Brief(self.elevation_deg)
             ));
         }
         if let Some(y) = self.section_y_um
             && !(y >= 0.0 && y <= ly_um)
         {
-            return Err(format!("y must lie in [0, Ly = {ly_um}] um, not {y}"));
+            return Err(format!(
+                "y must lie in [0, Ly = {ly_um}] um, not {}",
+                crate::math::Brief(y)
+            ));
         }
         Ok(())
     }
@@ -216,11 +219,13 @@ impl Options {
         for &opt in figure.options() {
             let v = match opt {
                 "color" if self.color != d.color => Some(self.color.name().to_string()),
-                "azimuth" if self.azimuth_deg != d.azimuth_deg => Some(num(self.azimuth_deg)),
-                "elevation" if self.elevation_deg != d.elevation_deg => {
-                    Some(num(self.elevation_deg))
+                "azimuth" if self.azimuth_deg != d.azimuth_deg => {
+                    Some(crate::math::Brief(self.azimuth_deg).to_string())
                 }
-                "y" => self.section_y_um.map(num),
+                "elevation" if self.elevation_deg != d.elevation_deg => {
+                    Some(crate::math::Brief(self.elevation_deg).to_string())
+                }
+                "y" => self.section_y_um.map(|y| crate::math::Brief(y).to_string()),
                 _ => None,
             };
             if let Some(v) = v {
@@ -229,18 +234,6 @@ impl Options {
         }
         stem
     }
-}
-
-/// A number as a file name may hold it (shortest round trip; `-0` as `0`): plain decimals,
-/// or scientific notation when those would be long (`1.3e-216`, which `{}` writes with 216
-/// zeros, past the 255 bytes a file name may have).
-fn num(v: f64) -> String {
-    const PLAIN_MAX_LEN: usize = 24;
-    if v == 0.0 {
-        return "0".into();
-    }
-    let plain = format!("{v}");
-    if plain.len() <= PLAIN_MAX_LEN { plain } else { format!("{v:e}") }
 }
 
 /// What every figure draws from.

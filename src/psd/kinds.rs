@@ -6,6 +6,7 @@
 use super::SizeDistribution;
 use super::fit::{DEFAULT_BOUND_SIGMAS, fit_percentiles};
 use super::shape::{Basis, Shape};
+use crate::math::Brief;
 use crate::math::det;
 
 /// The fractions of a table (and the 100 % of a cumulative curve, as a fraction) must sum
@@ -40,7 +41,7 @@ pub(super) fn positive(errs: &mut Errors, field: &str, v: f64) -> bool {
         push(errs, field, "must be a finite number");
         false
     } else if v <= 0.0 {
-        push(errs, field, format!("must be positive (got {v})"));
+        push(errs, field, format!("must be positive (got {})", Brief(v)));
         false
     } else {
         true
@@ -50,7 +51,7 @@ pub(super) fn positive(errs: &mut Errors, field: &str, v: f64) -> bool {
 /// Checks a pair of bounds (each already known positive when the flags say so).
 pub(super) fn bounds(errs: &mut Errors, lo: f64, hi: f64, lo_field: &str, hi_field: &str) {
     if lo >= hi {
-        push(errs, lo_field, format!("must be below {hi_field} ({hi})"));
+        push(errs, lo_field, format!("must be below {hi_field} ({})", Brief(hi)));
     } else if hi / lo > MAX_SIZE_RATIO {
         push(
             errs,
@@ -183,20 +184,20 @@ impl SizeDistribution {
         let hi_ok = max_um.is_none_or(|v| positive(&mut errs, "max_um", v));
         if ok {
             if d50_um <= d10_um {
-                push(&mut errs, "d50_um", format!("must exceed d10_um ({d10_um})"));
+                push(&mut errs, "d50_um", format!("must exceed d10_um ({})", Brief(d10_um)));
             }
             if d90_um <= d50_um {
-                push(&mut errs, "d90_um", format!("must exceed d50_um ({d50_um})"));
+                push(&mut errs, "d90_um", format!("must exceed d50_um ({})", Brief(d50_um)));
             }
             if let (Some(lo), true) = (min_um, lo_ok)
                 && lo >= d10_um
             {
-                push(&mut errs, "min_um", format!("must be below d10_um ({d10_um})"));
+                push(&mut errs, "min_um", format!("must be below d10_um ({})", Brief(d10_um)));
             }
             if let (Some(hi), true) = (max_um, hi_ok)
                 && hi <= d90_um
             {
-                push(&mut errs, "max_um", format!("must exceed d90_um ({d90_um})"));
+                push(&mut errs, "max_um", format!("must exceed d90_um ({})", Brief(d90_um)));
             }
         }
         if !errs.is_empty() {

@@ -4,6 +4,7 @@
 use super::SizeDistribution;
 use super::kinds::{FRACTION_SUM_TOL, MAX_SIZE_RATIO, ParamError, finish, positive, push};
 use super::shape::{Basis, Shape};
+use crate::math::Brief;
 use serde::{Deserialize, Serialize};
 
 /// Most bins of a table or points of a cumulative curve.
@@ -57,10 +58,14 @@ impl SizeDistribution {
             let ok = positive(&mut errs, &f("min_um"), b.min_um)
                 & positive(&mut errs, &f("max_um"), b.max_um);
             if ok && b.min_um >= b.max_um {
-                push(&mut errs, f("min_um"), format!("must be below max_um ({})", b.max_um));
+                push(&mut errs, f("min_um"), format!("must be below max_um ({})", Brief(b.max_um)));
             }
             if !b.fraction.is_finite() || !(0.0..=1.0).contains(&b.fraction) {
-                push(&mut errs, f("fraction"), format!("must lie in [0, 1] (got {})", b.fraction));
+                push(
+                    &mut errs,
+                    f("fraction"),
+                    format!("must lie in [0, 1] (got {})", Brief(b.fraction)),
+                );
             }
             valid &= ok && b.min_um < b.max_um;
         }
@@ -69,7 +74,7 @@ impl SizeDistribution {
             push(
                 &mut errs,
                 "bins",
-                format!("fractions sum to {sum}, not 1 (within {FRACTION_SUM_TOL:e})"),
+                format!("fractions sum to {}, not 1 (within {FRACTION_SUM_TOL:e})", Brief(sum)),
             );
         }
         if !valid {
@@ -83,7 +88,12 @@ impl SizeDistribution {
                 push(
                     &mut errs,
                     format!("bins/{}/min_um", w[1]),
-                    format!("overlaps bin {} ([{}, {}])", w[0], prev.min_um, prev.max_um),
+                    format!(
+                        "overlaps bin {} ([{}, {}])",
+                        w[0],
+                        Brief(prev.min_um),
+                        Brief(prev.max_um)
+                    ),
                 );
             }
         }
@@ -136,7 +146,7 @@ impl SizeDistribution {
                 push(
                     &mut errs,
                     f("passing_pct"),
-                    format!("must lie in [0, 100] (got {})", p.passing_pct),
+                    format!("must lie in [0, 100] (got {})", Brief(p.passing_pct)),
                 );
             }
             if k > 0 {
@@ -145,14 +155,17 @@ impl SizeDistribution {
                     push(
                         &mut errs,
                         f("d_um"),
-                        format!("must exceed the previous point's d_um ({})", q.d_um),
+                        format!("must exceed the previous point's d_um ({})", Brief(q.d_um)),
                     );
                 }
                 if p.passing_pct < q.passing_pct {
                     push(
                         &mut errs,
                         f("passing_pct"),
-                        format!("must not fall below the previous point's ({})", q.passing_pct),
+                        format!(
+                            "must not fall below the previous point's ({})",
+                            Brief(q.passing_pct)
+                        ),
                     );
                 }
             }
@@ -162,7 +175,7 @@ impl SizeDistribution {
             push(
                 &mut errs,
                 "points/0/passing_pct",
-                format!("the curve must start at 0 % (got {first})"),
+                format!("the curve must start at 0 % (got {})", Brief(first)),
             );
         }
         if (last - 100.0).abs() > tol {
@@ -170,7 +183,7 @@ impl SizeDistribution {
             push(
                 &mut errs,
                 format!("points/{k}/passing_pct"),
-                format!("the curve must end at 100 % (got {last})"),
+                format!("the curve must end at 100 % (got {})", Brief(last)),
             );
         }
         if !errs.is_empty() {

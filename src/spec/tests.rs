@@ -151,6 +151,21 @@ fn box_against_d_max() {
     assert_eq!(e.0[0].detail, "must exceed d_max = 16 um for a walled bed");
 }
 
+/// Found by schemathesis: extreme numbers were written out in full (`5e-324` as 324
+/// digits) in the messages; they keep their short form.
+#[test]
+fn extreme_numbers_stay_readable_in_messages() {
+    let v = json!({
+        "psd": {"kind": "table", "bins": [{"min_um": 5e-324, "max_um": 5e-324, "fraction": 1.0}]},
+        "box": {"x_um": 100.0, "y_um": 100.0},
+        "particles": 10
+    });
+    let e = invalid(&v);
+    let detail = &e.0.iter().find(|p| p.pointer == "/psd/bins/0/min_um").expect("min_um").detail;
+    assert_eq!(detail, "must be below max_um (5e-324)");
+    assert!(e.0.iter().all(|p| p.detail.len() < 200), "{e:?}");
+}
+
 #[test]
 fn a_stopping_rule_is_required() {
     let mut v = minimal();

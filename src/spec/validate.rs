@@ -7,6 +7,7 @@ use super::{
     Adhesion, AnalysisParams, Boundary, DEFAULT_BOND_THRESHOLD, DEFAULT_DENSITY_KG_M3,
     DEFAULT_GAP_NM, DEFAULT_HAMAKER_J, JobSpec, estimate_spheres,
 };
+use crate::math::Brief;
 use crate::psd::{ParamError, SizeDistribution};
 
 /// One problem with the job, located by a JSON pointer (RFC 6901).
@@ -134,7 +135,7 @@ impl Problems {
             self.push(pointer, "must be a finite number");
             false
         } else if !ok {
-            self.push(pointer, format!("{what} (got {v})"));
+            self.push(pointer, format!("{what} (got {})", Brief(v)));
             false
         } else {
             true
@@ -231,11 +232,15 @@ impl JobSpec {
                 match boundary {
                     Boundary::Periodic if l <= 4.0 * d_max => p.push(
                         ptr,
-                        format!("must exceed 4 d_max = {} um for a periodic bed", 4.0 * d_max),
+                        format!(
+                            "must exceed 4 d_max = {} um for a periodic bed",
+                            Brief(4.0 * d_max)
+                        ),
                     ),
-                    Boundary::Walls if l <= d_max => {
-                        p.push(ptr, format!("must exceed d_max = {d_max} um for a walled bed"))
-                    }
+                    Boundary::Walls if l <= d_max => p.push(
+                        ptr,
+                        format!("must exceed d_max = {} um for a walled bed", Brief(d_max)),
+                    ),
                     _ => {}
                 }
             }
@@ -272,7 +277,7 @@ impl JobSpec {
                 "/analysis/profile_y_um",
                 y,
                 inside,
-                &format!("must lie in [0, box.y_um = {}]", b.y_um),
+                &format!("must lie in [0, box.y_um = {}]", Brief(b.y_um)),
             );
         }
         if let Some(ds) = &req.drops {
