@@ -70,27 +70,23 @@ fn drops_file_replaces_sampling() {
 fn bad_job_exits_2_naming_every_field() {
     let dir = tempfile::tempdir().unwrap();
     let job = dir.path().join("job.json");
-    std::fs::write(
-        &job,
+    // Runs `json` as the job file; it must exit 2; its standard error.
+    let refused = |json: &str| {
+        std::fs::write(&job, json).unwrap();
+        let out = dir.path().join("o");
+        let o = powderbed().arg("run").arg(&job).arg("--out").arg(out).output().unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let err = refused(
         r#"{"psd":{"kind":"uniform","min_um":20,"max_um":10},"box":{"x_um":-5,"y_um":100},"particles":10}"#,
-    )
-    .unwrap();
-    let o =
-        powderbed().arg("run").arg(&job).arg("--out").arg(dir.path().join("o")).output().unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
+    );
     assert!(err.contains("/psd/min_um"), "{err}");
     assert!(err.contains("/box/x_um"), "{err}");
     // JSON of the wrong shape: every problem, as the service's 422 lists them.
-    std::fs::write(
-        &job,
+    let err = refused(
         r#"{"psd":{"kind":"monodisperse","diameter_um":"x"},"box":{"x_um":-5},"colour":1,"particles":10}"#,
-    )
-    .unwrap();
-    let o =
-        powderbed().arg("run").arg(&job).arg("--out").arg(dir.path().join("o")).output().unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
+    );
     for line in [
         r#"/psd/diameter_um: must be a number, not "x""#,
         "/box/x_um: must be positive (got -5)",
