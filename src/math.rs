@@ -48,6 +48,10 @@ pub const SUPPORT_TOUCH_REL: Real = 1e3 * CONTACT_REL;
 /// orders of magnitude above the round-off of evaluating it, so the cheap test never rejects
 /// a root the exact solver would find.
 pub const MISS_MARGIN: Real = 1e-9;
+/// The bounding box of an arc's candidates, computed from a cosine and sine right to about
+/// `1e-16` rather than from `cos` and `sin`, is grown by this much times the arc's radius on
+/// every side: a thousand times its error, and far below any distance that matters.
+pub const BOUNDS_PAD: Real = 1e-13;
 
 /// Below this speed (`|v|` per unit weight, dimensionless: 1 is free fall) a chosen motion
 /// is rest (docs/model.md 3.1). `v` of a resting set is a sum of unit normals weighted by

@@ -11,8 +11,8 @@ use super::contact::{Choice, Contact, Obstacle, Shape};
 use super::descent::{End, Falling, Few, Four, Step, World, insert_contact};
 use super::path::{Arc, Trig};
 use crate::math::{
-    CONTACT_PREFILTER_REL, CONTACT_REL, ENTRY_COS_EPS, EVENT_ANGLE_EPS, Real, VALIDITY_EPS, Vec3,
-    det, max2, min_image,
+    BOUNDS_PAD, CONTACT_PREFILTER_REL, CONTACT_REL, ENTRY_COS_EPS, EVENT_ANGLE_EPS, Real,
+    VALIDITY_EPS, Vec3, max2, min_image,
 };
 use crate::packing::{Boundary, RestKind};
 use smallvec::SmallVec;
@@ -229,8 +229,13 @@ impl World<'_> {
     ) -> Four<Contact> {
         let r = s.r;
         let mut missing: Four<Contact> = Four::new();
-        let t0 = ev.horizon();
-        let (lo, hi) = arc.bounds_with(t0, det::cos(t0), det::sin(t0));
+        // The arc up to a hair past the horizon, from the cosine and sine the events keep
+        // (no trigonometry), grown by `BOUNDS_PAD` against their last bits: a larger box only
+        // visits more spheres, which the exact tests below then drop.
+        let (c1, s1) = ev.cs_past;
+        let (lo, hi) = arc.bounds_with(ev.t_end + 2.0 * EVENT_ANGLE_EPS, c1, s1);
+        let pad = Vec3::repeat(BOUNDS_PAD * arc.rho);
+        let (lo, hi) = (lo - pad, hi + pad);
         let (px, py) = self.periods();
         let p = arc.p;
         self.record_query(&lo, &hi, r);

@@ -295,17 +295,12 @@ impl HGrid {
                                 },
                             };
                             // The entries with `z0 <= z <= z1`, highest first.
-                            let mut i = col.len();
-                            while i > 0 && col[i - 1].z > z1 {
-                                i -= 1;
-                            }
-                            while i > 0 {
-                                let e = &col[i - 1];
+                            let above = col.iter().rev().take_while(|e| e.z > z1).count();
+                            for e in col[..col.len() - above].iter().rev() {
                                 if e.z < z0 {
                                     break;
                                 }
                                 f(e, plain);
-                                i -= 1;
                             }
                         }
                     }
