@@ -10,7 +10,8 @@ use crate::packing::{BedGeometry, Sphere};
 /// Peak heap bytes of the engine's structures, by structure.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct EngineFootprint {
-    /// The sphere records (`Sphere`, in drop order), which become the packing.
+    /// The sphere records (`Sphere`, in drop order), which become the packing, and their
+    /// contact counts while the bed grows (2 bytes a sphere).
     pub spheres: u64,
     /// The neighbour grid's columns (what the box drives).
     pub grid: u64,
@@ -24,7 +25,8 @@ pub struct EngineFootprint {
 pub fn footprint(bed: &BedGeometry) -> EngineFootprint {
     // The sphere vector is reserved for the job's count (its spare capacity is never
     // written, so it is not resident).
-    let spheres = bed.spheres as f64 * std::mem::size_of::<Sphere>() as f64;
+    let spheres =
+        bed.spheres as f64 * (std::mem::size_of::<Sphere>() + std::mem::size_of::<u16>()) as f64;
     let (grid, grid_entries) =
         grid::footprint_bytes(bed.lx, bed.ly, bed.d_min, bed.d_max, bed.spheres);
     let surface = surface::footprint_bytes(bed.lx, bed.ly, bed.d_max, bed.spheres);

@@ -175,14 +175,14 @@ pub fn deposit_on(
     // The memory of the grid and the surface follows the spheres the job will place.
     let expected = drops.map_or(estimate, |ds| ds.len() as u64);
     let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic, expected);
+    let room = limit.min(estimate.saturating_mul(2)).min(1 << 26) as usize;
     let mut spheres: Vec<Sphere> = Vec::new();
-    memory::reserve_exact(
-        &mut spheres,
-        limit.min(estimate.saturating_mul(2)).min(1 << 26) as usize,
-        SPHERES,
-    )?;
+    memory::reserve_exact(&mut spheres, room, SPHERES)?;
+    let mut contacts: Vec<u16> = Vec::new();
+    memory::reserve_exact(&mut contacts, room, SPHERES)?;
     let mut bed = Bed {
         spheres,
+        contacts,
         surface: SurfaceTracker::new(lx, ly, d_max, expected)?,
         stats: RunStats::default(),
         placed: 0,
@@ -206,11 +206,16 @@ pub fn deposit_on(
         }
     }
     bed.report(observer);
-    let Bed { spheres, surface, mut stats, .. } = bed;
+    let Bed { mut spheres, contacts, surface, mut stats, .. } = bed;
     stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>()
+        + contacts.capacity() * std::mem::size_of::<u16>()
         + grid.heap_bytes()
         + surface.heap_bytes();
+    for (s, &n) in spheres.iter_mut().zip(&contacts) {
+        s.contacts = n;
+    }
     // Freed before the checker builds its own grid, so that a debug build peaks no higher.
+    drop(contacts);
     drop(grid);
     drop(surface);
     let packing = Packing { lx, ly, boundary: spec.boundary, spheres };
@@ -315,7 +320,13 @@ fn coordination_reach(r: Real) -> Real {
 
 /// The deposition's state beside the grid: the spheres, the surface, the counts.
 struct Bed {
+    /// The spheres placed, in drop order; their `contacts` are filled in at the end.
     spheres: Vec<Sphere>,
+    /// The contact count of each sphere, kept apart from the records while the bed grows: a
+    /// commit bumps the counts of the spheres it touches, which were placed at random times
+    /// (2 bytes each in a compact array instead of a 48-byte record each, which would
+    /// mostly miss the cache).
+    contacts: Vec<u16>,
     surface: SurfaceTracker,
     stats: RunStats,
     /// Spheres placed so far (the index of the next drop).
@@ -373,17 +384,18 @@ impl Bed {
         let id = self.spheres.len() as u32;
         let c = settled.center;
         for &j in touching {
-            let s = &mut self.spheres[j as usize];
-            s.contacts = s.contacts.saturating_add(1);
+            let n = &mut self.contacts[j as usize];
+            *n = n.saturating_add(1);
         }
-        let contacts = touching.len().min(u16::MAX as usize) as u16;
         memory::reserve(&mut self.spheres, 1, SPHERES)?;
+        memory::reserve(&mut self.contacts, 1, SPHERES)?;
+        self.contacts.push(touching.len().min(u16::MAX as usize) as u16);
         self.spheres.push(Sphere {
             center: c,
             radius: r,
             rest: settled.rest,
             supports: settled.supports,
-            contacts,
+            contacts: 0,
         });
         grid.insert(id, c, r)?;
         self.surface.add(c.x, c.y, c.z, r)?;

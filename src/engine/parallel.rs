@@ -158,11 +158,28 @@ impl Stamps {
             }
         };
         let ((xa, xb), (ya, yb)) = (range(0), range(1));
-        let wrap = |t: i64, axis: usize| t.rem_euclid(self.n[axis] as i64) as usize;
-        (ya..=yb).any(|ty| {
-            let row = wrap(ty, 1) * self.n[0];
-            (xa..=xb).any(|tx| self.stamp[row + wrap(tx, 0)] == self.batch)
-        })
+        // Wrapped once at the start of each range, then stepped (no division per tile).
+        let [nx, ny] = self.n;
+        let x0 = xa.rem_euclid(nx as i64) as usize;
+        let mut ty = ya.rem_euclid(ny as i64) as usize;
+        for _ in ya..=yb {
+            let row = &self.stamp[ty * nx..(ty + 1) * nx];
+            let mut tx = x0;
+            for _ in xa..=xb {
+                if row[tx] == self.batch {
+                    return true;
+                }
+                tx += 1;
+                if tx == nx {
+                    tx = 0;
+                }
+            }
+            ty += 1;
+            if ty == ny {
+                ty = 0;
+            }
+        }
+        false
     }
 }
 
