@@ -82,6 +82,41 @@ pub struct ColumnId {
     pub iy: usize,
 }
 
+/// The column ranges of [`HGrid::visit_ranges`], per level and axis.
+#[derive(Clone, Debug)]
+pub struct VisitRanges {
+    levels: SmallVec<[[AxisRange; 2]; 4]>,
+}
+
+impl VisitRanges {
+    /// Whether `column` lies in the ranges of its level.
+    #[inline]
+    pub fn contains(&self, column: &ColumnId) -> bool {
+        let [x, y] = &self.levels[column.level];
+        x.contains(column.ix) && y.contains(column.iy)
+    }
+}
+
+/// Column indices `start, start + 1, ...` (`len` of them), wrapped at `n`.
+#[derive(Clone, Copy, Debug)]
+struct AxisRange {
+    start: usize,
+    len: usize,
+    n: usize,
+}
+
+impl AxisRange {
+    const ALL: AxisRange = AxisRange { start: 0, len: usize::MAX, n: usize::MAX };
+
+    /// Whether index `i` (in `[0, n)`) is in the range (no division: `i` is first wrapped
+    /// relative to `start`).
+    #[inline]
+    fn contains(&self, i: usize) -> bool {
+        let offset = if i >= self.start { i - self.start } else { i + (self.n - self.start) };
+        offset < self.len
+    }
+}
+
 /// A run of columns along one axis, `[start, end)`, and whether the images of its spheres
 /// in the query's range are the stored positions themselves (no period to add).
 type Run = (usize, usize, bool);
@@ -191,7 +226,7 @@ impl HGrid {
     }
 
     /// Where a sphere of `radius` centred at `c` (wrapped) is stored: its level and
-    /// column, as [`HGrid::may_visit`] tests them.
+    /// column, as [`HGrid::visit_ranges`] tests them.
     pub fn column_of(&self, c: &Vec3, radius: Real) -> ColumnId {
         let k = self.level_of(radius);
         let l = &self.levels[k];
@@ -201,7 +236,7 @@ impl HGrid {
     }
 
     /// The largest distance, along x and y, beyond a region at which
-    /// [`HGrid::may_visit`] may still report a column as visited: over the levels, the
+    /// [`HGrid::visit_ranges`] may still report a column as visited: over the levels, the
     /// largest radius and a column side and a little more (1.001 times).
     pub fn visit_margin(&self) -> [Real; 2] {
         let m = |inv_c: Real, l: &Level| l.r_max + 1.001 / inv_c;
@@ -216,28 +251,44 @@ impl HGrid {
     }
 
     /// Whether queries whose boxes grown by their reach lie in `region` may have visited
-    /// `column`: the column ranges of the region grown by the level's largest radius, as
-    /// [`axis_cells`] computes them (wrapped on a periodic bed), widened by a millionth of a
-    /// column against rounding. Exact while the level's largest radius stays as it is.
+    /// `column`: see [`HGrid::visit_ranges`], which answers it for many columns at once.
+    #[cfg(test)]
     pub fn may_visit(&self, region: &Region, column: &ColumnId) -> bool {
-        if !region.is_finite() {
-            // No query (or a broken one): counted as visited.
-            return true;
-        }
-        let l = &self.levels[column.level];
-        let axis = |lo: Real, hi: Real, inv_c: Real, n: usize, i: usize| {
+        self.visit_ranges(region).contains(column)
+    }
+
+    /// The columns, on every level, that queries whose boxes grown by their reach lie in
+    /// `region` may have visited: the column ranges of the region grown by the level's
+    /// largest radius, as [`axis_cells`] computes them (wrapped on a periodic bed), widened
+    /// by a millionth of a column against rounding. Exact while the levels' largest radii
+    /// stay as they are. A region without a query (or a broken one) counts as visiting all.
+    pub fn visit_ranges(&self, region: &Region) -> VisitRanges {
+        let finite = region.is_finite();
+        let axis = |lo: Real, hi: Real, r_max: Real, inv_c: Real, n: usize| {
             let eps = 1e-6 / inv_c;
-            let a = floor_i64((lo - l.r_max - eps) * inv_c);
-            let b = floor_i64((hi + l.r_max + eps) * inv_c);
-            let (n, i) = (n as i64, i as i64);
-            if a > b || (self.periodic && b - a + 1 >= n) {
-                return true;
+            let a = floor_i64((lo - r_max - eps) * inv_c);
+            let b = floor_i64((hi + r_max + eps) * inv_c);
+            let n_i = n as i64;
+            if !finite || a > b || (self.periodic && b - a + 1 >= n_i) {
+                AxisRange::ALL
+            } else if self.periodic {
+                AxisRange { start: a.rem_euclid(n_i) as usize, len: (b - a + 1) as usize, n }
+            } else {
+                let (a, b) = (a.max(0), b.min(n_i - 1));
+                AxisRange { start: a as usize, len: (b - a + 1).max(0) as usize, n }
             }
-            let i = if self.periodic { a + (i - a).rem_euclid(n) } else { i };
-            a <= i && i <= b
         };
-        axis(region.lo[0], region.hi[0], l.inv_cx, l.nx, column.ix)
-            && axis(region.lo[1], region.hi[1], l.inv_cy, l.ny, column.iy)
+        let levels = self
+            .levels
+            .iter()
+            .map(|l| {
+                [
+                    axis(region.lo[0], region.hi[0], l.r_max, l.inv_cx, l.nx),
+                    axis(region.lo[1], region.hi[1], l.r_max, l.inv_cy, l.ny),
+                ]
+            })
+            .collect();
+        VisitRanges { levels }
     }
 
     /// Whether a query over `[lo, hi]` (grown by `g`) on level `l` is narrow enough that a

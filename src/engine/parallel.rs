@@ -17,7 +17,7 @@
 //! each column the entries within its heights, in column order. A newer sphere changes what
 //! a query sees only if it is put into one of those columns or raises an `R_k` (or fills an
 //! empty level). The first is tested laterally, on the newer sphere's level, against the
-//! column ranges of the union of the descent's query boxes ([`HGrid::may_visit`]: a superset
+//! column ranges of the union of the descent's query boxes ([`HGrid::visit_ranges`]: a superset
 //! of the columns the queries visited, wrapped on a periodic bed); the second makes every
 //! later descent of the batch a conflict. Heights are not tested: every descent starts with a fall from
 //! infinitely high, whose query reads a column down from its top.
@@ -89,7 +89,7 @@ struct Shared {
 
 /// The coarse tiles of the bed that a sphere committed in the current batch lies in: a
 /// filter before the exact test, so that checking a descent costs a few tile reads instead
-/// of one [`HGrid::may_visit`] per sphere committed before it in the batch. Tiles are about
+/// of one column-range test per sphere committed before it in the batch. Tiles are about
 /// two largest diameters wide (at most about one per sphere of the job, so a small job on a
 /// huge bed does not pay for its area).
 struct Stamps {
@@ -391,8 +391,10 @@ fn schedule(
             }
             let s = slot.take().expect("every drop of the batch descended");
             let conflict = stale
-                || (stamps.may_hit(&s.region, margin)
-                    && marks.iter().any(|m| grid.may_visit(&s.region, m)));
+                || (stamps.may_hit(&s.region, margin) && {
+                    let visited = grid.visit_ranges(&s.region);
+                    marks.iter().any(|m| visited.contains(m))
+                });
             let s = if conflict {
                 recomputed += 1;
                 speculate(rules, grid, *d)
