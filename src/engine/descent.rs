@@ -215,6 +215,11 @@ impl World<'_> {
         Vec3::new(near.x + min_image(e.x - near.x, px), near.y + min_image(e.y - near.y, py), e.z)
     }
 
+    /// Kept out of line: inlined into a grid query's loop, its part that depends on `r`
+    /// alone was hoisted out of the loop and computed even without adhesion, on the bits of
+    /// the empty `Option` (denormal numbers, a slow microcode path each: about a tenth of
+    /// the engine's time, docs/performance.md).
+    #[inline(never)]
     fn bond(&self, r: Real, big_r: Real) -> Real {
         self.adhesion.map_or(0.0, |(m, _)| m.bond_number(r, big_r))
     }
