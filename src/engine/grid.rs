@@ -392,7 +392,15 @@ impl HGrid {
                         let plain = narrow && plain_x && plain_y;
                         for ix in xa..xb {
                             let col: &Column = match &l.columns {
-                                Columns::Dense(d) => &d.columns[iy * d.nx + ix],
+                                Columns::Dense(d) => {
+                                    // An empty column is known by its top alone (the
+                                    // heights are 8 bytes a column, the vectors 24).
+                                    let i = iy * d.nx + ix;
+                                    if d.top[i] == Real::NEG_INFINITY {
+                                        continue;
+                                    }
+                                    &d.columns[i]
+                                }
                                 Columns::Sparse(s) => match s.column(ix, iy) {
                                     Some(c) => c,
                                     None => continue,
