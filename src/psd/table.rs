@@ -38,6 +38,10 @@ const GL_W: [f64; 5] = [
     0.236_926_885_056_189_1,
 ];
 
+/// Steps of `Table::guide` (a power of two, so that `k / GUIDE_STEPS` and `u * GUIDE_STEPS`
+/// are exact).
+const GUIDE_STEPS: usize = 4096;
+
 /// No piece: the interval is a gap between bins.
 const GAP: u32 = u32::MAX;
 
@@ -56,6 +60,10 @@ pub(crate) struct Table {
     f_hi: Vec<f64>,
     /// The piece each interval lies in, or `GAP`.
     piece: Vec<u32>,
+    /// For each `k < GUIDE_STEPS`, the last interval whose CDF starts at or below
+    /// `k / GUIDE_STEPS`: where `sample`'s search for a `u` in that step starts (a step or
+    /// two instead of a binary search over thousands of nodes; the same interval).
+    guide: Vec<u32>,
     /// Unnormalised integrals of `q0`, `d q0` and `d^3 q0` over the support.
     number_total: f64,
     first_moment: f64,
@@ -131,6 +139,7 @@ impl Table {
             f_lo: vec![],
             f_hi: vec![],
             piece: vec![],
+            guide: vec![],
             number_total: 0.0,
             first_moment: 0.0,
             third_moment: 0.0,
@@ -184,7 +193,14 @@ impl Table {
         t.cdf[n] = 1.0;
         t.volume_cdf[n] = 1.0;
         t.trim();
+        t.guide =
+            (0..GUIDE_STEPS).map(|k| t.interval_at(k as f64 / GUIDE_STEPS as f64) as u32).collect();
         Some(t)
+    }
+
+    /// The last interval `i` with `cdf[i] <= u`, by binary search (`u` in `[0, 1)`).
+    fn interval_at(&self, u: f64) -> usize {
+        self.cdf.partition_point(|&c| c <= u) - 1
     }
 
     /// Drops leading and trailing intervals of zero number mass, so the ends are attained.
@@ -229,8 +245,13 @@ impl Table {
         if u >= 1.0 {
             return self.d[n];
         }
-        // The interval with cdf[i] <= u < cdf[i + 1]: it has positive mass.
-        let i = self.cdf.partition_point(|&c| c <= u) - 1;
+        // The interval with cdf[i] <= u < cdf[i + 1] (it has positive mass): the last with
+        // cdf[i] <= u, found forward from the guide's start for u's step (`cdf[n] = 1 > u`
+        // ends the search).
+        let mut i = self.guide[(u * GUIDE_STEPS as f64) as usize] as usize;
+        while self.cdf[i + 1] <= u {
+            i += 1;
+        }
         let (c0, c1) = (self.cdf[i], self.cdf[i + 1]);
         let g = (u - c0) / (c1 - c0);
         let t = invert_linear_density(self.f_lo[i], self.f_hi[i], g);
@@ -292,6 +313,39 @@ fn decreasing(fa: f64, fb: f64, s: f64, g: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_guided_search_finds_the_binary_search_s_interval() {
+        // A lognormal (thousands of nodes) and a table with a gap between its bins: at the
+        // guide's steps, at every node's CDF and just beside it, and at random points,
+        // `sample` starts from the interval the binary search finds.
+        let shapes = [
+            Shape::LogNormal { mu: 7.9f64.ln(), sigma: 0.5, lo: 1.0, hi: 16.0 },
+            Shape::Bins { bins: vec![(1.0, 1.2, 4.5), (19.0, 20.0, 0.1)] },
+        ];
+        for shape in &shapes {
+            let t = Table::build(shape, Basis::Number).unwrap();
+            let mut us: Vec<f64> =
+                (0..GUIDE_STEPS).map(|k| k as f64 / GUIDE_STEPS as f64).collect();
+            for &c in &t.cdf {
+                us.extend([c, c.next_down(), c.next_up()]);
+            }
+            let mut st = 1u64;
+            us.extend((0..10_000).map(|_| {
+                st = st.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (st >> 11) as f64 / (1u64 << 53) as f64
+            }));
+            for u in us.into_iter().filter(|u| *u > 0.0 && *u < 1.0) {
+                let i = t.interval_at(u);
+                let mut j = t.guide[(u * GUIDE_STEPS as f64) as usize] as usize;
+                assert!(j <= i, "u {u}: guide {j} past {i}");
+                while t.cdf[j + 1] <= u {
+                    j += 1;
+                }
+                assert_eq!(i, j, "u {u}");
+            }
+        }
+    }
 
     #[test]
     fn linear_density_inverse_solves_the_quadratic() {
