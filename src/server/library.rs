@@ -37,9 +37,15 @@ pub fn job_schema() -> Value {
     crate::spec::job_json_schema()
 }
 
-/// Runs the job to its results (deposition, analysis, summary), with its own drops if any.
-pub fn run(spec: &JobSpec, seed: u64, observer: &mut dyn Observer) -> Result<JobOutput, JobError> {
-    crate::job::run_job(spec, seed, None, observer)
+/// Runs the job to its results (deposition on `threads` threads, analysis, summary), with
+/// its own drops if any.
+pub fn run(
+    spec: &JobSpec,
+    seed: u64,
+    threads: usize,
+    observer: &mut dyn Observer,
+) -> Result<JobOutput, JobError> {
+    crate::job::run_job_on(spec, seed, None, threads, observer)
 }
 
 /// Writes the run directory `dir`: `packing.json`, then `write_run_dir`'s files.

@@ -32,12 +32,14 @@ use std::time::{Duration, Instant};
 use tokio::runtime::Handle;
 use uuid::Uuid;
 
-/// Runs one job to its results in the worker thread: tests wrap the library's
-/// `job::run_job` (slower, or panicking) to exercise cancellation and failure paths.
-pub type Runner =
-    Arc<dyn Fn(&JobSpec, u64, &mut dyn Observer) -> Result<JobOutput, JobError> + Send + Sync>;
+/// Runs one job (its spec, seed and deposition threads, `threads_per_job`) to its results in
+/// the worker thread: tests wrap the library's `job::run_job_on` (slower, or panicking) to
+/// exercise cancellation and failure paths.
+pub type Runner = Arc<
+    dyn Fn(&JobSpec, u64, usize, &mut dyn Observer) -> Result<JobOutput, JobError> + Send + Sync,
+>;
 
-/// The library's `job::run_job` as a [`Runner`].
+/// The library's `job::run_job_on` as a [`Runner`].
 pub fn engine_runner() -> Runner {
     Arc::new(library::run)
 }
@@ -299,7 +301,7 @@ fn execute(ctx: &WorkerCtx, rec: &JobRecord, token: Uuid, obs: &mut JobObserver<
             let sup = Supervision { exe, observer: obs, stop: &stop, deadline, job };
             run_in_child(&order, sup)
         }
-        Executor::InProcess(runner) => match runner(&spec, rec.seed, obs) {
+        Executor::InProcess(runner) => match runner(&spec, rec.seed, ctx.threads_per_job, obs) {
             Ok(out) => match library::write_results(&dir, &out) {
                 Ok(()) => Ended::Done { placed: out.packing.spheres.len() as u64 },
                 Err(e) => Ended::Failed(format!("could not write the results: {e}")),

@@ -2,6 +2,8 @@
 
 use crate::support::{self, job, reference_run, schema::assert_valid, spawn_app};
 use serde_json::{Value, json};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn full_lifecycle_results_equal_the_cli_run_directory() {
@@ -253,5 +255,22 @@ async fn a_jobs_total_is_the_same_from_the_201_to_the_end() {
     assert!(seen.iter().all(|s| *s == seen[0]), "the total changed: {seen:?}");
     assert!(done["placed"].as_u64().unwrap() < 5000, "{done}");
     assert_eq!(done["progress"], 100);
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_worker_runs_its_jobs_on_threads_per_job() {
+    // The in-process worker (as the child-process one) hands the job `threads_per_job`, and
+    // the job on three threads gives the packing of one.
+    let seen = Arc::new(AtomicUsize::new(0));
+    let runner = support::runners::recording_threads(seen.clone());
+    let app = support::spawn_app_with(|s| s.threads_per_job = 3, Some(runner)).await;
+    let id = app.submit(&job(300, 5)).await;
+    assert_eq!(app.wait_finished(&id).await["status"], "successful");
+    assert_eq!(seen.load(Ordering::SeqCst), 3);
+    // The packing as CSV (the default), byte for byte the one-thread library run's.
+    let served = app.get(&format!("/jobs/{id}/results/packing")).await.bytes().await.unwrap();
+    let reference = reference_run(&job(300, 5), 5);
+    assert!(served == std::fs::read(reference.path().join("packing.csv")).unwrap());
     app.shutdown().await;
 }

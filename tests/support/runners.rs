@@ -1,5 +1,6 @@
 //! Stand-ins for the engine that make timing-dependent paths deterministic: each wraps the
-//! real `job::run_job`, so a job that gets through still produces the real results.
+//! real `job::run_job_on`, so a job that gets through still produces the real results (on the
+//! service's `threads_per_job`).
 
 use powderbed::engine::{Observer, Progress};
 use powderbed::job::JobError;
@@ -25,7 +26,7 @@ impl Gate {
     /// counting up to `total - 1`) until the gate opens, stopping if cancelled.
     pub fn runner(&self) -> Runner {
         let gate = self.clone();
-        Arc::new(move |spec, seed, obs: &mut dyn Observer| {
+        Arc::new(move |spec, seed, threads, obs: &mut dyn Observer| {
             let total = spec.particles.unwrap_or(1000).max(2);
             let mut placed = 0;
             while !gate.is_open() {
@@ -42,14 +43,14 @@ impl Gate {
                 let g = gate.0.0.lock().unwrap();
                 let _ = gate.0.1.wait_timeout(g, Duration::from_millis(10)).unwrap();
             }
-            powderbed::job::run_job(spec, seed, None, obs)
+            powderbed::job::run_job_on(spec, seed, None, threads, obs)
         })
     }
 }
 
 /// A runner whose jobs take about `steps * 10 ms`, reporting progress at every step.
 pub fn slow(steps: u64) -> Runner {
-    Arc::new(move |spec, seed, obs: &mut dyn Observer| {
+    Arc::new(move |spec, seed, threads, obs: &mut dyn Observer| {
         for placed in 0..steps {
             if obs.is_cancelled() {
                 return Err(JobError::Cancelled { placed });
@@ -62,16 +63,24 @@ pub fn slow(steps: u64) -> Runner {
             });
             std::thread::sleep(Duration::from_millis(10));
         }
-        powderbed::job::run_job(spec, seed, None, obs)
+        powderbed::job::run_job_on(spec, seed, None, threads, obs)
     })
 }
 
 /// A runner that panics on jobs whose seed is 666 and runs the others.
 pub fn panics_on_666() -> Runner {
-    Arc::new(|spec, seed, obs: &mut dyn Observer| {
+    Arc::new(|spec, seed, threads, obs: &mut dyn Observer| {
         if seed == 666 {
             panic!("the test asked for a panic");
         }
-        powderbed::job::run_job(spec, seed, None, obs)
+        powderbed::job::run_job_on(spec, seed, None, threads, obs)
+    })
+}
+
+/// A runner that records the deposition threads it is given (the last job's) in `seen`.
+pub fn recording_threads(seen: Arc<std::sync::atomic::AtomicUsize>) -> Runner {
+    Arc::new(move |spec, seed, threads, obs: &mut dyn Observer| {
+        seen.store(threads, std::sync::atomic::Ordering::SeqCst);
+        powderbed::job::run_job_on(spec, seed, None, threads, obs)
     })
 }
