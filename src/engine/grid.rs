@@ -275,7 +275,11 @@ impl HGrid {
                 AxisRange { start: a.rem_euclid(n_i) as usize, len: (b - a + 1) as usize, n }
             } else {
                 let (a, b) = (a.max(0), b.min(n_i - 1));
-                AxisRange { start: a as usize, len: (b - a + 1).max(0) as usize, n }
+                if a > b {
+                    // Beyond a wall: no column.
+                    return AxisRange { start: 0, len: 0, n };
+                }
+                AxisRange { start: a as usize, len: (b - a + 1) as usize, n }
             }
         };
         let levels = self
