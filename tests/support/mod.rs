@@ -21,6 +21,35 @@ use tokio::sync::oneshot;
 /// Upper bound for anything a test waits for (a loaded 2-core machine is slow).
 pub const PATIENCE: Duration = Duration::from_secs(60);
 
+/// Whether a job's status document says it has ended, whichever way.
+pub fn has_ended(doc: &Value) -> bool {
+    matches!(doc["status"].as_str(), Some("successful" | "failed" | "dismissed"))
+}
+
+/// Fetches a job's status document with `fetch`, every `every`, until `done` holds, and
+/// returns it; panics with `why(last document)` after [`PATIENCE`]. Both ways of running a
+/// service in the tests (in this process, and as a child process) poll through it.
+pub async fn poll_until<F, Fut>(
+    mut fetch: F,
+    every: Duration,
+    done: impl Fn(&Value) -> bool,
+    why: impl Fn(&Value) -> String,
+) -> Value
+where
+    F: FnMut() -> Fut,
+    Fut: std::future::Future<Output = Value>,
+{
+    let t = Instant::now();
+    loop {
+        let doc = fetch().await;
+        if done(&doc) {
+            return doc;
+        }
+        assert!(t.elapsed() < PATIENCE, "{}", why(&doc));
+        tokio::time::sleep(every).await;
+    }
+}
+
 /// A monodisperse job of `n` spheres with `seed`: 10 um spheres in a 200 x 200 um box.
 pub fn job(n: u64, seed: u64) -> Value {
     json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
@@ -145,15 +174,14 @@ impl TestApp {
 
     /// Polls the job until `done(doc)` holds; panics after [`PATIENCE`].
     pub async fn wait_for(&self, id: &str, what: &str, done: impl Fn(&Value) -> bool) -> Value {
-        let t = Instant::now();
-        loop {
-            let doc = self.status(id).await;
-            if done(&doc) {
-                return doc;
-            }
-            assert!(t.elapsed() < PATIENCE, "job {id} never became {what}; last: {doc}");
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        }
+        let every = Duration::from_millis(20);
+        poll_until(
+            || self.status(id),
+            every,
+            done,
+            |doc| format!("job {id} never became {what}; last: {doc}"),
+        )
+        .await
     }
 
     /// Polls until the job is in `status`.
@@ -163,10 +191,7 @@ impl TestApp {
 
     /// Polls until the job has ended, whichever way.
     pub async fn wait_finished(&self, id: &str) -> Value {
-        self.wait_for(id, "finished", |d| {
-            matches!(d["status"].as_str(), Some("successful" | "failed" | "dismissed"))
-        })
-        .await
+        self.wait_for(id, "finished", has_ended).await
     }
 
     /// Stops the service (as on SIGTERM) and waits for it.

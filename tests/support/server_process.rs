@@ -1,7 +1,7 @@
 //! The built binary as a server child process (`powderbed serve`) on a free loopback port,
 //! its stderr collected. [`Drop`] kills it, so a failing test never leaves one running.
 
-use crate::support::PATIENCE;
+use crate::support::{PATIENCE, has_ended, poll_until};
 use serde_json::Value;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -94,19 +94,14 @@ impl ServerProcess {
 
     /// Polls the job's status here until `done` holds.
     pub async fn wait_for(&self, id: &str, what: &str, done: impl Fn(&Value) -> bool) -> Value {
-        let t = Instant::now();
-        loop {
-            let doc = self.get_json(&format!("/jobs/{id}")).await;
-            if done(&doc) {
-                return doc;
-            }
-            assert!(
-                t.elapsed() < PATIENCE,
-                "job {id} never became {what} on {}; last: {doc}",
-                self.name
-            );
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
+        let path = format!("/jobs/{id}");
+        poll_until(
+            || self.get_json(&path),
+            Duration::from_millis(50),
+            done,
+            |doc| format!("job {id} never became {what} on {}; last: {doc}", self.name),
+        )
+        .await
     }
 
     /// Polls until the job is in `status`.
@@ -116,10 +111,7 @@ impl ServerProcess {
 
     /// Polls until the job has ended, whichever way.
     pub async fn wait_finished(&self, id: &str) -> Value {
-        self.wait_for(id, "finished", |d| {
-            matches!(d["status"].as_str(), Some("successful" | "failed" | "dismissed"))
-        })
-        .await
+        self.wait_for(id, "finished", has_ended).await
     }
 
     /// The result files served for job `id` equal those `powderbed run` wrote into `out`
