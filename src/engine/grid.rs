@@ -493,12 +493,7 @@ pub fn footprint_bytes(lx: Real, ly: Real, d_min: Real, d_max: Real, spheres: u6
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A small deterministic generator for the tests' points.
-    fn lcg(state: &mut u64) -> Real {
-        *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (*state >> 11) as Real / (1u64 << 53) as Real
-    }
+    use crate::engine::lcg;
 
     #[test]
     fn sparse_and_dense_levels_visit_the_same_spheres() {

@@ -289,6 +289,13 @@ impl DropSource<'_> {
     }
 }
 
+/// A small deterministic generator of the engine's tests' points, uniform in `[0, 1)`.
+#[cfg(test)]
+fn lcg(state: &mut u64) -> Real {
+    *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    (*state >> 11) as Real / (1u64 << 53) as Real
+}
+
 /// The spheres already touching a sphere of radius `r` at `c` (its coordination, counted
 /// when it is placed: every pair once, at its later sphere).
 type Touching = smallvec::SmallVec<[u32; 16]>;

@@ -428,12 +428,7 @@ fn schedule(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A small deterministic generator for the tests' points.
-    fn lcg(state: &mut u64) -> Real {
-        *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (*state >> 11) as Real / (1u64 << 53) as Real
-    }
+    use crate::engine::lcg;
 
     #[test]
     fn the_stamps_never_filter_out_a_column_the_exact_test_would_report() {
