@@ -82,10 +82,11 @@ pub struct ColumnId {
     pub iy: usize,
 }
 
-/// The column ranges of [`HGrid::visit_ranges`], per level and axis.
+/// The column ranges of [`HGrid::visit_ranges`], per level and axis (inline up to eight
+/// levels, a size ratio of 128: a speculative descent carries them, `parallel`).
 #[derive(Clone, Debug)]
 pub struct VisitRanges {
-    levels: SmallVec<[[AxisRange; 2]; 4]>,
+    levels: SmallVec<[[AxisRange; 2]; 8]>,
 }
 
 impl VisitRanges {
@@ -97,22 +98,31 @@ impl VisitRanges {
     }
 }
 
-/// Column indices `start, start + 1, ...` (`len` of them), wrapped at `n`.
+/// Column indices `start, start + 1, ...` (`len` of them), wrapped at `n` (at most
+/// `2^31` columns an axis, [`MAX_CELLS_PER_AXIS`], so 32 bits hold them).
 #[derive(Clone, Copy, Debug)]
 struct AxisRange {
-    start: usize,
-    len: usize,
-    n: usize,
+    start: u32,
+    len: u32,
+    n: u32,
 }
 
 impl AxisRange {
-    const ALL: AxisRange = AxisRange { start: 0, len: usize::MAX, n: usize::MAX };
+    const ALL: AxisRange = AxisRange { start: 0, len: u32::MAX, n: u32::MAX };
+
+    /// Columns `a..=b` (`0 <= a`, `a <= b + 1`, `b - a < n`) of an axis of `n`, from
+    /// `a mod n` on.
+    fn new(a: i64, b: i64, n: usize) -> Self {
+        let n_i = n as i64;
+        AxisRange { start: a.rem_euclid(n_i) as u32, len: (b - a + 1) as u32, n: n as u32 }
+    }
 
     /// Whether index `i` (in `[0, n)`) is in the range (no division: `i` is first wrapped
     /// relative to `start`).
     #[inline]
     fn contains(&self, i: usize) -> bool {
-        let offset = if i >= self.start { i - self.start } else { i + (self.n - self.start) };
+        let (i, start) = (i as u32, self.start);
+        let offset = if i >= start { i - start } else { i + (self.n - start) };
         offset < self.len
     }
 }
@@ -207,22 +217,32 @@ impl HGrid {
     /// Inserts sphere `id` (ids must arrive as 0, 1, 2, ...) with centre `c` wrapped into the
     /// domain and radius `radius`. Fails only when memory runs out.
     pub fn insert(&mut self, id: u32, c: Vec3, radius: Real) -> Result<(), EngineError> {
+        self.insert_at(self.column_of(&c, radius), id, c, radius)
+    }
+
+    /// [`HGrid::insert`] into `at`, the sphere's [`HGrid::column_of`] (worked out ahead).
+    pub fn insert_at(
+        &mut self,
+        at: ColumnId,
+        id: u32,
+        c: Vec3,
+        radius: Real,
+    ) -> Result<(), EngineError> {
         debug_assert_eq!(id, self.count);
-        let k = self.level_of(radius);
-        let l = &mut self.levels[k];
-        let ix = ((c.x * l.inv_cx).floor() as usize).min(l.nx - 1);
-        let iy = ((c.y * l.inv_cy).floor() as usize).min(l.ny - 1);
-        l.columns.insert(ix, iy, Entry { x: c.x, y: c.y, z: c.z, r: radius, id })?;
+        debug_assert_eq!(at, self.column_of(&c, radius));
+        let l = &mut self.levels[at.level];
+        l.columns.insert(at.ix, at.iy, Entry { x: c.x, y: c.y, z: c.z, r: radius, id })?;
         l.r_max = l.r_max.max(radius);
         l.count += 1;
         self.count += 1;
         Ok(())
     }
 
-    /// Whether inserting a sphere of `radius` would raise the largest radius of its level
-    /// (or make the level non-empty): every query would then reach further (`parallel`).
-    pub fn raises_r_max(&self, radius: Real) -> bool {
-        radius > self.levels[self.level_of(radius)].r_max
+    /// Whether inserting a sphere of `radius` into `at` (its [`HGrid::column_of`]) would
+    /// raise the largest radius of its level (or make the level non-empty): every query
+    /// would then reach further (`parallel`).
+    pub fn raises_r_max(&self, at: &ColumnId, radius: Real) -> bool {
+        radius > self.levels[at.level].r_max
     }
 
     /// Where a sphere of `radius` centred at `c` (wrapped) is stored: its level and
@@ -272,14 +292,11 @@ impl HGrid {
             if !finite || a > b || (self.periodic && b - a + 1 >= n_i) {
                 AxisRange::ALL
             } else if self.periodic {
-                AxisRange { start: a.rem_euclid(n_i) as usize, len: (b - a + 1) as usize, n }
+                AxisRange::new(a, b, n)
             } else {
                 let (a, b) = (a.max(0), b.min(n_i - 1));
-                if a > b {
-                    // Beyond a wall: no column.
-                    return AxisRange { start: 0, len: 0, n };
-                }
-                AxisRange { start: a as usize, len: (b - a + 1) as usize, n }
+                // Beyond a wall: no column (`a = b + 1`).
+                AxisRange::new(a, b.max(a - 1), n)
             }
         };
         let levels = self

@@ -43,7 +43,7 @@ use crate::packing::{Packing, Sphere};
 use crate::rng::{DropRng, TieBreakRng};
 use crate::spec::{Drop, JobSpec};
 use descent::{Settled, Sweep, World};
-use grid::HGrid;
+use grid::{ColumnId, HGrid};
 use surface::SurfaceTracker;
 
 /// A progress report, sent at least every 1,000 spheres and once at the end.
@@ -176,13 +176,11 @@ pub fn deposit_on(
     let expected = drops.map_or(estimate, |ds| ds.len() as u64);
     let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic, expected);
     let room = limit.min(estimate.saturating_mul(2)).min(1 << 26) as usize;
-    let mut spheres: Vec<Sphere> = Vec::new();
-    memory::reserve_exact(&mut spheres, room, SPHERES)?;
-    let mut contacts: Vec<u16> = Vec::new();
-    memory::reserve_exact(&mut contacts, room, SPHERES)?;
+    let mut records = Records::default();
+    memory::reserve_exact(&mut records.spheres, room, SPHERES)?;
+    memory::reserve_exact(&mut records.contacts, room, SPHERES)?;
     let mut bed = Bed {
-        spheres,
-        contacts,
+        records,
         surface: SurfaceTracker::new(lx, ly, d_max, expected)?,
         stats: RunStats::default(),
         placed: 0,
@@ -202,11 +200,13 @@ pub fn deposit_on(
             let mut ties = TieBreakRng::new(seed, bed.placed);
             let settled = rules.world(&grid, None).descend(r, x0, y0, &mut ties);
             let touching = touching(&grid, settled.center, r, rules.periods());
-            bed.commit(&mut grid, r, &settled, ties.draws(), &touching)?;
+            bed.records.record(r, &settled, &touching)?;
+            let at = grid.column_of(&settled.center, r);
+            bed.place(&mut grid, at, r, &settled, ties.draws())?;
         }
     }
     bed.report(observer);
-    let Bed { mut spheres, contacts, surface, mut stats, .. } = bed;
+    let Bed { records: Records { mut spheres, contacts }, surface, mut stats, .. } = bed;
     stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>()
         + contacts.capacity() * std::mem::size_of::<u16>()
         + grid.heap_bytes()
@@ -325,15 +325,46 @@ fn coordination_reach(r: Real) -> Real {
     r * (1.0 + 2.0 * COORDINATION_GAP_REL)
 }
 
-/// The deposition's state beside the grid: the spheres, the surface, the counts.
-struct Bed {
-    /// The spheres placed, in drop order; their `contacts` are filled in at the end.
+/// The spheres placed, in drop order, and their contact counts: what a commit records
+/// beyond the bed the descents read (on many threads, a worker records a batch while the
+/// next one descends, `parallel`).
+#[derive(Debug, Default)]
+struct Records {
+    /// The spheres placed; their `contacts` are filled in at the end.
     spheres: Vec<Sphere>,
     /// The contact count of each sphere, kept apart from the records while the bed grows: a
     /// commit bumps the counts of the spheres it touches, which were placed at random times
     /// (2 bytes each in a compact array instead of a 48-byte record each, which would
     /// mostly miss the cache).
     contacts: Vec<u16>,
+}
+
+impl Records {
+    /// Records the next sphere (radius `r`) where its descent `settled` ended, touching
+    /// `touching` (earlier spheres, whose counts go up by one).
+    #[inline]
+    fn record(&mut self, r: Real, settled: &Settled, touching: &[u32]) -> Result<(), EngineError> {
+        for &j in touching {
+            let n = &mut self.contacts[j as usize];
+            *n = n.saturating_add(1);
+        }
+        memory::reserve(&mut self.spheres, 1, SPHERES)?;
+        memory::reserve(&mut self.contacts, 1, SPHERES)?;
+        self.contacts.push(touching.len().min(u16::MAX as usize) as u16);
+        self.spheres.push(Sphere {
+            center: settled.center,
+            radius: r,
+            rest: settled.rest,
+            supports: settled.supports,
+            contacts: 0,
+        });
+        Ok(())
+    }
+}
+
+/// The deposition's state beside the grid: the records, the surface, the counts.
+struct Bed {
+    records: Records,
     surface: SurfaceTracker,
     stats: RunStats,
     /// Spheres placed so far (the index of the next drop).
@@ -374,37 +405,23 @@ impl Bed {
         });
     }
 
-    /// Places the next sphere (radius `r`) where its descent `settled` ended, touching
-    /// `touching`; `draws` is the descent's count of tie-break draws.
+    /// Places the next sphere (radius `r`) where its descent `settled` ended, in the grid
+    /// (column `at`, its [`HGrid::column_of`]) and the surface; `draws` is the descent's count of tie-break draws. Its record is
+    /// [`Records::record`]'s.
     #[inline]
-    fn commit(
+    fn place(
         &mut self,
         grid: &mut HGrid,
+        at: ColumnId,
         r: Real,
         settled: &Settled,
         draws: u32,
-        touching: &[u32],
     ) -> Result<(), EngineError> {
         self.stats.events += settled.events as u64;
         self.stats.anomalies += settled.anomaly as u64;
         self.stats.tie_breaks += draws as u64;
-        let id = self.spheres.len() as u32;
         let c = settled.center;
-        for &j in touching {
-            let n = &mut self.contacts[j as usize];
-            *n = n.saturating_add(1);
-        }
-        memory::reserve(&mut self.spheres, 1, SPHERES)?;
-        memory::reserve(&mut self.contacts, 1, SPHERES)?;
-        self.contacts.push(touching.len().min(u16::MAX as usize) as u16);
-        self.spheres.push(Sphere {
-            center: c,
-            radius: r,
-            rest: settled.rest,
-            supports: settled.supports,
-            contacts: 0,
-        });
-        grid.insert(id, c, r)?;
+        grid.insert_at(at, self.placed as u32, c, r)?;
         self.surface.add(c.x, c.y, c.z, r)?;
         self.placed += 1;
         Ok(())

@@ -24,21 +24,25 @@
 //!
 //! **Threads.** `T - 1` workers live for the whole run (`std::thread::scope`); the calling
 //! thread draws the drops, descends its share and commits. The bed sits in a `RwLock`: the
-//! descents read it together, the commit writes it alone. A batch starts by bumping an
+//! descents read it together, the commit writes it alone. The commit keeps only what the
+//! next descents read or the loop's checks need (the grid, the surface, the statistics);
+//! the sphere records and their neighbours' contact counts are written by the first worker
+//! of the next batch while the others descend ([`Recording`]), and each descent brings the
+//! conflict test's inputs worked out (its tiles, its columns, its own column). A batch starts by bumping an
 //! epoch, which workers wait for by spinning briefly, then yielding, then parking; the
 //! drops are claimed one at a time from an atomic counter, so a slow descent holds up no
 //! thread. `B` adapts to the conflicts: about one or two a batch (see `schedule`).
 
 use super::descent::{Region, Settled, Sweep};
-use super::grid::{ColumnId, HGrid};
+use super::grid::{ColumnId, HGrid, VisitRanges};
 use super::{
-    Bed, DropSource, EngineError, Observer, Rules, Touching, coordination_reach, touching,
+    Bed, DropSource, EngineError, Observer, Records, Rules, Touching, coordination_reach, touching,
 };
 use crate::math::{Real, Vec3, floor_i64, min_image};
 use crate::packing::Boundary;
 use crate::rng::TieBreakRng;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Mutex, RwLock};
+use std::sync::{Mutex, OnceLock, RwLock};
 use std::thread;
 
 /// Drops per thread in the first batch, and the bounds of the adapted batch.
@@ -58,19 +62,32 @@ struct DropAt {
     y0: Real,
 }
 
-/// A descent computed against the frozen bed, with what it read.
+/// A descent computed against the frozen bed, with what it read: its region, and the
+/// region as the conflict test reads it (the stamps' tiles and the grid's columns it may
+/// have visited), worked out by the thread that descended.
 #[derive(Clone, Debug)]
 struct Speculation {
+    /// The falling radius.
+    r: Real,
     settled: Settled,
+    /// Where the sphere goes in the grid.
+    column: ColumnId,
     draws: u32,
     touching: Touching,
-    region: Region,
+    tiles: TileRect,
+    visited: VisitRanges,
 }
 
-/// The bed the descents read and the batch's drops.
+/// The bed the descents read, the batch's drops and their descents.
 struct Frozen {
     grid: HGrid,
     drops: Vec<DropAt>,
+    /// The descent of each drop, set by the thread that claimed it.
+    slots: Vec<OnceLock<Speculation>>,
+    /// The last batch's descents as committed, for [`Recording`].
+    last: Vec<OnceLock<Speculation>>,
+    /// The tiles of the stamps.
+    tiles: Tiles,
 }
 
 /// What the threads share.
@@ -82,27 +99,55 @@ struct Shared {
     next: AtomicUsize,
     /// Descents of the batch finished.
     done: AtomicUsize,
-    results: Mutex<Vec<(usize, Speculation)>>,
+    records: Mutex<Recording>,
     /// A worker panicked: the batch will never finish.
     failed: AtomicBool,
 }
 
-/// The coarse tiles of the bed that a sphere committed in the current batch lies in: a
-/// filter before the exact test, so that checking a descent costs a few tile reads instead
-/// of one column-range test per sphere committed before it in the batch. Tiles are about
-/// two largest diameters wide (at most about one per sphere of the job, so a small job on a
-/// huge bed does not pay for its area).
-struct Stamps {
+/// The sphere records of the committed descents, kept off the committing thread: the first
+/// worker to start a batch records the last batch's descents (its records and the contact
+/// counts of their neighbours: memory the descents do not read) while the others descend.
+struct Recording {
+    records: Records,
+    /// The descents of [`Frozen::last`] not recorded yet (a prefix).
+    todo: usize,
+    /// Recording ran out of memory: the run fails at the next commit.
+    error: Option<EngineError>,
+}
+
+impl Recording {
+    /// Records the descents of `last` still to be recorded, in drop order.
+    fn catch_up(&mut self, last: &[OnceLock<Speculation>]) {
+        for slot in &last[..std::mem::take(&mut self.todo)] {
+            let s = slot.get().expect("every committed drop has its descent");
+            if self.error.is_none()
+                && let Err(e) = self.records.record(s.r, &s.settled, &s.touching)
+            {
+                self.error = Some(e);
+            }
+        }
+    }
+}
+
+/// The coarse tiles of the bed: about two largest diameters wide (at most about one per
+/// sphere of the job, so a small job on a huge bed does not pay for its area). The stamps
+/// mark the tiles a sphere committed in the current batch lies in: a filter before the
+/// exact test, so that checking a descent costs a few tile reads instead of one
+/// column-range test per sphere committed before it in the batch.
+#[derive(Clone, Copy, Debug)]
+struct Tiles {
     n: [usize; 2],
     /// Tiles per micrometre along x and y.
     inv: [Real; 2],
     periodic: bool,
-    /// The batch each tile last had a sphere committed in (0: never).
-    stamp: Vec<u32>,
-    batch: u32,
 }
 
-impl Stamps {
+/// The tiles a region grown by a margin overlaps, `[a, b]` along each axis (unwrapped on a
+/// periodic bed); `None` for every tile.
+#[derive(Clone, Copy, Debug)]
+struct TileRect(Option<[(i64, i64); 2]>);
+
+impl Tiles {
     fn new(lx: Real, ly: Real, d_max: Real, periodic: bool, spheres: u64) -> Self {
         let most = spheres.clamp(1 << 12, 1 << 22) as f64;
         let mut side = 2.0 * d_max;
@@ -111,38 +156,17 @@ impl Stamps {
             side *= 2.0;
         }
         let n = [(lx / side).floor().max(1.0) as usize, (ly / side).floor().max(1.0) as usize];
-        Self {
-            n,
-            inv: [n[0] as Real / lx, n[1] as Real / ly],
-            periodic,
-            stamp: vec![0; n[0] * n[1]],
-            batch: 0,
-        }
-    }
-
-    fn next_batch(&mut self) {
-        self.batch = self.batch.wrapping_add(1);
-        if self.batch == 0 {
-            self.stamp.fill(0);
-            self.batch = 1;
-        }
+        Self { n, inv: [n[0] as Real / lx, n[1] as Real / ly], periodic }
     }
 
     fn tile(&self, x: Real, axis: usize) -> usize {
         ((x * self.inv[axis]).floor().max(0.0) as usize).min(self.n[axis] - 1)
     }
 
-    /// Records a sphere committed at `(x, y)` (wrapped) in this batch.
-    fn mark(&mut self, x: Real, y: Real) {
-        let i = self.tile(y, 1) * self.n[0] + self.tile(x, 0);
-        self.stamp[i] = self.batch;
-    }
-
-    /// Whether a sphere committed in this batch may lie within `margin` of `region`: then
-    /// the exact test decides.
-    fn may_hit(&self, region: &Region, margin: [Real; 2]) -> bool {
+    /// The tiles within `margin` of `region` (a region without a query: all).
+    fn rect(&self, region: &Region, margin: [Real; 2]) -> TileRect {
         if !region.is_finite() {
-            return true;
+            return TileRect(None);
         }
         let range = |axis: usize| {
             let eps = 1e-6 / self.inv[axis];
@@ -157,9 +181,44 @@ impl Stamps {
                 (a.max(0), b.min(n - 1))
             }
         };
-        let ((xa, xb), (ya, yb)) = (range(0), range(1));
+        TileRect(Some([range(0), range(1)]))
+    }
+}
+
+/// The batch each tile last had a sphere committed in.
+struct Stamps {
+    tiles: Tiles,
+    /// Per tile, `iy * nx + ix` (0: never).
+    stamp: Vec<u32>,
+    batch: u32,
+}
+
+impl Stamps {
+    fn new(tiles: Tiles) -> Self {
+        Self { tiles, stamp: vec![0; tiles.n[0] * tiles.n[1]], batch: 0 }
+    }
+
+    fn next_batch(&mut self) {
+        self.batch = self.batch.wrapping_add(1);
+        if self.batch == 0 {
+            self.stamp.fill(0);
+            self.batch = 1;
+        }
+    }
+
+    /// Records a sphere committed at `(x, y)` (wrapped) in this batch.
+    fn mark(&mut self, x: Real, y: Real) {
+        let t = &self.tiles;
+        let i = t.tile(y, 1) * t.n[0] + t.tile(x, 0);
+        self.stamp[i] = self.batch;
+    }
+
+    /// Whether a sphere committed in this batch lies in a tile of `rect`: then the exact
+    /// test decides.
+    fn may_hit(&self, rect: &TileRect) -> bool {
+        let Some([(xa, xb), (ya, yb)]) = rect.0 else { return true };
         // Wrapped once at the start of each range, then stepped (no division per tile).
-        let [nx, ny] = self.n;
+        let [nx, ny] = self.tiles.n;
         let x0 = xa.rem_euclid(nx as i64) as usize;
         let mut ty = ya.rem_euclid(ny as i64) as usize;
         for _ in ya..=yb {
@@ -183,8 +242,9 @@ impl Stamps {
     }
 }
 
-/// The descent of `d` against `grid` and its coordination there, recording what they read.
-fn speculate(rules: &Rules, grid: &HGrid, d: DropAt) -> Speculation {
+/// The descent of `d` against `grid` and its coordination there, recording what they read
+/// (as the conflict test reads it, on `tiles`).
+fn speculate(rules: &Rules, grid: &HGrid, tiles: &Tiles, d: DropAt) -> Speculation {
     let sweep = Sweep::default();
     let mut ties = TieBreakRng::new(rules.seed, d.index);
     let settled = rules.world(grid, Some(&sweep)).descend(d.r, d.x0, d.y0, &mut ties);
@@ -203,21 +263,28 @@ fn speculate(rules: &Rules, grid: &HGrid, d: DropAt) -> Speculation {
     );
     region = region.with(&at, &at, coordination_reach(d.r));
     let touching = touching(grid, c, d.r, (px, py));
-    Speculation { settled, draws: ties.draws(), touching, region }
+    let tiles = tiles.rect(&region, grid.visit_margin());
+    let visited = grid.visit_ranges(&region);
+    let column = grid.column_of(&c, d.r);
+    Speculation { r: d.r, settled, column, draws: ties.draws(), touching, tiles, visited }
 }
 
-/// Claims and descends drops of the current batch until none is left.
-fn descend_batch(shared: &Shared, rules: &Rules) {
+/// Claims and descends drops of the current batch until none is left; first records the
+/// last batch if `records` and no other thread has.
+fn descend_batch(shared: &Shared, rules: &Rules, records: bool) {
     let frozen = shared.frozen.read().unwrap_or_else(|e| e.into_inner());
-    let mut mine = Vec::new();
+    if records && let Ok(mut rec) = shared.records.try_lock() {
+        rec.catch_up(&frozen.last);
+    }
+    let mut n = 0;
     loop {
         let i = shared.next.fetch_add(1, Ordering::Relaxed);
         let Some(&d) = frozen.drops.get(i) else { break };
-        mine.push((i, speculate(rules, &frozen.grid, d)));
+        // Each index is claimed once, so its slot is empty.
+        let _ = frozen.slots[i].set(speculate(rules, &frozen.grid, &frozen.tiles, d));
+        n += 1;
     }
     drop(frozen);
-    let n = mine.len();
-    shared.results.lock().unwrap_or_else(|e| e.into_inner()).extend(mine);
     shared.done.fetch_add(n, Ordering::Release);
 }
 
@@ -270,7 +337,7 @@ fn worker(shared: &Shared, rules: &Rules) {
         if seen == QUIT {
             return;
         }
-        descend_batch(shared, rules);
+        descend_batch(shared, rules, true);
     }
 }
 
@@ -298,12 +365,16 @@ pub(super) fn deposit(
     threads: usize,
     observer: &mut dyn Observer,
 ) -> Result<HGrid, EngineError> {
+    let periodic = rules.boundary == Boundary::Periodic;
+    let tiles = Tiles::new(rules.lx, rules.ly, grid.d_max(), periodic, bed.limit);
+    let frozen = Frozen { grid, drops: Vec::new(), slots: Vec::new(), last: Vec::new(), tiles };
+    let records = Recording { records: std::mem::take(&mut bed.records), todo: 0, error: None };
     let shared = Shared {
-        frozen: RwLock::new(Frozen { grid, drops: Vec::new() }),
+        frozen: RwLock::new(frozen),
         epoch: AtomicU64::new(0),
         next: AtomicUsize::new(0),
         done: AtomicUsize::new(0),
-        results: Mutex::new(Vec::new()),
+        records: Mutex::new(records),
         failed: AtomicBool::new(false),
     };
     let outcome = thread::scope(|scope| {
@@ -314,6 +385,7 @@ pub(super) fn deposit(
         drop(quit);
         outcome
     });
+    bed.records = shared.records.into_inner().unwrap_or_else(|e| e.into_inner()).records;
     bed.stats.recomputed = outcome?;
     Ok(shared.frozen.into_inner().unwrap_or_else(|e| e.into_inner()).grid)
 }
@@ -330,18 +402,8 @@ fn schedule(
 ) -> Result<u64, EngineError> {
     let mut batch = FIRST_BATCH_PER_THREAD * threads;
     let mut drops: Vec<DropAt> = Vec::new();
-    let mut slots: Vec<Option<Speculation>> = Vec::new();
     let mut marks: Vec<ColumnId> = Vec::new();
-    let mut stamps = {
-        let grid = &shared.frozen.read().unwrap_or_else(|e| e.into_inner()).grid;
-        Stamps::new(
-            rules.lx,
-            rules.ly,
-            grid.d_max(),
-            rules.boundary == Boundary::Periodic,
-            bed.limit,
-        )
-    };
+    let mut stamps = Stamps::new(shared.frozen.read().unwrap_or_else(|e| e.into_inner()).tiles);
     let mut conflicts = 0;
     // Recomputed descents per batch, a running average.
     let mut per_batch = 1.0;
@@ -357,6 +419,8 @@ fn schedule(
             // with their counters or neither.
             let mut frozen = shared.frozen.write().unwrap_or_else(|e| e.into_inner());
             frozen.drops.clone_from(&drops);
+            frozen.slots.clear();
+            frozen.slots.resize_with(n, OnceLock::new);
             shared.next.store(0, Ordering::Relaxed);
             shared.done.store(0, Ordering::Relaxed);
         }
@@ -364,7 +428,7 @@ fn schedule(
         for w in workers {
             w.thread().unpark();
         }
-        descend_batch(shared, rules);
+        descend_batch(shared, rules, false);
         wait_until(
             || shared.done.load(Ordering::Acquire) == n || shared.failed.load(Ordering::Acquire),
             false,
@@ -372,41 +436,46 @@ fn schedule(
         if shared.failed.load(Ordering::Acquire) {
             panic!("a deposition thread panicked");
         }
-        slots.clear();
-        slots.resize(n, None);
-        for (i, s) in shared.results.lock().unwrap_or_else(|e| e.into_inner()).drain(..) {
-            slots[i] = Some(s);
-        }
         let mut frozen = shared.frozen.write().unwrap_or_else(|e| e.into_inner());
-        let grid = &mut frozen.grid;
+        let Frozen { grid, slots, last, tiles, .. } = &mut *frozen;
+        // The last batch's records, if no worker got to them.
+        let mut rec = shared.records.lock().unwrap_or_else(|e| e.into_inner());
+        rec.catch_up(last);
+        if let Some(e) = rec.error.take() {
+            return Err(e);
+        }
         marks.clear();
         stamps.next_batch();
-        let margin = grid.visit_margin();
         // An `R_k` raised (or a level filled) during the batch: every later descent is stale.
         let mut stale = false;
         let mut recomputed = 0;
-        for (d, slot) in drops.iter().zip(&mut slots) {
+        let mut committed = 0;
+        for (d, slot) in drops.iter().zip(slots.iter_mut()) {
             if !bed.before_drop(observer)? {
-                return Ok(conflicts + recomputed);
+                break;
             }
-            let s = slot.take().expect("every drop of the batch descended");
-            let conflict = stale
-                || (stamps.may_hit(&s.region, margin) && {
-                    let visited = grid.visit_ranges(&s.region);
-                    marks.iter().any(|m| visited.contains(m))
-                });
-            let s = if conflict {
+            let s = slot.get().expect("every drop of the batch descended");
+            if stale || (stamps.may_hit(&s.tiles) && marks.iter().any(|m| s.visited.contains(m))) {
                 recomputed += 1;
-                speculate(rules, grid, *d)
-            } else {
-                s
-            };
+                *slot = OnceLock::from(speculate(rules, grid, tiles, *d));
+            }
+            let s = slot.get().expect("just descended");
             let c = s.settled.center;
-            stale |= grid.raises_r_max(d.r);
-            bed.commit(grid, d.r, &s.settled, s.draws, &s.touching)?;
-            marks.push(grid.column_of(&c, d.r));
+            stale |= grid.raises_r_max(&s.column, d.r);
+            bed.place(grid, s.column, d.r, &s.settled, s.draws)?;
+            marks.push(s.column);
             stamps.mark(c.x, c.y);
+            committed += 1;
         }
+        // This batch is recorded by the first worker of the next (or below, at the end).
+        std::mem::swap(slots, last);
+        rec.todo = committed;
+        if committed < n {
+            // The layer height is reached.
+            conflicts += recomputed;
+            break;
+        }
+        drop(rec);
         drop(frozen);
         conflicts += recomputed;
         // A conflict costs a descent on one thread, a batch a synchronisation of all
@@ -422,7 +491,13 @@ fn schedule(
             per_batch *= 4.0;
         }
     }
-    Ok(conflicts)
+    let frozen = shared.frozen.read().unwrap_or_else(|e| e.into_inner());
+    let mut rec = shared.records.lock().unwrap_or_else(|e| e.into_inner());
+    rec.catch_up(&frozen.last);
+    match rec.error.take() {
+        Some(e) => Err(e),
+        None => Ok(conflicts),
+    }
 }
 
 #[cfg(test)]
@@ -447,7 +522,8 @@ mod tests {
                 let (c, r) = sphere(&mut st);
                 g.insert(id, c, r).unwrap();
             }
-            let mut stamps = Stamps::new(lx, ly, g.d_max(), periodic, 1000);
+            let tiles = Tiles::new(lx, ly, g.d_max(), periodic, 1000);
+            let mut stamps = Stamps::new(tiles);
             let (mut hits, mut filtered) = (0, 0);
             for _ in 0..40 {
                 stamps.next_batch();
@@ -464,7 +540,7 @@ mod tests {
                     let hi = lo + Vec3::new(6.0 * lcg(&mut st), 6.0 * lcg(&mut st), 0.0);
                     let region = Region::EMPTY.with(&lo, &hi, 0.5 + 3.0 * lcg(&mut st));
                     let exact = marks.iter().any(|m| g.may_visit(&region, m));
-                    let filter = stamps.may_hit(&region, margin);
+                    let filter = stamps.may_hit(&tiles.rect(&region, margin));
                     assert!(filter || !exact, "{region:?} filtered out");
                     hits += exact as usize;
                     filtered += !filter as usize;
