@@ -171,7 +171,8 @@ pub fn deposit_on(
         adhesion: spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold)),
         seed,
     };
-    let mut source = DropSource { drops, spec, rng: DropRng::new(seed), periodic };
+    let placing = Placing { spec, periodic };
+    let mut source = DropSource { drops, rng: DropRng::new(seed), placing };
     // The memory of the grid and the surface follows the spheres the job will place.
     let expected = drops.map_or(estimate, |ds| ds.len() as u64);
     let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic, expected);
@@ -259,24 +260,35 @@ impl Rules {
 /// The drops in order: the explicit list, or three draws each from the drop generator.
 struct DropSource<'a> {
     drops: Option<&'a [Drop]>,
-    spec: &'a JobSpec,
     rng: DropRng,
+    placing: Placing<'a>,
+}
+
+/// A drop as drawn, in order: the explicit drop, or its three uniform draws (diameter,
+/// `x0`, `y0`) before [`Placing::place`] reads them off the job (a pure function, so that
+/// the threads of `parallel` can do it).
+#[derive(Clone, Copy, Debug)]
+enum Drawn {
+    Given(Drop),
+    Uniform([Real; 3]),
+}
+
+/// What turns a drawn drop into its radius and position.
+#[derive(Clone, Copy, Debug)]
+struct Placing<'a> {
+    spec: &'a JobSpec,
     periodic: bool,
 }
 
-impl DropSource<'_> {
-    /// Drop `index` (the drops must be taken in order) as `(radius, x0, y0)`.
+impl Placing<'_> {
+    /// `(radius, x0, y0)` of the drawn drop `d`.
     #[inline]
-    fn next(&mut self, index: u64) -> (Real, Real, Real) {
-        let (d, x0, y0) = match self.drops {
-            Some(ds) => {
-                let d = ds[index as usize];
-                (d.diameter_um, d.x_um, d.y_um)
-            }
-            None => {
+    fn place(&self, d: Drawn) -> (Real, Real, Real) {
+        let (d, x0, y0) = match d {
+            Drawn::Given(d) => (d.diameter_um, d.x_um, d.y_um),
+            Drawn::Uniform([ud, ux, uy]) => {
                 let (lx, ly) = (self.spec.lx_um, self.spec.ly_um);
-                let d = self.spec.psd.sample(self.rng.uniform());
-                let (ux, uy) = (self.rng.uniform(), self.rng.uniform());
+                let d = self.spec.psd.sample(ud);
                 if self.periodic {
                     (d, ux * lx, uy * ly)
                 } else {
@@ -286,6 +298,24 @@ impl DropSource<'_> {
             }
         };
         (d / 2.0, x0, y0)
+    }
+}
+
+impl DropSource<'_> {
+    /// Draws drop `index` (the drops must be drawn in order).
+    #[inline]
+    fn draw(&mut self, index: u64) -> Drawn {
+        match self.drops {
+            Some(ds) => Drawn::Given(ds[index as usize]),
+            None => Drawn::Uniform([self.rng.uniform(), self.rng.uniform(), self.rng.uniform()]),
+        }
+    }
+
+    /// Drop `index` (the drops must be taken in order) as `(radius, x0, y0)`.
+    #[inline]
+    fn next(&mut self, index: u64) -> (Real, Real, Real) {
+        let d = self.draw(index);
+        self.placing.place(d)
     }
 }
 

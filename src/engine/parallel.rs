@@ -27,16 +27,18 @@
 //! descents read it together, the commit writes it alone. The commit keeps only what the
 //! next descents read or the loop's checks need (the grid, the surface, the statistics);
 //! the sphere records and their neighbours' contact counts are written by the first worker
-//! of the next batch while the others descend ([`Recording`]), and each descent brings the
-//! conflict test's inputs worked out (its tiles, its columns, its own column). A batch starts by bumping an
-//! epoch, which workers wait for by spinning briefly, then yielding, then parking; the
+//! of the next batch while the others descend ([`Recording`]); each descent reads its drop's
+//! diameter off the distribution and brings the conflict test's inputs worked out (its
+//! tiles, its columns, its own column). A batch starts by bumping an epoch, which workers
+//! wait for by spinning briefly, then yielding, then parking; the
 //! drops are claimed one at a time from an atomic counter, so a slow descent holds up no
 //! thread. `B` adapts to the conflicts: about one or two a batch (see `schedule`).
 
 use super::descent::{Region, Settled, Sweep};
 use super::grid::{ColumnId, HGrid, VisitRanges};
 use super::{
-    Bed, DropSource, EngineError, Observer, Records, Rules, Touching, coordination_reach, touching,
+    Bed, Drawn, DropSource, EngineError, Observer, Placing, Records, Rules, Touching,
+    coordination_reach, touching,
 };
 use crate::math::{Real, Vec3, floor_i64, min_image};
 use crate::packing::Boundary;
@@ -53,13 +55,12 @@ const MAX_BATCH_PER_THREAD: usize = 256;
 /// The epoch that tells the workers to leave.
 const QUIT: u64 = u64::MAX;
 
-/// One drop of a batch: its index (the tie-break key) and `(radius, x0, y0)`.
+/// One drop of a batch: its index (the tie-break key) and its draws (read off the job by
+/// the thread that descends it).
 #[derive(Clone, Copy, Debug)]
 struct DropAt {
     index: u64,
-    r: Real,
-    x0: Real,
-    y0: Real,
+    drawn: Drawn,
 }
 
 /// A descent computed against the frozen bed, with what it read: its region, and the
@@ -91,7 +92,8 @@ struct Frozen {
 }
 
 /// What the threads share.
-struct Shared {
+struct Shared<'a> {
+    placing: Placing<'a>,
     frozen: RwLock<Frozen>,
     /// Bumped to start a batch; [`QUIT`] to end the run.
     epoch: AtomicU64,
@@ -244,10 +246,17 @@ impl Stamps {
 
 /// The descent of `d` against `grid` and its coordination there, recording what they read
 /// (as the conflict test reads it, on `tiles`).
-fn speculate(rules: &Rules, grid: &HGrid, tiles: &Tiles, d: DropAt) -> Speculation {
+fn speculate(
+    rules: &Rules,
+    placing: &Placing,
+    grid: &HGrid,
+    tiles: &Tiles,
+    d: DropAt,
+) -> Speculation {
     let sweep = Sweep::default();
     let mut ties = TieBreakRng::new(rules.seed, d.index);
-    let settled = rules.world(grid, Some(&sweep)).descend(d.r, d.x0, d.y0, &mut ties);
+    let (r, x0, y0) = placing.place(d.drawn);
+    let settled = rules.world(grid, Some(&sweep)).descend(r, x0, y0, &mut ties);
     let (px, py) = rules.periods();
     let mut region = sweep.region();
     // The coordination query, at the image of the (wrapped) centre nearest the descent's
@@ -261,12 +270,12 @@ fn speculate(rules: &Rules, grid: &HGrid, tiles: &Tiles, d: DropAt) -> Speculati
         near(c.y, region.lo[1], region.hi[1], py),
         c.z,
     );
-    region = region.with(&at, &at, coordination_reach(d.r));
-    let touching = touching(grid, c, d.r, (px, py));
+    region = region.with(&at, &at, coordination_reach(r));
+    let touching = touching(grid, c, r, (px, py));
     let tiles = tiles.rect(&region, grid.visit_margin());
     let visited = grid.visit_ranges(&region);
-    let column = grid.column_of(&c, d.r);
-    Speculation { r: d.r, settled, column, draws: ties.draws(), touching, tiles, visited }
+    let column = grid.column_of(&c, r);
+    Speculation { r, settled, column, draws: ties.draws(), touching, tiles, visited }
 }
 
 /// Claims and descends drops of the current batch until none is left; first records the
@@ -281,7 +290,8 @@ fn descend_batch(shared: &Shared, rules: &Rules, records: bool) {
         let i = shared.next.fetch_add(1, Ordering::Relaxed);
         let Some(&d) = frozen.drops.get(i) else { break };
         // Each index is claimed once, so its slot is empty.
-        let _ = frozen.slots[i].set(speculate(rules, &frozen.grid, &frozen.tiles, d));
+        let s = speculate(rules, &shared.placing, &frozen.grid, &frozen.tiles, d);
+        let _ = frozen.slots[i].set(s);
         n += 1;
     }
     drop(frozen);
@@ -343,7 +353,7 @@ fn worker(shared: &Shared, rules: &Rules) {
 
 /// Tells the workers to leave when the run ends, however it ends.
 struct Quit<'a, 'scope> {
-    shared: &'a Shared,
+    shared: &'a Shared<'a>,
     workers: &'a [thread::ScopedJoinHandle<'scope, ()>],
 }
 impl Drop for Quit<'_, '_> {
@@ -370,6 +380,7 @@ pub(super) fn deposit(
     let frozen = Frozen { grid, drops: Vec::new(), slots: Vec::new(), last: Vec::new(), tiles };
     let records = Recording { records: std::mem::take(&mut bed.records), todo: 0, error: None };
     let shared = Shared {
+        placing: source.placing,
         frozen: RwLock::new(frozen),
         epoch: AtomicU64::new(0),
         next: AtomicUsize::new(0),
@@ -411,8 +422,7 @@ fn schedule(
         let n = batch.min((bed.limit - bed.placed) as usize);
         drops.clear();
         for index in bed.placed..bed.placed + n as u64 {
-            let (r, x0, y0) = source.next(index);
-            drops.push(DropAt { index, r, x0, y0 });
+            drops.push(DropAt { index, drawn: source.draw(index) });
         }
         {
             // Under the lock, so that a worker late for the last batch sees the new drops
@@ -457,12 +467,12 @@ fn schedule(
             let s = slot.get().expect("every drop of the batch descended");
             if stale || (stamps.may_hit(&s.tiles) && marks.iter().any(|m| s.visited.contains(m))) {
                 recomputed += 1;
-                *slot = OnceLock::from(speculate(rules, grid, tiles, *d));
+                *slot = OnceLock::from(speculate(rules, &shared.placing, grid, tiles, *d));
             }
             let s = slot.get().expect("just descended");
             let c = s.settled.center;
-            stale |= grid.raises_r_max(&s.column, d.r);
-            bed.place(grid, s.column, d.r, &s.settled, s.draws)?;
+            stale |= grid.raises_r_max(&s.column, s.r);
+            bed.place(grid, s.column, s.r, &s.settled, s.draws)?;
             marks.push(s.column);
             stamps.mark(c.x, c.y);
             committed += 1;
