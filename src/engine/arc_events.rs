@@ -8,7 +8,7 @@
 //! `EVENT_ANGLE_EPS` of the first are applied together.
 
 use super::contact::{Choice, Contact, Obstacle, Shape};
-use super::descent::{End, Falling, Few, Four, Step, World, insert_contact};
+use super::descent::{End, Falling, Few, Four, Query, Step, World, insert_contact};
 use super::path::{Arc, Trig};
 use crate::math::{
     BOUNDS_PAD, CONTACT_PREFILTER_REL, CONTACT_REL, ENTRY_COS_EPS, EVENT_ANGLE_EPS, Real,
@@ -238,7 +238,8 @@ impl World<'_> {
         let (lo, hi) = (lo - pad, hi + pad);
         let (px, py) = self.periods();
         let p = arc.p;
-        self.record_query(&lo, &hi, r);
+        // The closure below drops a sphere farther than `e.r + r` from the box first.
+        self.record_query(|| Query { lo, hi, reach: r, rel: 0.0 });
         self.grid.for_each_near_box(lo, hi, r, |e, plain| {
             let id = e.id;
             let reach = e.r + r;

@@ -70,24 +70,47 @@ impl Region {
     }
 }
 
-/// The recorder of a speculative descent's [`Region`].
+/// One grid query of a descent, as its closure tests the spheres it visits: a sphere of
+/// radius `R` centred at `c` can change what the query finds only if `c` lies within
+/// `(R + reach) (1 + rel)` of the box `[lo, hi]` (unwrapped coordinates).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Query {
+    pub lo: Vec3,
+    pub hi: Vec3,
+    pub reach: Real,
+    pub rel: Real,
+}
+
+/// The queries of a speculative descent (inline for a descent of a few segments).
+pub type Queries = SmallVec<[Query; 8]>;
+
+/// The recorder of a speculative descent's [`Region`] and [`Query`]s.
 #[derive(Debug)]
-pub struct Sweep(std::cell::Cell<Region>);
+pub struct Sweep {
+    region: std::cell::Cell<Region>,
+    queries: std::cell::RefCell<Queries>,
+}
 
 impl Default for Sweep {
     fn default() -> Self {
-        Self(std::cell::Cell::new(Region::EMPTY))
+        Self { region: std::cell::Cell::new(Region::EMPTY), queries: Default::default() }
     }
 }
 
 impl Sweep {
     pub fn region(&self) -> Region {
-        self.0.get()
+        self.region.get()
+    }
+
+    /// The queries recorded, in order.
+    pub fn into_queries(self) -> Queries {
+        self.queries.into_inner()
     }
 
     #[inline]
-    pub fn add(&self, lo: &Vec3, hi: &Vec3, reach: Real) {
-        self.0.set(self.0.get().with(lo, hi, reach));
+    pub fn add(&self, q: Query) {
+        self.region.set(self.region.get().with(&q.lo, &q.hi, q.reach));
+        self.queries.borrow_mut().push(q);
     }
 }
 
@@ -193,11 +216,11 @@ enum Motion {
 }
 
 impl World<'_> {
-    /// Records a grid query over `[lo, hi]` with `reach` when the descent is speculative.
+    /// Records a grid query when the descent is speculative.
     #[inline]
-    pub(super) fn record_query(&self, lo: &Vec3, hi: &Vec3, reach: Real) {
+    pub(super) fn record_query(&self, q: impl FnOnce() -> Query) {
         if let Some(s) = self.sweep {
-            s.add(lo, hi, reach);
+            s.add(q());
         }
     }
 

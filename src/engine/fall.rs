@@ -2,7 +2,7 @@
 //! the highest contact below it, the floor at the latest.
 
 use super::contact::{Contact, Obstacle, Shape};
-use super::descent::{Falling, Few, Four, Step, World, insert_contact};
+use super::descent::{Falling, Few, Four, Query, Step, World, insert_contact};
 use super::grid::Entry;
 use super::path::fall_hit_height;
 use crate::math::{
@@ -47,7 +47,6 @@ impl World<'_> {
         // Candidates the line passes within touching distance of: (entry, rho^2, reach).
         let mut near: Few<(Entry, Real, Real)> = Few::new();
         let mut best = Real::NEG_INFINITY;
-        self.record_query(f, f, r);
         self.grid.for_each_below_line(f.x, f.y, f.z, r, |e, plain| {
             let reach = e.r + r;
             let (dx, dy) = if plain {
@@ -80,6 +79,10 @@ impl World<'_> {
         });
         let z = best.max(r);
         let at = Vec3::new(f.x, f.y, z);
+        // The line from `f` down to the landing point: the closure above drops a sphere
+        // farther than `(e.r + r) (1 + CONTACT_PREFILTER_REL)` from it, and one whose
+        // surface the line meets below the landing point cannot change it.
+        self.record_query(|| Query { lo: at, hi: *f, reach: r, rel: CONTACT_PREFILTER_REL });
         let mut hits = Four::new();
         for (e, rho2, reach) in &near {
             let dz = z - e.z;

@@ -4,23 +4,28 @@
 //! A descent is a pure function of the bed as it stands and of its drop (contract v3 keys a
 //! drop's tie-break draws by its index), so the job runs in *batches*:
 //! 1. the bed frozen, the next `B` drops (drawn in order, as the serial loop draws them)
-//!    are descended on `T` threads against it, each descent recording the [`Region`] its
-//!    grid queries read (its coordination query included);
+//!    are descended on `T` threads against it, each descent recording its grid queries
+//!    ([`Query`]: box, reach) and the [`Region`] they span (its coordination query
+//!    included);
 //! 2. one thread commits them in drop order, exactly as the serial loop does (layer-height
 //!    stop, progress and cancellation before each drop). A speculative descent is kept only
 //!    if no sphere committed after its snapshot (earlier in the same batch) lies in a column
-//!    one of its queries visited; otherwise it is computed again against the bed as it now
-//!    stands (a *conflict*).
+//!    one of its queries visited within the reach of one of them; otherwise it is computed
+//!    again against the bed as it now stands (a *conflict*).
 //!
 //! **Why the kept descents are exact.** A grid query visits, on each level, the columns
 //! that overlap its box grown by its reach and by the level's largest radius `R_k`, and in
-//! each column the entries within its heights, in column order. A newer sphere changes what
-//! a query sees only if it is put into one of those columns or raises an `R_k` (or fills an
-//! empty level). The first is tested laterally, on the newer sphere's level, against the
-//! column ranges of the union of the descent's query boxes ([`HGrid::visit_ranges`]: a superset
-//! of the columns the queries visited, wrapped on a periodic bed); the second makes every
-//! later descent of the batch a conflict. Heights are not tested: every descent starts with a fall from
-//! infinitely high, whose query reads a column down from its top.
+//! each column the entries within its heights; its closure drops at once, without any
+//! effect, a sphere farther from the box than the two radii (the arcs, `arc_events`), than
+//! the two radii and the contact prefilter (the falls, `fall`: their box is the line from
+//! the start down to the landing point; a sphere met below it cannot raise the landing), or
+//! than the two radii and the coordination gap (`touching`). A newer sphere can change a
+//! descent only if it is put into a column a query visits and within its reach, or raises
+//! an `R_k` (or fills an empty level). The column is tested laterally, on the newer
+//! sphere's level, against the column ranges of the union of the descent's query boxes
+//! ([`HGrid::visit_ranges`]: a superset of the columns the queries visited, wrapped on a
+//! periodic bed), then the reach of each query ([`reaches`], with a margin); a raised
+//! `R_k` makes every later descent of the batch a conflict.
 //!
 //! **Threads.** `T - 1` workers live for the whole run (`std::thread::scope`); the calling
 //! thread draws the drops, descends its share and commits. The bed sits in a `RwLock`: the
@@ -30,17 +35,17 @@
 //! of the next batch while the others descend ([`Recording`]); each descent reads its drop's
 //! diameter off the distribution and brings the conflict test's inputs worked out (its
 //! tiles, its columns, its own column). A batch starts by bumping an epoch, which workers
-//! wait for by spinning briefly, then yielding, then parking; the
-//! drops are claimed one at a time from an atomic counter, so a slow descent holds up no
-//! thread. `B` adapts to the conflicts: about one or two a batch (see `schedule`).
+//! wait for by spinning briefly, then yielding, then parking; the drops are claimed one at
+//! a time from an atomic counter, so a slow descent holds up no thread. `B` adapts to the
+//! conflicts: about one or two a batch (see `schedule`).
 
-use super::descent::{Region, Settled, Sweep};
+use super::descent::{Queries, Query, Region, Settled, Sweep};
 use super::grid::{ColumnId, HGrid, VisitRanges};
 use super::{
     Bed, Drawn, DropSource, EngineError, Observer, Placing, Records, Rules, Touching,
     coordination_reach, touching,
 };
-use crate::math::{Real, Vec3, floor_i64, min_image};
+use crate::math::{COORDINATION_GAP_REL, Real, Vec3, floor_i64, max2, min_image};
 use crate::packing::Boundary;
 use crate::rng::TieBreakRng;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -77,6 +82,8 @@ struct Speculation {
     touching: Touching,
     tiles: TileRect,
     visited: VisitRanges,
+    /// Its grid queries, for the exact test of a sphere in a visited column.
+    queries: Queries,
 }
 
 /// The bed the descents read, the batch's drops and their descents.
@@ -275,7 +282,33 @@ fn speculate(
     let tiles = tiles.rect(&region, grid.visit_margin());
     let visited = grid.visit_ranges(&region);
     let column = grid.column_of(&c, r);
-    Speculation { r, settled, column, draws: ties.draws(), touching, tiles, visited }
+    let mut queries = sweep.into_queries();
+    // `touching` counts a sphere at a gap below `2 COORDINATION_GAP_REL min(R, r)`, so
+    // within `(R + r) (1 + 2 COORDINATION_GAP_REL)` of `c`.
+    queries.push(Query { lo: at, hi: at, reach: r, rel: 2.0 * COORDINATION_GAP_REL });
+    Speculation { r, settled, column, draws: ties.draws(), touching, tiles, visited, queries }
+}
+
+/// Relative slack of [`reaches`] over the queries' own tests, against the last bits of
+/// their arithmetic (the images and distances are computed another way here).
+const REACH_SLACK: Real = 1e-6;
+
+/// Whether a sphere of radius `big_r` centred at `c` (wrapped) lies where one of `queries`
+/// could have seen it ([`Query`]), on a bed of periods `(px, py)` (infinite between
+/// walls). A query too wide for the minimum image to be the only image near it, or any
+/// NaN, counts as reached.
+fn reaches(queries: &[Query], c: &Vec3, big_r: Real, (px, py): (Real, Real)) -> bool {
+    queries.iter().any(|q| {
+        let lim = (big_r + q.reach) * (1.0 + q.rel) * (1.0 + REACH_SLACK);
+        let (hx, hy) = (0.5 * (q.hi.x - q.lo.x), 0.5 * (q.hi.y - q.lo.y));
+        if !(hx + lim < 0.25 * px && hy + lim < 0.25 * py) {
+            return true;
+        }
+        let dx = max2(min_image(c.x - 0.5 * (q.lo.x + q.hi.x), px).abs() - hx, 0.0);
+        let dy = max2(min_image(c.y - 0.5 * (q.lo.y + q.hi.y), py).abs() - hy, 0.0);
+        let dz = max2(max2(q.lo.z - c.z, c.z - q.hi.z), 0.0);
+        !(dx * dx + dy * dy + dz * dz > lim * lim)
+    })
 }
 
 /// Claims and descends drops of the current batch until none is left; first records the
@@ -413,7 +446,9 @@ fn schedule(
 ) -> Result<u64, EngineError> {
     let mut batch = FIRST_BATCH_PER_THREAD * threads;
     let mut drops: Vec<DropAt> = Vec::new();
-    let mut marks: Vec<ColumnId> = Vec::new();
+    // The spheres committed in this batch: column, centre, radius.
+    let mut marks: Vec<(ColumnId, Vec3, Real)> = Vec::new();
+    let periods = rules.periods();
     let mut stamps = Stamps::new(shared.frozen.read().unwrap_or_else(|e| e.into_inner()).tiles);
     let mut conflicts = 0;
     // Recomputed descents per batch, a running average.
@@ -465,7 +500,10 @@ fn schedule(
                 break;
             }
             let s = slot.get().expect("every drop of the batch descended");
-            if stale || (stamps.may_hit(&s.tiles) && marks.iter().any(|m| s.visited.contains(m))) {
+            let reached = |(m, c, r): &(ColumnId, Vec3, Real)| {
+                s.visited.contains(m) && reaches(&s.queries, c, *r, periods)
+            };
+            if stale || (stamps.may_hit(&s.tiles) && marks.iter().any(reached)) {
                 recomputed += 1;
                 *slot = OnceLock::from(speculate(rules, &shared.placing, grid, tiles, *d));
             }
@@ -473,7 +511,7 @@ fn schedule(
             let c = s.settled.center;
             stale |= grid.raises_r_max(&s.column, s.r);
             bed.place(grid, s.column, s.r, &s.settled, s.draws)?;
-            marks.push(s.column);
+            marks.push((s.column, c, s.r));
             stamps.mark(c.x, c.y);
             committed += 1;
         }
@@ -514,6 +552,38 @@ fn schedule(
 mod tests {
     use super::*;
     use crate::engine::lcg;
+
+    #[test]
+    fn a_sphere_reaches_a_query_within_the_sum_of_radii_of_its_box() {
+        let q = Query {
+            lo: Vec3::new(0.0, 0.0, 0.0),
+            hi: Vec3::new(1.0, 0.0, 0.0),
+            reach: 0.5,
+            rel: 0.0,
+        };
+        let walls = (Real::INFINITY, Real::INFINITY);
+        let at = |x: Real, y: Real, z: Real| Vec3::new(x, y, z);
+        // A sphere of radius 0.5 at distance 1 from the box touches its reach; a little
+        // farther, along any axis, it does not.
+        assert!(reaches(&[q], &at(2.0, 0.0, 0.0), 0.5, walls));
+        assert!(!reaches(&[q], &at(2.001, 0.0, 0.0), 0.5, walls));
+        assert!(!reaches(&[q], &at(0.5, 0.7, 0.8), 0.5, walls));
+        assert!(reaches(&[q], &at(0.5, 0.6, 0.8), 0.5, walls));
+        // `rel` widens the reach: (0.5 + 0.5) (1 + 0.01).
+        assert!(reaches(&[Query { rel: 0.01, ..q }], &at(2.009, 0.0, 0.0), 0.5, walls));
+        // Across the seam of a periodic bed (x = 9.5 is 0.5 from the box) but not between
+        // walls.
+        assert!(reaches(&[q], &at(9.5, 0.0, 0.0), 0.5, (10.0, 10.0)));
+        assert!(!reaches(&[q], &at(9.5, 0.0, 0.0), 0.5, walls));
+        // A fall from infinitely high reaches everything above its landing point.
+        let fall = Query { hi: Vec3::new(0.0, 0.0, Real::INFINITY), ..q };
+        assert!(reaches(&[fall], &at(0.0, 0.5, 1e9), 0.5, walls));
+        assert!(!reaches(&[fall], &at(0.0, 0.5, -1.0), 0.5, walls));
+        // A query wider than a quarter period, a NaN centre: reached, to be safe.
+        assert!(reaches(&[q], &at(2.0, 2.0, 0.0), 0.5, (4.0, 40.0)));
+        assert!(reaches(&[q], &at(Real::NAN, 0.0, 0.0), 0.5, walls));
+        assert!(!reaches(&[], &at(0.0, 0.0, 0.0), 0.5, walls));
+    }
 
     #[test]
     fn the_stamps_never_filter_out_a_column_the_exact_test_would_report() {
