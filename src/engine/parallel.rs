@@ -307,7 +307,8 @@ fn reaches(queries: &[Query], c: &Vec3, big_r: Real, (px, py): (Real, Real)) -> 
         let dx = max2(min_image(c.x - 0.5 * (q.lo.x + q.hi.x), px).abs() - hx, 0.0);
         let dy = max2(min_image(c.y - 0.5 * (q.lo.y + q.hi.y), py).abs() - hy, 0.0);
         let dz = max2(max2(q.lo.z - c.z, c.z - q.hi.z), 0.0);
-        !(dx * dx + dy * dy + dz * dz > lim * lim)
+        let d2 = dx * dx + dy * dy + dz * dz;
+        d2 <= lim * lim || d2.is_nan()
     })
 }
 
