@@ -81,8 +81,43 @@ pub struct Query {
     pub rel: Real,
 }
 
+/// A [`Query`] as a speculative descent keeps it: the box in `f32` (28 bytes instead of 64:
+/// the descents are handed from thread to thread), the reach left out (every query of a
+/// descent reaches by its falling radius). [`QueryBox::bounds`] gives a box that holds the
+/// query's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QueryBox {
+    lo: [f32; 3],
+    hi: [f32; 3],
+    rel: f32,
+}
+
+impl QueryBox {
+    /// `q`'s box and `rel`, each to the nearest `f32` (a plain conversion: this runs at
+    /// every query of a speculative descent).
+    #[inline]
+    pub fn of(q: &Query) -> Self {
+        Self {
+            lo: [q.lo.x as f32, q.lo.y as f32, q.lo.z as f32],
+            hi: [q.hi.x as f32, q.hi.y as f32, q.hi.z as f32],
+            rel: q.rel as f32,
+        }
+    }
+
+    /// A box that holds the query's: each bound moved outwards by an `f32` ulp of itself
+    /// (twice the rounding); and `rel` (rounded by a relative `2^-24` at most).
+    pub fn bounds(&self) -> ([Real; 3], [Real; 3], Real) {
+        const ULP: Real = 1.0 / (1u32 << 23) as Real;
+        let out = |v: f32, sign: Real| {
+            let v = Real::from(v);
+            v + sign * v.abs() * ULP
+        };
+        (self.lo.map(|v| out(v, -1.0)), self.hi.map(|v| out(v, 1.0)), Real::from(self.rel))
+    }
+}
+
 /// The queries of a speculative descent (inline for a descent of a few segments).
-pub type Queries = SmallVec<[Query; 8]>;
+pub type Queries = SmallVec<[QueryBox; 8]>;
 
 /// The recorder of a speculative descent's [`Region`] and [`Query`]s.
 #[derive(Debug)]
@@ -110,7 +145,7 @@ impl Sweep {
     #[inline]
     pub fn add(&self, q: Query) {
         self.region.set(self.region.get().with(&q.lo, &q.hi, q.reach));
-        self.queries.borrow_mut().push(q);
+        self.queries.borrow_mut().push(QueryBox::of(&q));
     }
 }
 

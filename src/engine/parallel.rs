@@ -39,7 +39,7 @@
 //! a time from an atomic counter, so a slow descent holds up no thread. `B` adapts to the
 //! conflicts: about one or two a batch (see `schedule`).
 
-use super::descent::{Queries, Query, Region, Settled, Sweep};
+use super::descent::{Queries, Query, QueryBox, Region, Settled, Sweep};
 use super::grid::{ColumnId, HGrid, VisitRanges};
 use super::{
     Bed, Drawn, DropSource, EngineError, Observer, Placing, Records, Rules, Touching,
@@ -285,7 +285,8 @@ fn speculate(
     let mut queries = sweep.into_queries();
     // `touching` counts a sphere at a gap below `2 COORDINATION_GAP_REL min(R, r)`, so
     // within `(R + r) (1 + 2 COORDINATION_GAP_REL)` of `c`.
-    queries.push(Query { lo: at, hi: at, reach: r, rel: 2.0 * COORDINATION_GAP_REL });
+    let coordination = Query { lo: at, hi: at, reach: r, rel: 2.0 * COORDINATION_GAP_REL };
+    queries.push(QueryBox::of(&coordination));
     Speculation { r, settled, column, draws: ties.draws(), touching, tiles, visited, queries }
 }
 
@@ -294,19 +295,20 @@ fn speculate(
 const REACH_SLACK: Real = 1e-6;
 
 /// Whether a sphere of radius `big_r` centred at `c` (wrapped) lies where one of `queries`
-/// could have seen it ([`Query`]), on a bed of periods `(px, py)` (infinite between
-/// walls). A query too wide for the minimum image to be the only image near it, or any
-/// NaN, counts as reached.
-fn reaches(queries: &[Query], c: &Vec3, big_r: Real, (px, py): (Real, Real)) -> bool {
+/// of a descent of falling radius `r` could have seen it ([`Query`]), on a bed of periods
+/// `(px, py)` (infinite between walls). A query too wide for the minimum image to be the
+/// only image near it, or any NaN, counts as reached.
+fn reaches(queries: &[QueryBox], r: Real, c: &Vec3, big_r: Real, (px, py): (Real, Real)) -> bool {
     queries.iter().any(|q| {
-        let lim = (big_r + q.reach) * (1.0 + q.rel) * (1.0 + REACH_SLACK);
-        let (hx, hy) = (0.5 * (q.hi.x - q.lo.x), 0.5 * (q.hi.y - q.lo.y));
+        let (lo, hi, rel) = q.bounds();
+        let lim = (big_r + r) * (1.0 + rel) * (1.0 + REACH_SLACK);
+        let (hx, hy) = (0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1]));
         if !(hx + lim < 0.25 * px && hy + lim < 0.25 * py) {
             return true;
         }
-        let dx = max2(min_image(c.x - 0.5 * (q.lo.x + q.hi.x), px).abs() - hx, 0.0);
-        let dy = max2(min_image(c.y - 0.5 * (q.lo.y + q.hi.y), py).abs() - hy, 0.0);
-        let dz = max2(max2(q.lo.z - c.z, c.z - q.hi.z), 0.0);
+        let dx = max2(min_image(c.x - 0.5 * (lo[0] + hi[0]), px).abs() - hx, 0.0);
+        let dy = max2(min_image(c.y - 0.5 * (lo[1] + hi[1]), py).abs() - hy, 0.0);
+        let dz = max2(max2(lo[2] - c.z, c.z - hi[2]), 0.0);
         let d2 = dx * dx + dy * dy + dz * dz;
         d2 <= lim * lim || d2.is_nan()
     })
@@ -324,8 +326,8 @@ fn descend_batch(shared: &Shared, rules: &Rules, records: bool) {
         let i = shared.next.fetch_add(1, Ordering::Relaxed);
         let Some(&d) = frozen.drops.get(i) else { break };
         // Each index is claimed once, so its slot is empty.
-        let s = speculate(rules, &shared.placing, &frozen.grid, &frozen.tiles, d);
-        let _ = frozen.slots[i].set(s);
+        frozen.slots[i]
+            .get_or_init(|| speculate(rules, &shared.placing, &frozen.grid, &frozen.tiles, d));
         n += 1;
     }
     drop(frozen);
@@ -502,7 +504,7 @@ fn schedule(
             }
             let s = slot.get().expect("every drop of the batch descended");
             let reached = |(m, c, r): &(ColumnId, Vec3, Real)| {
-                s.visited.contains(m) && reaches(&s.queries, c, *r, periods)
+                s.visited.contains(m) && reaches(&s.queries, s.r, c, *r, periods)
             };
             if stale || (stamps.may_hit(&s.tiles) && marks.iter().any(reached)) {
                 recomputed += 1;
@@ -564,26 +566,59 @@ mod tests {
         };
         let walls = (Real::INFINITY, Real::INFINITY);
         let at = |x: Real, y: Real, z: Real| Vec3::new(x, y, z);
+        let reached =
+            |q: &Query, c: Vec3, p: (Real, Real)| reaches(&[QueryBox::of(q)], q.reach, &c, 0.5, p);
         // A sphere of radius 0.5 at distance 1 from the box touches its reach; a little
         // farther, along any axis, it does not.
-        assert!(reaches(&[q], &at(2.0, 0.0, 0.0), 0.5, walls));
-        assert!(!reaches(&[q], &at(2.001, 0.0, 0.0), 0.5, walls));
-        assert!(!reaches(&[q], &at(0.5, 0.7, 0.8), 0.5, walls));
-        assert!(reaches(&[q], &at(0.5, 0.6, 0.8), 0.5, walls));
+        assert!(reached(&q, at(2.0, 0.0, 0.0), walls));
+        assert!(!reached(&q, at(2.001, 0.0, 0.0), walls));
+        assert!(!reached(&q, at(0.5, 0.7, 0.8), walls));
+        assert!(reached(&q, at(0.5, 0.6, 0.8), walls));
         // `rel` widens the reach: (0.5 + 0.5) (1 + 0.01).
-        assert!(reaches(&[Query { rel: 0.01, ..q }], &at(2.009, 0.0, 0.0), 0.5, walls));
+        assert!(reached(&Query { rel: 0.01, ..q }, at(2.009, 0.0, 0.0), walls));
+        assert!(!reached(&Query { rel: 0.01, ..q }, at(2.011, 0.0, 0.0), walls));
         // Across the seam of a periodic bed (x = 9.5 is 0.5 from the box) but not between
         // walls.
-        assert!(reaches(&[q], &at(9.5, 0.0, 0.0), 0.5, (10.0, 10.0)));
-        assert!(!reaches(&[q], &at(9.5, 0.0, 0.0), 0.5, walls));
+        assert!(reached(&q, at(9.5, 0.0, 0.0), (10.0, 10.0)));
+        assert!(!reached(&q, at(9.5, 0.0, 0.0), walls));
         // A fall from infinitely high reaches everything above its landing point.
         let fall = Query { hi: Vec3::new(0.0, 0.0, Real::INFINITY), ..q };
-        assert!(reaches(&[fall], &at(0.0, 0.5, 1e9), 0.5, walls));
-        assert!(!reaches(&[fall], &at(0.0, 0.5, -1.0), 0.5, walls));
+        assert!(reached(&fall, at(0.0, 0.5, 1e9), walls));
+        assert!(!reached(&fall, at(0.0, 0.5, -1.0), walls));
         // A query wider than a quarter period, a NaN centre: reached, to be safe.
-        assert!(reaches(&[q], &at(2.0, 2.0, 0.0), 0.5, (4.0, 40.0)));
-        assert!(reaches(&[q], &at(Real::NAN, 0.0, 0.0), 0.5, walls));
-        assert!(!reaches(&[], &at(0.0, 0.0, 0.0), 0.5, walls));
+        assert!(reached(&q, at(2.0, 2.0, 0.0), (4.0, 40.0)));
+        assert!(reached(&q, at(Real::NAN, 0.0, 0.0), walls));
+        assert!(!reaches(&[], 0.5, &at(0.0, 0.0, 0.0), 0.5, walls));
+    }
+
+    #[test]
+    fn a_query_box_holds_its_query() {
+        let mut st = 3u64;
+        let mut q = |scale: Real| {
+            let lo = Vec3::new(lcg(&mut st), lcg(&mut st), lcg(&mut st)) * scale;
+            let hi = lo + Vec3::new(lcg(&mut st), lcg(&mut st), lcg(&mut st)) * 30.0;
+            Query { lo: lo - Vec3::repeat(scale / 2.0), hi, reach: 1.0, rel: 1e-6 * lcg(&mut st) }
+        };
+        for scale in [1.0, 5000.0, 1e7] {
+            for _ in 0..1000 {
+                let q = q(scale);
+                let (lo, hi, rel) = QueryBox::of(&q).bounds();
+                for k in 0..3 {
+                    assert!(lo[k] <= q.lo[k] && hi[k] >= q.hi[k], "{q:?}");
+                    // Within a few f32 ulps.
+                    assert!(q.lo[k] - lo[k] <= 4e-7 * q.lo[k].abs().max(1e-30));
+                    assert!(hi[k] - q.hi[k] <= 4e-7 * q.hi[k].abs().max(1e-30));
+                }
+                assert!((rel - q.rel).abs() <= 1e-7 * q.rel);
+            }
+        }
+        let fall = Query {
+            lo: Vec3::zeros(),
+            hi: Vec3::new(0.0, 0.0, Real::INFINITY),
+            reach: 1.0,
+            rel: 0.0,
+        };
+        assert_eq!(QueryBox::of(&fall).bounds().1, [0.0, 0.0, Real::INFINITY]);
     }
 
     #[test]
