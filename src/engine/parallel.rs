@@ -194,38 +194,59 @@ impl Tiles {
     }
 }
 
-/// The batch each tile last had a sphere committed in.
+/// A sphere committed in the current batch, as the conflict test reads it: its column,
+/// centre (wrapped) and radius.
+#[derive(Clone, Copy, Debug)]
+struct Mark {
+    column: ColumnId,
+    center: Vec3,
+    r: Real,
+    /// The previous mark of its tile in this batch ([`NO_MARK`]: none).
+    next: u32,
+}
+
+const NO_MARK: u32 = u32::MAX;
+
+/// The spheres committed in the current batch, listed by tile.
 struct Stamps {
     tiles: Tiles,
-    /// Per tile, `iy * nx + ix` (0: never).
-    stamp: Vec<u32>,
+    /// Per tile (`iy * nx + ix`): the batch that last had a sphere committed in it (0:
+    /// never), and its latest mark in that batch.
+    stamp: Vec<(u32, u32)>,
     batch: u32,
+    marks: Vec<Mark>,
 }
 
 impl Stamps {
     fn new(tiles: Tiles) -> Self {
-        Self { tiles, stamp: vec![0; tiles.n[0] * tiles.n[1]], batch: 0 }
+        let stamp = vec![(0, NO_MARK); tiles.n[0] * tiles.n[1]];
+        Self { tiles, stamp, batch: 0, marks: Vec::new() }
     }
 
     fn next_batch(&mut self) {
+        self.marks.clear();
         self.batch = self.batch.wrapping_add(1);
         if self.batch == 0 {
-            self.stamp.fill(0);
+            self.stamp.fill((0, NO_MARK));
             self.batch = 1;
         }
     }
 
-    /// Records a sphere committed at `(x, y)` (wrapped) in this batch.
-    fn mark(&mut self, x: Real, y: Real) {
+    /// Records a sphere committed in this batch in `column`, centred at `center` (wrapped),
+    /// of radius `r`.
+    fn mark(&mut self, column: ColumnId, center: Vec3, r: Real) {
         let t = &self.tiles;
-        let i = t.tile(y, 1) * t.n[0] + t.tile(x, 0);
-        self.stamp[i] = self.batch;
+        let i = t.tile(center.y, 1) * t.n[0] + t.tile(center.x, 0);
+        let (batch, head) = self.stamp[i];
+        let next = if batch == self.batch { head } else { NO_MARK };
+        self.stamp[i] = (self.batch, self.marks.len() as u32);
+        self.marks.push(Mark { column, center, r, next });
     }
 
-    /// Whether a sphere committed in this batch lies in a tile of `rect`: then the exact
-    /// test decides.
-    fn may_hit(&self, rect: &TileRect) -> bool {
-        let Some([(xa, xb), (ya, yb)]) = rect.0 else { return true };
+    /// Whether `hit` holds for a sphere committed in this batch in a tile of `rect` (for
+    /// any of them, when `rect` is every tile); only those are read.
+    fn any_near(&self, rect: &TileRect, mut hit: impl FnMut(&Mark) -> bool) -> bool {
+        let Some([(xa, xb), (ya, yb)]) = rect.0 else { return self.marks.iter().any(hit) };
         // Wrapped once at the start of each range, then stepped (no division per tile).
         let [nx, ny] = self.tiles.n;
         let x0 = xa.rem_euclid(nx as i64) as usize;
@@ -234,8 +255,15 @@ impl Stamps {
             let row = &self.stamp[ty * nx..(ty + 1) * nx];
             let mut tx = x0;
             for _ in xa..=xb {
-                if row[tx] == self.batch {
-                    return true;
+                let (batch, mut k) = row[tx];
+                if batch == self.batch {
+                    while k != NO_MARK {
+                        let m = &self.marks[k as usize];
+                        if hit(m) {
+                            return true;
+                        }
+                        k = m.next;
+                    }
                 }
                 tx += 1;
                 if tx == nx {
@@ -449,8 +477,6 @@ fn schedule(
 ) -> Result<u64, EngineError> {
     let mut batch = FIRST_BATCH_PER_THREAD * threads;
     let mut drops: Vec<DropAt> = Vec::new();
-    // The spheres committed in this batch: column, centre, radius.
-    let mut marks: Vec<(ColumnId, Vec3, Real)> = Vec::new();
     let periods = rules.periods();
     let mut stamps = Stamps::new(shared.frozen.read().unwrap_or_else(|e| e.into_inner()).tiles);
     let mut conflicts = 0;
@@ -492,7 +518,6 @@ fn schedule(
         if let Some(e) = rec.error.take() {
             return Err(e);
         }
-        marks.clear();
         stamps.next_batch();
         // An `R_k` raised (or a level filled) during the batch: every later descent is stale.
         let mut stale = false;
@@ -503,10 +528,10 @@ fn schedule(
                 break;
             }
             let s = slot.get().expect("every drop of the batch descended");
-            let reached = |(m, c, r): &(ColumnId, Vec3, Real)| {
-                s.visited.contains(m) && reaches(&s.queries, s.r, c, *r, periods)
+            let reached = |m: &Mark| {
+                s.visited.contains(&m.column) && reaches(&s.queries, s.r, &m.center, m.r, periods)
             };
-            if stale || (stamps.may_hit(&s.tiles) && marks.iter().any(reached)) {
+            if stale || stamps.any_near(&s.tiles, reached) {
                 recomputed += 1;
                 *slot = OnceLock::from(speculate(rules, &shared.placing, grid, tiles, *d));
             }
@@ -514,8 +539,7 @@ fn schedule(
             let c = s.settled.center;
             stale |= grid.raises_r_max(&s.column, s.r);
             bed.place(grid, s.column, s.r, &s.settled, s.draws)?;
-            marks.push((s.column, c, s.r));
-            stamps.mark(c.x, c.y);
+            stamps.mark(s.column, c, s.r);
             committed += 1;
         }
         // This batch is recorded by the first worker of the next (or below, at the end).
@@ -624,8 +648,9 @@ mod tests {
     #[test]
     fn the_stamps_never_filter_out_a_column_the_exact_test_would_report() {
         // Diameters 1 to 8 on periodic and walled beds; spheres committed in a batch and
-        // regions anywhere (across the seams too): whenever `may_visit` reports a committed
-        // sphere's column, the stamps report a hit; and most regions are filtered out.
+        // regions anywhere (across the seams too): the spheres of the tiles near a region
+        // include every committed sphere whose column `may_visit` reports for it; and most
+        // regions have none near.
         for periodic in [true, false] {
             let (lx, ly) = (400.0, 300.0);
             let mut g = HGrid::new(lx, ly, 1.0, 8.0, periodic, 1000);
@@ -644,22 +669,21 @@ mod tests {
             for _ in 0..40 {
                 stamps.next_batch();
                 let margin = g.visit_margin();
-                let marks: Vec<ColumnId> = (0..8)
-                    .map(|_| {
-                        let (c, r) = sphere(&mut st);
-                        stamps.mark(c.x, c.y);
-                        g.column_of(&c, r)
-                    })
-                    .collect();
+                for _ in 0..8 {
+                    let (c, r) = sphere(&mut st);
+                    stamps.mark(g.column_of(&c, r), c, r);
+                }
                 for _ in 0..50 {
                     let lo = Vec3::new(lcg(&mut st) * (lx + 20.0) - 10.0, lcg(&mut st) * ly, 0.0);
                     let hi = lo + Vec3::new(6.0 * lcg(&mut st), 6.0 * lcg(&mut st), 0.0);
                     let region = Region::EMPTY.with(&lo, &hi, 0.5 + 3.0 * lcg(&mut st));
-                    let exact = marks.iter().any(|m| g.may_visit(&region, m));
-                    let filter = stamps.may_hit(&tiles.rect(&region, margin));
-                    assert!(filter || !exact, "{region:?} filtered out");
+                    let visits = |m: &Mark| g.may_visit(&region, &m.column);
+                    let exact = stamps.marks.iter().any(visits);
+                    let rect = tiles.rect(&region, margin);
+                    assert_eq!(stamps.any_near(&rect, visits), exact, "{region:?}");
+                    let near = stamps.any_near(&rect, |_| true);
                     hits += exact as usize;
-                    filtered += !filter as usize;
+                    filtered += !near as usize;
                 }
             }
             assert!(hits > 20 && filtered > 1000, "{hits} {filtered}");
