@@ -68,9 +68,9 @@ struct DropAt {
     drawn: Drawn,
 }
 
-/// A descent computed against the frozen bed, with what it read: its region, and the
-/// region as the conflict test reads it (the stamps' tiles and the grid's columns it may
-/// have visited), worked out by the thread that descended.
+/// A descent computed against the frozen bed, with what it read as the conflict test reads
+/// it (the tiles and the grid's columns its region may cover, its queries), worked out by
+/// the thread that descended.
 #[derive(Clone, Debug)]
 struct Speculation {
     /// The falling radius.
@@ -139,10 +139,9 @@ impl Recording {
 }
 
 /// The coarse tiles of the bed: about two largest diameters wide (at most about one per
-/// sphere of the job, so a small job on a huge bed does not pay for its area). The stamps
-/// mark the tiles a sphere committed in the current batch lies in: a filter before the
-/// exact test, so that checking a descent costs a few tile reads instead of one
-/// column-range test per sphere committed before it in the batch.
+/// sphere of the job, so a small job on a huge bed does not pay for its area). The
+/// [`Stamps`] list the spheres committed in the current batch by tile, so that checking a
+/// descent reads a few tiles and the spheres in them, not every sphere of the batch.
 #[derive(Clone, Copy, Debug)]
 struct Tiles {
     n: [usize; 2],
