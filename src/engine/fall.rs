@@ -47,7 +47,10 @@ impl World<'_> {
         // Candidates the line passes within touching distance of: (entry, rho^2, reach).
         let mut near: Few<(Entry, Real, Real)> = Few::new();
         let mut best = Real::NEG_INFINITY;
-        self.grid.for_each_below_line(f.x, f.y, f.z, r, |e, plain| {
+        // The closure keeps spheres up to `(e.r + r) (1 + CONTACT_PREFILTER_REL)` from the
+        // line; the query visits every one of them (its bands grown by as much again).
+        let slack = 2.0 * CONTACT_PREFILTER_REL;
+        self.grid.for_each_below_line(f.x, f.y, f.z, (r, slack), |e, plain| {
             let reach = e.r + r;
             let (dx, dy) = if plain {
                 (e.x - f.x, e.y - f.y)
@@ -80,8 +83,9 @@ impl World<'_> {
         let z = best.max(r);
         let at = Vec3::new(f.x, f.y, z);
         // The line from `f` down to the landing point: the closure above drops a sphere
-        // farther than `(e.r + r) (1 + CONTACT_PREFILTER_REL)` from it, and one whose
-        // surface the line meets below the landing point cannot change it.
+        // farther than `(e.r + r) (1 + CONTACT_PREFILTER_REL)` from it, one whose surface the
+        // line meets below the landing point cannot change it, and the query's bands do not
+        // depend on the spheres farther away (`for_each_below_line`).
         self.record_query(|| Query { lo: at, hi: *f, reach: r, rel: CONTACT_PREFILTER_REL });
         let mut hits = Four::new();
         for (e, rho2, reach) in &near {

@@ -381,17 +381,21 @@ impl HGrid {
         }
     }
 
-    /// Free-fall query: visits the spheres whose centres lie within `reach + R_k` of the
-    /// vertical line through `(x, y)`, from the top down, on every level. `f` returns the
-    /// height of the best hit found so far (or `-inf`); a level stops once no lower sphere
-    /// can beat it (its centre plus `reach + R_k` below the best). Only spheres that can
-    /// be hit below `z_from` are visited.
+    /// Free-fall query: visits the spheres whose centres lie within `g = (reach + R_k)
+    /// (1 + rel)` of the vertical line through `(x, y)`, from the top down, on every level.
+    /// `f` returns the height of the best hit found so far (or `-inf`); a level stops once
+    /// no lower sphere can beat it or lie within `g` of it (its centre more than `g` below
+    /// the best). Only spheres that can be hit below `z_from` are visited. With `rel` the
+    /// closure's own relative slack, every sphere within `(reach + e.r) (1 + rel)` of the
+    /// line down to the landing point is visited, wherever the bands of the descent fall:
+    /// what the query finds does not depend on the spheres farther away (`parallel` relies
+    /// on it).
     pub fn for_each_below_line(
         &self,
         x: Real,
         y: Real,
         z_from: Real,
-        reach: Real,
+        (reach, rel): (Real, Real),
         mut f: impl FnMut(&Entry, bool) -> Real,
     ) {
         let mut best = Real::NEG_INFINITY;
@@ -399,7 +403,7 @@ impl HGrid {
             if l.count == 0 {
                 continue;
             }
-            let g = reach + l.r_max;
+            let g = (reach + l.r_max) * (1.0 + rel);
             let xs = axis_cells(x - g, x + g, l.inv_cx, l.nx, self.periodic);
             let ys = axis_cells(y - g, y + g, l.inv_cy, l.ny, self.periodic);
             let z_lim = z_from + g;
@@ -511,6 +515,7 @@ pub fn footprint_bytes(lx: Real, ly: Real, d_min: Real, d_max: Real, spheres: u6
 mod tests {
     use super::*;
     use crate::engine::lcg;
+    use crate::math::min_image;
 
     #[test]
     fn sparse_and_dense_levels_visit_the_same_spheres() {
@@ -541,11 +546,11 @@ mod tests {
             b.sort();
             assert_eq!(a, b);
             let (mut a, mut b) = (vec![], vec![]);
-            dense.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |e, _| {
+            dense.for_each_below_line(lo.x, lo.y, 30.0, (1.0, 0.0), |e, _| {
                 a.push(e.id);
                 Real::NEG_INFINITY
             });
-            sparse.for_each_below_line(lo.x, lo.y, 30.0, 1.0, |e, _| {
+            sparse.for_each_below_line(lo.x, lo.y, 30.0, (1.0, 0.0), |e, _| {
                 b.push(e.id);
                 Real::NEG_INFINITY
             });
@@ -586,7 +591,7 @@ mod tests {
                     assert!(g.may_visit(&region, &col), "{e:?} outside {region:?}");
                 });
                 let line = Region::EMPTY.with(&lo, &lo, reach);
-                g.for_each_below_line(lo.x, lo.y, Real::INFINITY, reach, |e, _| {
+                g.for_each_below_line(lo.x, lo.y, Real::INFINITY, (reach, 0.0), |e, _| {
                     let col = g.column_of(&Vec3::new(e.x, e.y, e.z), e.r);
                     assert!(g.may_visit(&line, &col), "{e:?} outside {line:?}");
                     Real::NEG_INFINITY
@@ -602,6 +607,51 @@ mod tests {
             }
             assert!(visited > 300, "{visited}");
             assert_eq!(spared, 300);
+        }
+    }
+
+    #[test]
+    fn a_fall_query_visits_every_sphere_near_its_line_whatever_its_bands() {
+        // Spheres of diameter 2 (each as large as its level's largest, so no column has
+        // room to spare), a slack of a tenth (far above the engine's, so that the edges of
+        // the columns and the bands matter): every sphere within `(reach + e.r) (1 + rel)`
+        // of the line from the start down to the best hit is visited.
+        let (lx, ly, rel) = (30.0, 30.0, 0.1);
+        let mut g = HGrid::new(lx, ly, 2.0, 2.0, true, 600);
+        let mut st = 17u64;
+        let mut all = Vec::new();
+        for id in 0..600 {
+            let c = Vec3::new(lcg(&mut st) * lx, lcg(&mut st) * ly, lcg(&mut st) * 40.0);
+            g.insert(id, c, 1.0).unwrap();
+            all.push((c, 1.0));
+        }
+        for _ in 0..200 {
+            let (x, y) = (lcg(&mut st) * lx, lcg(&mut st) * ly);
+            let (reach, z_from) = (0.5 + lcg(&mut st), 20.0 + 30.0 * lcg(&mut st));
+            let mut seen = std::collections::HashSet::new();
+            let mut best = Real::NEG_INFINITY;
+            g.for_each_below_line(x, y, z_from, (reach, rel), |e, _| {
+                seen.insert(e.id);
+                let (dx, dy) = (min_image(e.x - x, lx), min_image(e.y - y, ly));
+                let rho2 = dx * dx + dy * dy;
+                let d = e.r + reach;
+                if rho2 <= d * d {
+                    let z = e.z + (d * d - rho2).sqrt();
+                    if z <= z_from {
+                        best = best.max(z);
+                    }
+                }
+                best
+            });
+            let low = best.max(0.0);
+            for (id, (c, r)) in all.iter().enumerate() {
+                let (dx, dy) = (min_image(c.x - x, lx), min_image(c.y - y, ly));
+                let dz = (low - c.z).max(c.z - z_from).max(0.0);
+                let lim = (reach + r) * (1.0 + rel);
+                if dx * dx + dy * dy + dz * dz <= lim * lim {
+                    assert!(seen.contains(&(id as u32)), "sphere {id} near the line not visited");
+                }
+            }
         }
     }
 
@@ -646,7 +696,7 @@ mod tests {
         seen.sort();
         assert_eq!(seen, vec![0, 1]);
         let mut hits = vec![];
-        g.for_each_below_line(20.0, 20.0, Real::INFINITY, 0.5, |e, _| {
+        g.for_each_below_line(20.0, 20.0, Real::INFINITY, (0.5, 0.0), |e, _| {
             hits.push(e.id);
             30.0
         });

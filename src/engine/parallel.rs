@@ -18,8 +18,10 @@
 //! each column the entries within its heights; its closure drops at once, without any
 //! effect, a sphere farther from the box than the two radii (the arcs, `arc_events`), than
 //! the two radii and the contact prefilter (the falls, `fall`: their box is the line from
-//! the start down to the landing point; a sphere met below it cannot raise the landing), or
-//! than the two radii and the coordination gap (`touching`). A newer sphere can change a
+//! the start down to the landing point; a sphere met below it cannot raise the landing, and
+//! the query visits every sphere its closure could keep wherever its bands fall, so that a
+//! farther sphere cannot change what it finds: `HGrid::for_each_below_line`), or than the
+//! two radii and the coordination gap (`touching`). A newer sphere can change a
 //! descent only if it is put into a column a query visits and within its reach, or raises
 //! an `R_k` (or fills an empty level). The column is tested laterally, on the newer
 //! sphere's level, against the column ranges of the union of the descent's query boxes
