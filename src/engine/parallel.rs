@@ -477,7 +477,6 @@ fn schedule(
     observer: &mut dyn Observer,
 ) -> Result<u64, EngineError> {
     let mut batch = FIRST_BATCH_PER_THREAD * threads;
-    let mut drops: Vec<DropAt> = Vec::new();
     let periods = rules.periods();
     let mut stamps = Stamps::new(shared.frozen.read().unwrap_or_else(|e| e.into_inner()).tiles);
     let mut conflicts = 0;
@@ -485,15 +484,14 @@ fn schedule(
     let mut per_batch = 1.0;
     while bed.placed < bed.limit {
         let n = batch.min((bed.limit - bed.placed) as usize);
-        drops.clear();
-        for index in bed.placed..bed.placed + n as u64 {
-            drops.push(DropAt { index, drawn: source.draw(index) });
-        }
         {
             // Under the lock, so that a worker late for the last batch sees the new drops
             // with their counters or neither.
             let mut frozen = shared.frozen.write().unwrap_or_else(|e| e.into_inner());
-            frozen.drops.clone_from(&drops);
+            frozen.drops.clear();
+            for index in bed.placed..bed.placed + n as u64 {
+                frozen.drops.push(DropAt { index, drawn: source.draw(index) });
+            }
             frozen.slots.clear();
             frozen.slots.resize_with(n, OnceLock::new);
             shared.next.store(0, Ordering::Relaxed);
@@ -512,7 +510,7 @@ fn schedule(
             panic!("a deposition thread panicked");
         }
         let mut frozen = shared.frozen.write().unwrap_or_else(|e| e.into_inner());
-        let Frozen { grid, slots, last, tiles, .. } = &mut *frozen;
+        let Frozen { grid, drops, slots, last, tiles } = &mut *frozen;
         // The last batch's records, if no worker got to them.
         let mut rec = shared.records.lock().unwrap_or_else(|e| e.into_inner());
         rec.catch_up(last);
@@ -543,17 +541,16 @@ fn schedule(
             stamps.mark(s.column, c, s.r);
             committed += 1;
         }
+        conflicts += recomputed;
         // This batch is recorded by the first worker of the next (or below, at the end).
         std::mem::swap(slots, last);
         rec.todo = committed;
         if committed < n {
             // The layer height is reached.
-            conflicts += recomputed;
             break;
         }
         drop(rec);
         drop(frozen);
-        conflicts += recomputed;
         // A conflict costs a descent on one thread, a batch a synchronisation of all
         // (about a descent or two): the batch is best when it has about as many conflicts,
         // which grow as its square (pairs of drops). Kept between 1/2 and 3 a batch, on
