@@ -11,7 +11,10 @@
 //! `--threads 1,2` runs every case on each thread count; the repetitions are interleaved
 //! (every case and count once, then again), so that a machine whose speed drifts by the
 //! hour still gives a fair ratio, and the table ends with each count's speed-up over one
-//! thread and the share of descents the parallel scheduler computed again.
+//! thread and the share of descents the parallel scheduler computed again. With
+//! `--repeat N` the speed-up is given twice: between the fastest runs, and as the median
+//! (and range) of the N rounds' own ratios, each round's runs being minutes apart at most:
+//! on a machine whose speed moves between rounds, the median is the steadier figure.
 
 use crate::engine::{NoObserver, deposit_on};
 use crate::psd::SizeDistribution;
@@ -153,6 +156,19 @@ fn run_case(name: &str, threads: usize) -> ExitCode {
     ExitCode::SUCCESS
 }
 
+/// The median of `x` (the mean of the middle two for an even count) and its smallest and
+/// largest values; `None` when `x` is empty or holds a NaN.
+fn median_and_range(x: &[f64]) -> Option<(f64, f64, f64)> {
+    if x.is_empty() || x.iter().any(|v| v.is_nan()) {
+        return None;
+    }
+    let mut v = x.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let median = if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) };
+    Some((median, v[0], v[n - 1]))
+}
+
 /// Runs the benchmark; prints a Markdown table on stdout.
 pub fn bench(a: BenchArgs) -> ExitCode {
     if a.figures {
@@ -176,8 +192,10 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    // The fastest run of each (case, threads), the repetitions interleaved.
+    // The fastest run of each (case, threads), the repetitions interleaved; and every
+    // round's seconds.
     let mut best: Vec<Option<serde_json::Value>> = vec![None; a.cases.len() * counts.len()];
+    let mut rounds: Vec<Vec<f64>> = vec![Vec::new(); a.cases.len() * counts.len()];
     for _ in 0..a.repeat.max(1) {
         for (ci, case) in a.cases.iter().enumerate() {
             for (ti, t) in counts.iter().enumerate() {
@@ -200,6 +218,9 @@ pub fn bench(a: BenchArgs) -> ExitCode {
                         return ExitCode::FAILURE;
                     }
                 };
+                if let Some(s) = v["seconds"].as_f64() {
+                    rounds[ci * counts.len() + ti].push(s);
+                }
                 let slot = &mut best[ci * counts.len() + ti];
                 if slot.as_ref().is_none_or(|b| v["seconds"].as_f64() < b["seconds"].as_f64()) {
                     *slot = Some(v);
@@ -236,6 +257,18 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             for (ti, t) in counts.iter().enumerate() {
                 if let (Some(s1), Some(st), true) = (secs(ci, one), secs(ci, ti), *t != 1) {
                     println!("\n{case}: {t} threads {:.2}x one thread", s1 / st);
+                    let (r1, rt) =
+                        (&rounds[ci * counts.len() + one], &rounds[ci * counts.len() + ti]);
+                    let ratios: Vec<f64> = r1.iter().zip(rt).map(|(a, b)| a / b).collect();
+                    if let Some((median, lo, hi)) = median_and_range(&ratios)
+                        && ratios.len() > 1
+                    {
+                        println!(
+                            "{case}: {t} threads, the {} rounds' own ratios: median {median:.2}x \
+                             ({lo:.2}-{hi:.2}x)",
+                            ratios.len()
+                        );
+                    }
                 }
             }
         }
@@ -245,4 +278,17 @@ pub fn bench(a: BenchArgs) -> ExitCode {
         println!("\ntime(10^6) / time(10^5) = {:.2}", a6 / a5);
     }
     ExitCode::SUCCESS
+}
+
+#[cfg(test)]
+mod tests {
+    use super::median_and_range;
+
+    #[test]
+    fn the_median_of_the_rounds_is_the_middle_one_or_the_mean_of_the_middle_two() {
+        assert_eq!(median_and_range(&[1.7, 1.2, 1.6]), Some((1.6, 1.2, 1.7)));
+        assert_eq!(median_and_range(&[2.0, 1.0, 1.5, 1.6]), Some((1.55, 1.0, 2.0)));
+        assert_eq!(median_and_range(&[]), None);
+        assert_eq!(median_and_range(&[1.0, f64::NAN]), None);
+    }
 }
