@@ -1,9 +1,9 @@
 //! One job from specification to results: deposit, analyse, summarise. The CLI and the
 //! service both run jobs through [`run_job`], so their outputs are the same bytes.
 
-use crate::analysis::{Analysis, try_analyse};
+use crate::analysis::{Analysis, LayerRow, measure_layers, summarise_layers, try_analyse};
 use crate::budget::Footprint;
-use crate::engine::{EngineError, Observer, RunStats, deposit_on};
+use crate::engine::{EngineError, Observer, RunStats, deposit_on, spread_on};
 use crate::export::Summary;
 use crate::machine::OutOfMemory;
 use crate::packing::Packing;
@@ -19,6 +19,9 @@ pub struct JobOutput {
     pub analysis: Analysis,
     pub summary: Summary,
     pub stats: RunStats,
+    /// A spread job's layers, one row each (`layers.csv`, `layers.json`); `None` for a
+    /// poured bed.
+    pub layers: Option<Vec<LayerRow>>,
 }
 
 /// Reads a job from its JSON and admits it: valid (`JobSpec::from_json`), and within the
@@ -72,11 +75,43 @@ pub fn run_job_on(
     threads: usize,
     observer: &mut dyn Observer,
 ) -> Result<JobOutput, JobError> {
+    if let Some(sp) = spec.spread {
+        return run_spread(spec, &sp, seed, threads, observer);
+    }
     let start = Instant::now();
     let (packing, stats) = deposit_on(spec, seed, drops, threads, observer)?;
     let elapsed = start.elapsed().as_secs_f64();
     let analysed = Instant::now();
     let analysis = try_analyse(&packing, &spec.analysis)?;
     let summary = Summary::new(&analysis, seed, elapsed, analysed.elapsed().as_secs_f64());
-    Ok(JobOutput { job: spec.to_request(seed), packing, analysis, summary, stats })
+    Ok(JobOutput { job: spec.to_request(seed), packing, analysis, summary, stats, layers: None })
+}
+
+/// A spread job (docs/model.md 7): the layers, each measured, and section 5's analysis of
+/// the final bed from its substrate.
+fn run_spread(
+    spec: &JobSpec,
+    sp: &crate::spec::Spread,
+    seed: u64,
+    threads: usize,
+    observer: &mut dyn Observer,
+) -> Result<JobOutput, JobError> {
+    let start = Instant::now();
+    let run = spread_on(spec, seed, threads, observer)?;
+    let elapsed = start.elapsed().as_secs_f64();
+    let analysed = Instant::now();
+    let bed = (spec.lx_um, spec.ly_um, spec.boundary);
+    let rows = measure_layers(&run.layers, sp, bed, spec.psd.d_max())?;
+    let analysis = try_analyse(&run.packing, &spec.analysis)?;
+    let mut summary = Summary::new(&analysis, seed, elapsed, analysed.elapsed().as_secs_f64());
+    summary.substrate_um = Some(run.substrate_um);
+    summary.spread = Some(summarise_layers(&rows, sp, run.capped));
+    Ok(JobOutput {
+        job: spec.to_request(seed),
+        packing: run.packing,
+        analysis,
+        summary,
+        stats: run.stats,
+        layers: Some(rows),
+    })
 }

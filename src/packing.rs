@@ -108,9 +108,21 @@ pub struct Packing {
     pub boundary: Boundary,
     /// Spheres in drop order; `id` is the index.
     pub spheres: Vec<Sphere>,
+    /// A spread bed's layer (from 1) of each sphere, in the same order (docs/model.md 7);
+    /// empty for a poured bed.
+    pub layers: Vec<u32>,
+    /// The height of the bed's substrate in the machine's frame, micrometres: 0 for a
+    /// poured bed (the floor), the last layer's substrate for a melted spread bed. Every `z`
+    /// is measured from it.
+    pub substrate_um: Real,
 }
 
 impl Packing {
+    /// A poured bed of `spheres` over `lx x ly` (no layers, on the floor).
+    pub fn new(lx: Real, ly: Real, boundary: Boundary, spheres: Vec<Sphere>) -> Self {
+        Packing { lx, ly, boundary, spheres, layers: Vec::new(), substrate_um: 0.0 }
+    }
+
     /// Largest diameter in the bed (0 for an empty bed).
     pub fn d_max(&self) -> Real {
         self.spheres.iter().map(|s| 2.0 * s.radius).fold(0.0, Real::max)

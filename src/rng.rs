@@ -43,6 +43,10 @@ impl DropRng {
 /// seed itself (whose PCG-64 stream is the drop generator's). The ASCII bytes of `"tiebreak"`.
 const TIE_BREAK_SALT: u64 = 0x7469_6562_7265_616b;
 
+/// XORed into a drop's key for the draws of its releases (docs/model.md 7.2): the ASCII
+/// bytes of `"released"`.
+const RELEASE_SALT: u64 = 0x7265_6c65_6173_6564;
+
 /// The SplitMix64 finaliser (Steele, Lea and Flood 2014): a bijection of `u64` whose output
 /// bits each depend on every input bit.
 #[inline]
@@ -74,6 +78,15 @@ impl TieBreakRng {
     /// The tie-break draws of drop `drop_index` of the job seeded `seed`.
     pub fn new(seed: u64, drop_index: u64) -> Self {
         Self { key: tie_break_key(seed, drop_index), generator: None, draws: 0 }
+    }
+
+    /// The tie-break draws of release `release` (1 for the first) of drop `drop_index` of
+    /// the job seeded `seed` (docs/model.md 7.2): keyed by all three, so that a release
+    /// draws neither what its drop drew nor what another release did.
+    pub fn for_release(seed: u64, drop_index: u64, release: u32) -> Self {
+        let key = splitmix64(tie_break_key(seed, drop_index) ^ RELEASE_SALT)
+            .wrapping_add(u64::from(release));
+        Self { key: splitmix64(key), generator: None, draws: 0 }
     }
 
     /// A uniform draw in `[0, 1)` with 53 random bits.

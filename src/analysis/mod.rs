@@ -17,6 +17,7 @@ mod bins;
 mod bulk;
 mod contacts;
 mod footprint;
+mod layers;
 mod profile_x;
 mod profile_z;
 mod segments;
@@ -30,6 +31,9 @@ pub use ball_cut::sphere_slab_below_volume;
 pub use bins::{XBin, ZBin};
 pub use contacts::Coordination;
 pub use footprint::{AnalysisFootprint, footprint};
+pub use layers::{
+    LAYER_COLUMNS, LayerRow, SpreadSummary, measure_layers, summarise_layers, volume_percentiles,
+};
 pub use segments::Segments;
 pub use sizes::Sizes;
 pub use slab_volume::{ball_volume, cap_volume, sphere_slab_volume};

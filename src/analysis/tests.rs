@@ -30,7 +30,7 @@ fn cubic_lattice() -> Packing {
             }
         }
     }
-    Packing { lx: 10.0, ly: 10.0, boundary: Boundary::Periodic, spheres }
+    Packing::new(10.0, 10.0, Boundary::Periodic, spheres)
 }
 
 #[test]
@@ -120,12 +120,7 @@ fn lattice_x_profile_is_periodic_and_averages_to_the_apparent_porosity() {
 fn a_sphere_on_the_periodic_seam_contributes_its_whole_volume_to_the_x_profile() {
     let r = 0.8;
     for x in [0.3, 9.9, 0.0] {
-        let p = Packing {
-            lx: 10.0,
-            ly: 10.0,
-            boundary: Boundary::Periodic,
-            spheres: vec![sphere(x, 5.0, 1.0, r, 0)],
-        };
+        let p = Packing::new(10.0, 10.0, Boundary::Periodic, vec![sphere(x, 5.0, 1.0, r, 0)]);
         // A layer top of 2 covers the whole sphere.
         let mut px = profile_x::ProfileX::new(&p, 0.5, 2.0).unwrap();
         px.add(&p.spheres[0]);
@@ -156,7 +151,7 @@ fn the_x_profile_clipped_at_h_averages_to_the_apparent_porosity() {
             sphere(12.0 * u(), 12.0 * u(), r + 6.0 * u(), r, 0)
         })
         .collect();
-    let p = Packing { lx: 12.0, ly: 12.0, boundary: Boundary::Periodic, spheres };
+    let p = Packing::new(12.0, 12.0, Boundary::Periodic, spheres);
     let params = AnalysisParams { bin_um: Some(0.7), ..Default::default() };
     let a = analyse(&p, &params);
     let h = a.surface.height_mean_um;
@@ -181,7 +176,7 @@ fn lattice_coordination_comes_from_the_contact_counts() {
 
 #[test]
 fn an_empty_bed_has_no_figures_but_does_not_fail() {
-    let p = Packing { lx: 10.0, ly: 10.0, boundary: Boundary::Walls, spheres: Vec::new() };
+    let p = Packing::new(10.0, 10.0, Boundary::Walls, Vec::new());
     let a = analyse(&p, &AnalysisParams::default());
     assert_eq!(a.particles, 0);
     assert_eq!(a.surface.height_mean_um, 0.0);

@@ -73,6 +73,7 @@ pub(super) fn mono_bed(n: u64) -> JobSpec {
         seed: Some(1),
         analysis: AnalysisParams::default(),
         drops: None,
+        spread: None,
     }
 }
 

@@ -26,7 +26,7 @@ pub fn bench_figures(n: u64) -> ExitCode {
     super::bench::in_scratch_dir("figures", |tmp| {
         let a = analyse(&packing, &spec.analysis);
         let summary = crate::export::Summary::new(&a, 1, 0.0, 0.0);
-        crate::export::write_run_dir(tmp, &spec.to_request(1), &packing, &a, &summary)
+        crate::export::write_run_dir(tmp, &spec.to_request(1), &packing, &a, &summary, None)
             .map_err(|e| e.to_string())?;
         println!("| step ({} spheres) | seconds | output (MB) |", packing.spheres.len());
         println!("|---|---:|---:|");

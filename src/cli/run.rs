@@ -161,9 +161,16 @@ pub fn run(a: RunArgs) -> ExitCode {
     if let Some(b) = &obs.0 {
         b.finish_and_clear();
     }
-    if let Err(e) = std::fs::create_dir_all(&a.out)
-        .and_then(|()| write_run_dir(&a.out, &out.job, &out.packing, &out.analysis, &out.summary))
-    {
+    if let Err(e) = std::fs::create_dir_all(&a.out).and_then(|()| {
+        write_run_dir(
+            &a.out,
+            &out.job,
+            &out.packing,
+            &out.analysis,
+            &out.summary,
+            out.layers.as_deref(),
+        )
+    }) {
         eprintln!("powderbed run: cannot write {}: {e}", a.out.display());
         return ExitCode::FAILURE;
     }

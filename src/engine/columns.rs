@@ -111,7 +111,42 @@ pub enum Columns {
     Sparse(Sparse),
 }
 
+/// Takes the entry of sphere `id` out of `col`; whether it was there. The rest stay sorted.
+fn remove_id(col: &mut Column, id: u32) -> bool {
+    match col.iter().position(|e| e.id == id) {
+        Some(i) => {
+            col.remove(i);
+            true
+        }
+        None => false,
+    }
+}
+
 impl Columns {
+    /// Takes sphere `id` out of column `(ix, iy)`; whether it was there.
+    pub fn remove(&mut self, ix: usize, iy: usize, id: u32) -> bool {
+        match self {
+            Columns::Dense(d) => {
+                if d.columns.is_empty() {
+                    return false;
+                }
+                let i = iy * d.nx + ix;
+                let removed = remove_id(&mut d.columns[i], id);
+                d.top[i] = d.columns[i].last().map_or(Real::NEG_INFINITY, |e| e.z);
+                removed
+            }
+            Columns::Sparse(s) => {
+                let key = column_key(ix, iy);
+                let Some(col) = s.columns.get_mut(&key) else { return false };
+                let removed = remove_id(col, id);
+                if col.is_empty() {
+                    s.columns.remove(&key);
+                }
+                removed
+            }
+        }
+    }
+
     /// Puts `e` into column `(ix, iy)`.
     pub fn insert(&mut self, ix: usize, iy: usize, e: Entry) -> Result<(), EngineError> {
         match self {

@@ -12,7 +12,7 @@
 use super::contact::{Choice, Contact, Obstacle, SetKeys, Shape, choose_motion};
 use super::grid::{Entry, HGrid};
 use crate::adhesion::BondModel;
-use crate::math::{REST_SPEED, Real, SLACK_LADDER, Vec3, min_image, wrap};
+use crate::math::{CONTACT_PREFILTER_REL, REST_SPEED, Real, SLACK_LADDER, Vec3, min_image, wrap};
 use crate::packing::Boundary;
 use crate::packing::{NO_SUPPORT, RestKind};
 use crate::rng::TieBreakRng;
@@ -329,6 +329,43 @@ impl World<'_> {
             let probe = Vec3::new(x0, y0, 0.0);
             s.contacts.extend(self.walls(r).into_iter().filter(|w| w.touches(&probe, r)));
         }
+        self.settle(s, ties)
+    }
+
+    /// Releases a sphere of radius `r` from rest at `at` (a spread layer's release,
+    /// docs/model.md 7.2): its contact set is everything it touches there (the spheres of
+    /// the grid, which must not hold it, the floor and the walls), and it moves as a drop
+    /// does from there on. Unstable balances draw from `ties`.
+    pub fn descend_from(&self, r: Real, at: Vec3, ties: &mut TieBreakRng) -> Settled {
+        let mut s = Falling {
+            r,
+            f: at,
+            contacts: Few::new(),
+            released: Few::new(),
+            rejected: Few::new(),
+            slide_dir: None,
+            events: 0,
+        };
+        if self.boundary == Boundary::Walls {
+            s.contacts.extend(self.walls(r).into_iter().filter(|w| w.touches(&at, r)));
+        }
+        let floor = Self::floor(r);
+        if floor.touches(&at, r) {
+            s.contacts.push(floor);
+        }
+        let reach = r * (1.0 + CONTACT_PREFILTER_REL);
+        self.grid.for_each_near_box(at, at, reach, |e, _| {
+            let c = self.sphere_contact(e.id, e.r, self.image(e, &at), r);
+            if c.touches(&at, r) {
+                insert_contact(&mut s.contacts, c);
+            }
+        });
+        self.settle(s, ties)
+    }
+
+    /// Follows `s` event to event until it rests or sticks.
+    #[inline]
+    fn settle(&self, mut s: Falling, ties: &mut TieBreakRng) -> Settled {
         let end = loop {
             s.events += 1;
             if s.events > MAX_EVENTS {

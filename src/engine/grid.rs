@@ -238,6 +238,37 @@ impl HGrid {
         Ok(())
     }
 
+    /// Takes sphere `id` (centre `c` and `radius` as inserted) out of the grid: a spread
+    /// layer's strike-off and releases (docs/model.md 7.2). Its level's largest radius stays
+    /// as it was (an upper bound, so queries still visit every sphere that could touch).
+    /// Returns whether it was there.
+    pub fn remove(&mut self, id: u32, c: &Vec3, radius: Real) -> bool {
+        let at = self.column_of(c, radius);
+        let l = &mut self.levels[at.level];
+        let removed = l.columns.remove(at.ix, at.iy, id);
+        if removed {
+            l.count -= 1;
+        }
+        removed
+    }
+
+    /// Puts sphere `id`, taken out by [`HGrid::remove`], back with centre `c` (wrapped).
+    pub fn reinsert(&mut self, id: u32, c: Vec3, radius: Real) -> Result<(), EngineError> {
+        let at = self.column_of(&c, radius);
+        let l = &mut self.levels[at.level];
+        l.columns.insert(at.ix, at.iy, Entry { x: c.x, y: c.y, z: c.z, r: radius, id })?;
+        l.r_max = l.r_max.max(radius);
+        l.count += 1;
+        Ok(())
+    }
+
+    /// The grid with its next id set to `first` (a spread layer poured on a fresh grid keeps
+    /// the job's drop indices as ids, docs/model.md 7.2).
+    pub fn starting_at(mut self, first: u32) -> Self {
+        self.count = first;
+        self
+    }
+
     /// Whether inserting a sphere of `radius` into `at` (its [`HGrid::column_of`]) would
     /// raise the largest radius of its level (or make the level non-empty): every query
     /// would then reach further (`parallel`).

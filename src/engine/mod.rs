@@ -30,11 +30,13 @@ mod parallel;
 mod path;
 #[cfg(test)]
 mod rk4_check;
+mod spread;
 mod surface;
 mod validate;
 
 pub use footprint::{EngineFootprint, footprint};
-pub use validate::validate_packing;
+pub use spread::{LayerRaw, SpreadRun, spread_on};
+pub use validate::{validate_packing, validate_spread_packing};
 
 use crate::adhesion::BondModel;
 use crate::math::{COORDINATION_GAP_REL, Real, Vec3, min_image};
@@ -172,7 +174,7 @@ pub fn deposit_on(
         seed,
     };
     let placing = Placing { spec, periodic };
-    let mut source = DropSource { drops, rng: DropRng::new(seed), placing };
+    let mut source = DropSource::new(drops, seed, placing);
     // The memory of the grid and the surface follows the spheres the job will place.
     let expected = drops.map_or(estimate, |ds| ds.len() as u64);
     let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic, expected);
@@ -189,23 +191,9 @@ pub fn deposit_on(
         progress_total,
         total_is_estimate,
         stop_height: if drops.is_none() { spec.layer_height_um } else { None },
+        stop_covered: false,
     };
-    if threads > 1 {
-        grid = parallel::deposit(&rules, &mut source, &mut bed, grid, threads, observer)?;
-    } else {
-        while bed.placed < bed.limit {
-            if !bed.before_drop(observer)? {
-                break;
-            }
-            let (r, x0, y0) = source.next(bed.placed);
-            let mut ties = TieBreakRng::new(seed, bed.placed);
-            let settled = rules.world(&grid, None).descend(r, x0, y0, &mut ties);
-            let touching = touching(&grid, settled.center, r, rules.periods());
-            bed.records.record(r, &settled, &touching)?;
-            let at = grid.column_of(&settled.center, r);
-            bed.place(&mut grid, at, r, &settled, ties.draws())?;
-        }
-    }
+    grid = pour(&rules, &mut source, &mut bed, grid, threads, observer)?;
     bed.report(observer);
     let Bed { records: Records { mut spheres, contacts }, surface, mut stats, .. } = bed;
     stats.heap_bytes = spheres.capacity() * std::mem::size_of::<Sphere>()
@@ -219,13 +207,43 @@ pub fn deposit_on(
     drop(contacts);
     drop(grid);
     drop(surface);
-    let packing = Packing { lx, ly, boundary: spec.boundary, spheres };
-    #[cfg(debug_assertions)]
+    let packing = Packing::new(lx, ly, spec.boundary, spheres);
+    // Debug builds and the crate's own unit tests (which the test command builds with the
+    // release profile) check every deposition.
+    #[cfg(any(debug_assertions, test))]
     if let Err(e) = validate_packing(&packing, spec.adhesion.as_ref()) {
         // A broken invariant is an engine bug, never the input's fault.
         panic!("engine bug, invariants broken (seed {seed}):\n{}", e.join("\n"));
     }
     Ok((packing, stats))
+}
+
+/// Drops spheres onto `grid` until `bed` says stop (its limit, its layer height or its
+/// cover), on `threads` threads (`parallel`) or on this one; returns the grid.
+fn pour(
+    rules: &Rules,
+    source: &mut DropSource,
+    bed: &mut Bed,
+    mut grid: HGrid,
+    threads: usize,
+    observer: &mut dyn Observer,
+) -> Result<HGrid, EngineError> {
+    if threads > 1 {
+        return parallel::deposit(rules, source, bed, grid, threads, observer);
+    }
+    while bed.placed < bed.limit {
+        if !bed.before_drop(observer)? {
+            break;
+        }
+        let (r, x0, y0) = source.next(bed.placed);
+        let mut ties = TieBreakRng::new(rules.seed, bed.placed);
+        let settled = rules.world(&grid, None).descend(r, x0, y0, &mut ties);
+        let touching = touching(&grid, settled.center, r, rules.periods());
+        bed.records.record(r, &settled, &touching)?;
+        let at = grid.column_of(&settled.center, r);
+        bed.place(&mut grid, at, r, &settled, ties.draws())?;
+    }
+    Ok(grid)
 }
 
 /// The job's rules, as every descent reads them; shared by the threads of `parallel`.
@@ -262,6 +280,10 @@ struct DropSource<'a> {
     drops: Option<&'a [Drop]>,
     rng: DropRng,
     placing: Placing<'a>,
+    /// Drops drawn ahead and not yet taken, with their indices, in order: a pour on many
+    /// threads draws a batch ahead and may stop within it (a spread layer's cover), and the
+    /// next pour takes up the same drops (docs/model.md 7.2: one drop sequence a job).
+    ahead: std::collections::VecDeque<(u64, Drawn)>,
 }
 
 /// A drop as drawn, in order: the explicit drop, or its three uniform draws (diameter,
@@ -301,19 +323,40 @@ impl Placing<'_> {
     }
 }
 
-impl DropSource<'_> {
+impl<'a> DropSource<'a> {
+    fn new(drops: Option<&'a [Drop]>, seed: u64, placing: Placing<'a>) -> Self {
+        Self { drops, rng: DropRng::new(seed), placing, ahead: Default::default() }
+    }
+
     /// Draws drop `index` (the drops must be drawn in order).
     #[inline]
     fn draw(&mut self, index: u64) -> Drawn {
-        match self.drops {
+        if let Some(&(first, _)) = self.ahead.front()
+            && let Some(&(i, d)) = index.checked_sub(first).and_then(|k| self.ahead.get(k as usize))
+        {
+            debug_assert_eq!(i, index);
+            return d;
+        }
+        let d = match self.drops {
             Some(ds) => Drawn::Given(ds[index as usize]),
             None => Drawn::Uniform([self.rng.uniform(), self.rng.uniform(), self.rng.uniform()]),
+        };
+        self.ahead.push_back((index, d));
+        d
+    }
+
+    /// Forgets the drops drawn ahead before `index`: they have been placed.
+    #[inline]
+    fn placed_before(&mut self, index: u64) {
+        while self.ahead.front().is_some_and(|&(i, _)| i < index) {
+            self.ahead.pop_front();
         }
     }
 
     /// Drop `index` (the drops must be taken in order) as `(radius, x0, y0)`.
     #[inline]
     fn next(&mut self, index: u64) -> (Real, Real, Real) {
+        self.placed_before(index);
         let d = self.draw(index);
         self.placing.place(d)
     }
@@ -405,6 +448,9 @@ struct Bed {
     total_is_estimate: bool,
     /// The layer height that stops the job (`None`: a count or explicit drops do).
     stop_height: Option<Real>,
+    /// A spread layer's pour stops when every surface column reaches the surface's cover
+    /// target (docs/model.md 7.2).
+    stop_covered: bool,
 }
 
 impl Bed {
@@ -415,6 +461,9 @@ impl Bed {
         if let Some(h) = self.stop_height
             && self.surface.mean() >= h
         {
+            return Ok(false);
+        }
+        if self.stop_covered && self.surface.covered() {
             return Ok(false);
         }
         if self.placed.is_multiple_of(PROGRESS_EVERY) && self.placed > 0 {

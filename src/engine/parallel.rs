@@ -489,6 +489,7 @@ fn schedule(
             // with their counters or neither.
             let mut frozen = shared.frozen.write().unwrap_or_else(|e| e.into_inner());
             frozen.drops.clear();
+            source.placed_before(bed.placed);
             for index in bed.placed..bed.placed + n as u64 {
                 frozen.drops.push(DropAt { index, drawn: source.draw(index) });
             }

@@ -67,6 +67,11 @@ pub struct SurfaceTracker {
     columns: Real,
     /// Sum of the column heights, micrometres.
     sum: Real,
+    /// The height every column must reach for [`SurfaceTracker::covered`] (a spread layer's
+    /// pour, docs/model.md 7.2); `+inf` when no pour asks.
+    cover: Real,
+    /// Columns lower than `cover`.
+    below: u128,
 }
 
 impl SurfaceTracker {
@@ -90,7 +95,27 @@ impl SurfaceTracker {
             heights,
             columns: count as Real,
             sum: 0.0,
+            cover: Real::INFINITY,
+            below: count,
         })
+    }
+
+    /// From now on, [`SurfaceTracker::covered`] says whether every column stands at least
+    /// `target` high (micrometres). O(columns) once.
+    pub fn set_cover(&mut self, target: Real) {
+        let total = self.nx as u128 * self.ny as u128;
+        let reached = match &self.heights {
+            Heights::Dense(v) => v.iter().filter(|&&h| h >= target).count(),
+            Heights::Sparse(m) => m.values().filter(|&&h| h >= target).count(),
+        };
+        self.cover = target;
+        self.below = total - reached as u128;
+    }
+
+    /// Whether every column stands at least as high as [`SurfaceTracker::set_cover`]'s
+    /// target (never before it is set).
+    pub fn covered(&self) -> bool {
+        self.below == 0 && self.cover.is_finite()
     }
 
     /// Records a sphere of centre `(x, y, z)` (inside the domain) and radius `r`.
@@ -106,6 +131,9 @@ impl SurfaceTracker {
         };
         let top = z + r;
         if top > *h {
+            if *h < self.cover && top >= self.cover {
+                self.below -= 1;
+            }
             self.sum += top - *h;
             *h = top;
         }
@@ -139,6 +167,32 @@ mod tests {
         assert_eq!(s.mean(), 3.0 / 4.0);
         s.add(9.9, 9.9, 5.0, 1.0).unwrap();
         assert_eq!(s.mean(), 9.0 / 4.0);
+    }
+
+    #[test]
+    fn cover_counts_the_columns_below_the_target() {
+        // Four columns of 5 um; a target of 3 um.
+        let mut s = SurfaceTracker::new(10.0, 10.0, 5.0, 3).unwrap();
+        s.add(1.0, 1.0, 2.5, 1.0).unwrap();
+        s.set_cover(3.0);
+        assert!(!s.covered());
+        for (x, y) in [(6.0, 1.0), (1.0, 6.0)] {
+            s.add(x, y, 2.0, 1.0).unwrap();
+        }
+        assert!(!s.covered(), "one column is still empty");
+        s.add(6.0, 6.0, 1.5, 1.0).unwrap();
+        assert!(!s.covered(), "2.5 is below the target");
+        s.add(9.0, 9.0, 2.0, 1.0).unwrap();
+        assert!(s.covered());
+        // Sparse columns count the same.
+        let mut sparse = SurfaceTracker::new(100_000.0, 1.0, 1.0, 1).unwrap();
+        assert!(matches!(sparse.heights, Heights::Sparse(_)));
+        sparse.set_cover(0.5);
+        for i in 0..100_000 {
+            assert!(!sparse.covered());
+            sparse.add(i as Real + 0.5, 0.5, 0.5, 0.5).unwrap();
+        }
+        assert!(sparse.covered());
     }
 
     #[test]

@@ -21,6 +21,23 @@ const REACTION_SLACK: Real = 1e-6;
 
 /// Checks the packing's invariants; returns the first problems found (at most 20).
 pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), Vec<String>> {
+    check(p, adhesion, true)
+}
+
+/// [`validate_packing`] for a spread bed (docs/model.md 7): a released sphere may rest on a
+/// sphere dropped after it, so supports need not have been placed earlier.
+pub fn validate_spread_packing(
+    p: &Packing,
+    adhesion: Option<&Adhesion>,
+) -> Result<(), Vec<String>> {
+    check(p, adhesion, false)
+}
+
+fn check(
+    p: &Packing,
+    adhesion: Option<&Adhesion>,
+    supports_earlier: bool,
+) -> Result<(), Vec<String>> {
     let mut errs = Vec::new();
     let n = p.spheres.len();
     if n == 0 {
@@ -73,8 +90,14 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
             errs.push(format!("cannot check further: {e}"));
             break;
         }
+        // A sphere support the checks below can read: placed earlier (any other sphere of
+        // a spread bed).
+        let placed_before = |k: u32| {
+            let k = k as usize;
+            k < n && k != i && (!supports_earlier || k < i)
+        };
         for &k in &s.supports {
-            if k < SUPPORT_WALL0 - 3 && k as usize >= i {
+            if k < SUPPORT_WALL0 - 3 && !placed_before(k) {
                 err(format!("support {k} was not placed earlier"));
             }
         }
@@ -100,7 +123,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
                     err(format!("wall support {w} not touched (gap {gap})"));
                 }
                 normals.push((n, 0.0));
-            } else if (k as usize) < i {
+            } else if placed_before(k) {
                 let o = &p.spheres[k as usize];
                 let d = rel(i, k as usize);
                 let reach = r + o.radius;
@@ -138,7 +161,7 @@ pub fn validate_packing(p: &Packing, adhesion: Option<&Adhesion>) -> Result<(), 
                 }
             }
             RestKind::Stuck => {
-                if !used.iter().any(|&k| (k as usize) < i) {
+                if !used.iter().any(|&k| placed_before(k)) {
                     err("stuck without touching a sphere".into());
                 }
             }

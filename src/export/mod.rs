@@ -26,6 +26,7 @@ mod atomic;
 mod decimal;
 mod f32;
 mod lammps;
+mod layers;
 mod packing_csv;
 mod packing_json;
 mod porosity;
@@ -40,6 +41,7 @@ mod xyz;
 pub use atomic::write_atomic;
 pub use f32::{F32_MAGIC, F32_RECORD_BYTES, F32Field, F32Header, write_f32};
 pub use lammps::write_lammps;
+pub use layers::{write_layers_csv, write_layers_json};
 pub use packing_csv::{packing_csv_header, packing_csv_rows, write_packing_csv};
 pub use packing_json::{
     packing_json_head, packing_json_rows, packing_json_tail, write_packing_json,

@@ -6,7 +6,7 @@
 //! The CSV does not carry what each sphere rests on, so a packing read back has
 //! [`NO_SUPPORT`] in every `supports` slot; nothing downstream of the engine reads them.
 
-use super::{ResultFile, Summary};
+use super::{ResultFile, Summary, packing_csv_header};
 use crate::math::Vec3;
 use crate::packing::{NO_SUPPORT, Packing, RestKind, Sphere};
 use crate::spec::{JobSpec, Limits};
@@ -53,18 +53,20 @@ pub fn read_run_dir(dir: &Path) -> Result<RunDir, ReadError> {
     let path = dir.join(ResultFile::PackingCsv.name());
     let file = std::fs::File::open(&path)
         .map_err(|source| ReadError::Io { path: path.clone(), source })?;
-    let mut packing = Packing {
-        lx: summary.box_um.x,
-        ly: summary.box_um.y,
-        boundary: summary.boundary,
-        spheres: Vec::with_capacity(usize::try_from(summary.particles).unwrap_or(0).min(1 << 26)),
-    };
-    packing.spheres = read_packing_csv(io::BufReader::with_capacity(1 << 16, file)).map_err(
-        |(line, message)| match message {
-            CsvProblem::Io(source) => ReadError::Io { path: path.clone(), source },
-            CsvProblem::Bad(message) => ReadError::Csv { path: path.clone(), line, message },
-        },
-    )?;
+    let mut packing = Packing::new(
+        summary.box_um.x,
+        summary.box_um.y,
+        summary.boundary,
+        Vec::with_capacity(usize::try_from(summary.particles).unwrap_or(0).min(1 << 26)),
+    );
+    (packing.spheres, packing.layers) =
+        read_packing_csv(io::BufReader::with_capacity(1 << 16, file)).map_err(
+            |(line, message)| match message {
+                CsvProblem::Io(source) => ReadError::Io { path: path.clone(), source },
+                CsvProblem::Bad(message) => ReadError::Csv { path: path.clone(), line, message },
+            },
+        )?;
+    packing.substrate_um = summary.substrate_um.unwrap_or(0.0);
     Ok(RunDir { packing, summary, job })
 }
 
@@ -74,9 +76,10 @@ pub enum CsvProblem {
     Bad(String),
 }
 
-/// Parses the packing CSV (`packing_csv_header()` then one row per sphere, ids `0, 1, ...`
-/// in order) into spheres; on failure the 1-based line number and the problem.
-pub fn read_packing_csv(mut r: impl BufRead) -> Result<Vec<Sphere>, (u64, CsvProblem)> {
+/// Parses the packing CSV (its header, then one row per sphere, ids `0, 1, ...` in order)
+/// into spheres and, for a spread bed's CSV (with `layer`), their layers (else empty); on
+/// failure the 1-based line number and the problem.
+pub fn read_packing_csv(mut r: impl BufRead) -> Result<(Vec<Sphere>, Vec<u32>), (u64, CsvProblem)> {
     let mut line = String::new();
     let mut n = 0u64;
     let mut next = |line: &mut String, n: &mut u64| -> Result<bool, (u64, CsvProblem)> {
@@ -88,13 +91,16 @@ pub fn read_packing_csv(mut r: impl BufRead) -> Result<Vec<Sphere>, (u64, CsvPro
             Err(e) => Err((*n, CsvProblem::Io(e))),
         }
     };
-    if !next(&mut line, &mut n)? || line != super::packing_csv_header() {
-        return Err((
-            1,
-            CsvProblem::Bad(format!("header must be {:?}", super::packing_csv_header())),
-        ));
+    let poured = Packing::new(1.0, 1.0, Default::default(), Vec::new());
+    let mut spread = poured.clone();
+    spread.layers.push(1);
+    let (plain, layered) = (packing_csv_header(&poured), packing_csv_header(&spread));
+    if !next(&mut line, &mut n)? || (line != plain && line != layered) {
+        return Err((1, CsvProblem::Bad(format!("header must be {plain:?} or {layered:?}"))));
     }
+    let with_layers = line == layered;
     let mut spheres = Vec::new();
+    let mut layers = Vec::new();
     while next(&mut line, &mut n)? {
         let bad = |m: String| (n, CsvProblem::Bad(m));
         let row = line.strip_suffix('\n').ok_or_else(|| bad("row without a newline".into()))?;
@@ -116,8 +122,11 @@ pub fn read_packing_csv(mut r: impl BufRead) -> Result<Vec<Sphere>, (u64, CsvPro
             .ok_or_else(|| bad(format!("unknown rest kind `{rest_name}`")))?;
         let contacts: u16 =
             field("contacts")?.parse().map_err(|e| bad(format!("contacts: {e}")))?;
+        if with_layers {
+            layers.push(field("layer")?.parse().map_err(|e| bad(format!("layer: {e}")))?);
+        }
         if fields.next().is_some() {
-            return Err(bad("more than 7 fields".into()));
+            return Err(bad(format!("more than {} fields", 7 + usize::from(with_layers))));
         }
         spheres.push(Sphere {
             center: Vec3::new(x, y, z),
@@ -127,5 +136,5 @@ pub fn read_packing_csv(mut r: impl BufRead) -> Result<Vec<Sphere>, (u64, CsvPro
             contacts,
         });
     }
-    Ok(spheres)
+    Ok((spheres, layers))
 }

@@ -2,10 +2,11 @@
 //! the one list of result files, their names and media types (the service serves by it).
 
 use super::{
-    Axis, Summary, write_atomic, write_f32, write_lammps, write_packing_csv, write_packing_json,
-    write_porosity_csv, write_porosity_json, write_vtp, write_xyz,
+    Axis, Summary, write_atomic, write_f32, write_lammps, write_layers_csv, write_layers_json,
+    write_packing_csv, write_packing_json, write_porosity_csv, write_porosity_json, write_vtp,
+    write_xyz,
 };
-use crate::analysis::Analysis;
+use crate::analysis::{Analysis, LayerRow};
 use crate::packing::Packing;
 use crate::spec::JobRequest;
 use std::io::{self, Write};
@@ -31,6 +32,10 @@ pub enum ResultFile {
     PackingXyz,
     /// The packing as binary float32 records (`export::f32`), for the web page's viewer.
     PackingF32,
+    /// A spread job's layers (`export::layers`): written with the run directory when the
+    /// job spreads layers.
+    LayersCsv,
+    LayersJson,
 }
 
 /// The files [`write_run_dir`] writes, in the order it writes them: the summary last, with
@@ -70,6 +75,8 @@ impl ResultFile {
             ResultFile::PackingLammps => "packing.dump",
             ResultFile::PackingXyz => "packing.xyz",
             ResultFile::PackingF32 => "packing.f32",
+            ResultFile::LayersCsv => "layers.csv",
+            ResultFile::LayersJson => "layers.json",
         }
     }
 
@@ -119,10 +126,12 @@ impl ResultFile {
     /// Its media type.
     pub fn media_type(self) -> &'static str {
         match self {
-            ResultFile::PackingCsv | ResultFile::PorosityZ | ResultFile::PorosityX => {
-                "text/csv; charset=utf-8"
-            }
+            ResultFile::PackingCsv
+            | ResultFile::PorosityZ
+            | ResultFile::PorosityX
+            | ResultFile::LayersCsv => "text/csv; charset=utf-8",
             ResultFile::PackingJson
+            | ResultFile::LayersJson
             | ResultFile::Summary
             | ResultFile::PorosityJson
             | ResultFile::Job => "application/json",
@@ -136,21 +145,31 @@ impl ResultFile {
 
 /// Creates `dir` (and its parents) if needed and writes [`RUN_DIR_FILES`] into it:
 /// the packing CSV, the job (`job`, pretty JSON), the porosity document, the z and x
-/// profiles and the summary (pretty JSON), whose `timings_s.write` is its own value (time
-/// already spent on other files) plus the seconds this call spent on the others. Each file is
-/// replaced atomically; a failure leaves the files written so far in place.
+/// profiles, a spread job's `layers` (`layers.csv`, `layers.json`) and the summary (pretty
+/// JSON), whose `timings_s.write` is its own value (time already spent on other files) plus
+/// the seconds this call spent on the others. Each file is replaced atomically; a failure
+/// leaves the files written so far in place.
 pub fn write_run_dir(
     dir: &Path,
     job: &JobRequest,
     packing: &Packing,
     analysis: &Analysis,
     summary: &Summary,
+    layers: Option<&[LayerRow]>,
 ) -> io::Result<()> {
     let started = std::time::Instant::now();
     std::fs::create_dir_all(dir)?;
     let mut summary = summary.clone();
     for file in RUN_DIR_FILES {
         if file == ResultFile::Summary {
+            if let Some(rows) = layers {
+                write_atomic(&dir.join(ResultFile::LayersCsv.name()), |w| {
+                    write_layers_csv(rows, w)
+                })?;
+                write_atomic(&dir.join(ResultFile::LayersJson.name()), |w| {
+                    write_layers_json(rows, w)
+                })?;
+            }
             summary.timings_s.write += started.elapsed().as_secs_f64();
         }
         write_run_file(dir, file, job, packing, analysis, &summary)?;

@@ -1,6 +1,6 @@
 //! The run summary: the headline figures of a job, small enough to list and compare.
 
-use crate::analysis::{Analysis, BoxUm, RestCounts};
+use crate::analysis::{Analysis, BoxUm, RestCounts, SpreadSummary};
 use crate::packing::Boundary;
 use serde::{Deserialize, Serialize};
 
@@ -37,6 +37,13 @@ pub struct Summary {
     pub timings_s: Timings,
     /// `particles / elapsed_s`; `null` when `elapsed_s` is not positive.
     pub spheres_per_s: Option<f64>,
+    /// A spread bed's substrate in the machine's frame, micrometres: every `z` of the
+    /// packing is measured from it (docs/model.md 7.2). Absent for a poured bed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub substrate_um: Option<f64>,
+    /// A spread job's layers in brief (`layers.json` has them all). Absent for a poured bed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spread: Option<SpreadSummary>,
 }
 
 /// Wall-clock seconds of a job's phases.
@@ -77,6 +84,8 @@ impl Summary {
             elapsed_s,
             timings_s: Timings { deposition: elapsed_s, analysis: analysis_s, write: 0.0 },
             spheres_per_s: (elapsed_s > 0.0).then(|| a.particles as f64 / elapsed_s),
+            substrate_um: None,
+            spread: None,
         }
     }
 }

@@ -30,7 +30,7 @@ fn awkward_packing(n: usize) -> Packing {
             }
         })
         .collect();
-    Packing { lx: 100.0, ly: 100.0, boundary: Boundary::Periodic, spheres }
+    Packing::new(100.0, 100.0, Boundary::Periodic, spheres)
 }
 
 #[test]
@@ -77,7 +77,7 @@ fn csv_chunks_concatenate_to_the_whole_file() {
     let mut whole = Vec::new();
     write_packing_csv(&p, &mut whole).unwrap();
     for chunk in [1, 7, 1000, PACKING_CHUNK_ROWS + 3] {
-        let mut pieces = packing_csv_header().as_bytes().to_vec();
+        let mut pieces = packing_csv_header(&p).as_bytes().to_vec();
         let mut buf = Vec::new();
         for start in (0..p.spheres.len()).step_by(chunk) {
             buf.clear();
@@ -196,7 +196,7 @@ fn run_dir_holds_every_file_and_no_temp_file() {
     let a = analyse(&p, &AnalysisParams::default());
     let s = Summary::new(&a, 7, 1.5, 0.2);
     let job = job_request(7);
-    write_run_dir(&dir, &job, &p, &a, &s).unwrap();
+    write_run_dir(&dir, &job, &p, &a, &s, None).unwrap();
     for name in RUN_DIR_FILES.map(|f| f.name()) {
         let meta = std::fs::metadata(dir.join(name)).unwrap();
         assert!(meta.len() > 0, "{name} is empty");
@@ -217,7 +217,7 @@ fn run_dir_holds_every_file_and_no_temp_file() {
     write_packing_csv(&p, &mut csv).unwrap();
     assert_eq!(std::fs::read(dir.join("packing.csv")).unwrap(), csv);
     // Writing again replaces the files in place.
-    write_run_dir(&dir, &job, &p, &a, &s).unwrap();
+    write_run_dir(&dir, &job, &p, &a, &s, None).unwrap();
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), RUN_DIR_FILES.len());
 
     // The directory reads back: the packing bit for bit (supports aside), the job as given.

@@ -58,5 +58,5 @@ pub fn write_results(dir: &Path, out: &JobOutput) -> std::io::Result<()> {
     })?;
     let mut summary = out.summary.clone();
     summary.timings_s.write = started.elapsed().as_secs_f64();
-    write_run_dir(dir, &out.job, &out.packing, &out.analysis, &summary)
+    write_run_dir(dir, &out.job, &out.packing, &out.analysis, &summary, out.layers.as_deref())
 }

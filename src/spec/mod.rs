@@ -74,6 +74,53 @@ pub struct AnalysisParams {
     pub profile_y_um: Option<f64>,
 }
 
+/// How the blade strikes off a spread layer (docs/model.md 7.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Strike {
+    /// Every sphere whose top `z + r` is above the blade is removed (the default).
+    #[default]
+    Top,
+    /// Every sphere whose centre is above the blade is removed (rain-and-rake models).
+    Centre,
+}
+
+impl Strike {
+    /// The name used in JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Strike::Top => "top",
+            Strike::Centre => "centre",
+        }
+    }
+}
+
+/// A spread job's layers (docs/model.md 7), every default resolved. Lengths in
+/// micrometres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spread {
+    /// `t`, the platform step per layer: `> 0`.
+    pub layer_um: f64,
+    /// `k`, the number of layers: `>= 1`.
+    pub layers: u32,
+    /// `g1`, the first layer's gap above the floor: `> 0` (default `t`).
+    pub first_gap_um: f64,
+    pub strike: Strike,
+    /// Consolidate each layer before the next (default `true`).
+    pub melt: bool,
+    /// `rho_s`, the consolidated layer's density relative to the solid, in `(0, 1]`.
+    pub solid_fraction: f64,
+    /// How far above the blade the pour must reach everywhere: `>= 0` (default `d_max`).
+    pub overfill_um: f64,
+}
+
+impl Spread {
+    /// The blade's height in layer `n` (from 1), in the bed's frame: `g1 + (n - 1) t`.
+    pub fn blade_um(&self, n: u32) -> f64 {
+        self.first_gap_um + f64::from(n - 1) * self.layer_um
+    }
+}
+
 /// A validated job: every field in range, every size positive and finite.
 #[derive(Clone, Debug)]
 pub struct JobSpec {
@@ -95,6 +142,9 @@ pub struct JobSpec {
     /// Explicit drops the job carries, in order (each checked against the distribution's
     /// `d_max` and the box); `None`: sample from `psd`. They fix the sphere count.
     pub drops: Option<Vec<Drop>>,
+    /// Spread layers instead of one poured bed (docs/model.md 7); then `layer_height_um` and
+    /// `drops` are `None`, and `particles`, if given, caps the drops of the whole job.
+    pub spread: Option<Spread>,
 }
 
 impl JobSpec {
@@ -155,6 +205,10 @@ impl JobSpec {
         if let Some(d) = drops.or(self.drops.as_deref()) {
             return ((d.len() as u64).max(1), false);
         }
+        if let Some(sp) = self.spread {
+            let n = self.spread_layer_drops().saturating_mul(u64::from(sp.layers));
+            return (self.particles.map_or(n, |cap| n.min(cap)).max(1), true);
+        }
         let (n, from_count) = estimate_spheres(
             &self.psd,
             self.lx_um,
@@ -165,6 +219,29 @@ impl JobSpec {
         (n, !from_count)
     }
 }
+
+impl JobSpec {
+    /// The drops one spread layer needs, about (`1` for a poured job): the gap it fills
+    /// (towards `t rho_s / phi` with melting), the overfill and a diameter, at a packing
+    /// fraction of [`SPREAD_PHI_ESTIMATE`]. It sizes the engine's structures, the progress
+    /// total and the memory budget; the pour itself stops by its rule, not by this.
+    pub fn spread_layer_drops(&self) -> u64 {
+        let Some(sp) = self.spread else { return 1 };
+        let d_max = self.psd.d_max();
+        let gap = if sp.melt {
+            (sp.layer_um * sp.solid_fraction / SPREAD_PHI_ESTIMATE).max(sp.first_gap_um)
+        } else {
+            sp.layer_um.max(sp.first_gap_um)
+        };
+        let depth = gap + sp.overfill_um + d_max;
+        let n = SPREAD_PHI_ESTIMATE * self.lx_um * self.ly_um * depth / self.psd.mean_volume_um3();
+        if n.is_finite() { (n.ceil() as u64).max(1) } else { u64::MAX }
+    }
+}
+
+/// The packing fraction that the estimate of a spread layer's drops assumes: a struck layer
+/// is looser than a poured bed (docs/model.md 7.3), and the overfill looser still.
+pub const SPREAD_PHI_ESTIMATE: f64 = 0.5;
 
 /// The first step of reading a job: its bytes as JSON (`SpecError::Malformed` if they are
 /// not: a syntax error, a truncated document, a number out of range, trailing characters).

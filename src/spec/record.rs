@@ -5,9 +5,12 @@
 //! The `psd` object is the one the job stated (kept by the distribution, see
 //! `SizeDistribution::stated`), so it reads back to the same distribution bit for bit.
 //! Adhesion is written with every parameter explicit (a job that said `true` records the
-//! defaults it ran with); the analysis parameters as given.
+//! defaults it ran with), and so is `spread`; the analysis parameters as given.
 
-use super::{AdhesionParams, AdhesionRequest, AnalysisRequest, BoxRequest, JobRequest, JobSpec};
+use super::{
+    AdhesionParams, AdhesionRequest, AnalysisRequest, BoxRequest, JobRequest, JobSpec,
+    SpreadRequest,
+};
 use crate::psd::{Basis, Bin, SizeDistribution};
 use crate::spec::PsdRequest;
 
@@ -45,6 +48,17 @@ impl JobSpec {
             seed: Some(seed),
             analysis,
             drops: self.drops.clone(),
+            // Every field explicit, as the job ran (a default `overfill_um` is the d_max of
+            // its distribution).
+            spread: self.spread.map(|sp| SpreadRequest {
+                layer_um: sp.layer_um,
+                layers: Some(u64::from(sp.layers)),
+                first_gap_um: Some(sp.first_gap_um),
+                strike: Some(sp.strike),
+                melt: Some(sp.melt),
+                solid_fraction: Some(sp.solid_fraction),
+                overfill_um: Some(sp.overfill_um),
+            }),
         }
     }
 }

@@ -3,7 +3,7 @@
 //! is omitted when serialising, so a request echoes back as it came (with its defaults
 //! still implicit). `schema.rs` describes the same format as JSON Schema.
 
-use super::{Boundary, Drop};
+use super::{Boundary, Drop, Strike};
 use crate::psd::{Basis, Bin, CurvePoint};
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -34,6 +34,36 @@ pub struct JobRequest {
     /// Explicit drops, in order, instead of sampling (the command line's `--drops`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drops: Option<Vec<Drop>>,
+    /// Spread layers with a recoater instead of one poured bed (docs/model.md 7).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spread: Option<SpreadRequest>,
+}
+
+/// `spread`: the layers a recoater spreads (docs/model.md 7.1), micrometres; each absent
+/// field takes its default.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpreadRequest {
+    /// `t`, the platform step per layer.
+    pub layer_um: f64,
+    /// `k`, the number of layers (default 1).
+    #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
+    pub layers: Option<u64>,
+    /// The first layer's gap above the floor (default `layer_um`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_gap_um: Option<f64>,
+    /// `top` (default) or `centre`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strike: Option<Strike>,
+    /// Consolidate each layer before the next (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub melt: Option<bool>,
+    /// The consolidated layer's density relative to the solid, in (0, 1] (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solid_fraction: Option<f64>,
+    /// How far above the blade the pour reaches everywhere (default d_max).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overfill_um: Option<f64>,
 }
 
 /// An optional `u64` written as JSON Schema's `integer`: `10` or `10.0` (an integral

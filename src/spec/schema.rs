@@ -139,6 +139,9 @@ fn examples() -> Value {
     ])
 }
 
+/// The most layers one spread job may have.
+pub const MAX_LAYERS: u64 = 10_000;
+
 /// The JSON Schema of a job (`JobRequest`).
 pub fn job_json_schema() -> Value {
     let adhesion_params = json!({
@@ -184,6 +187,26 @@ pub fn job_json_schema() -> Value {
             },
             "seed": {"type": "integer", "minimum": 0, "maximum": u64::MAX},
             "drops": drops_schema(),
+            "spread": {
+                "type": "object",
+                "description": "Layers spread by a recoater (docs/model.md 7): each layer poured until the surface stands overfill_um above the blade everywhere, struck off at the blade, its unsupported spheres released; with melt, consolidated before the next. Refuses box.z_um and drops; particles, if given, caps the drops.",
+                "properties": {
+                    "layer_um": positive("t, the platform step per layer, micrometres."),
+                    "layers": {"type": "integer", "minimum": 1, "maximum": MAX_LAYERS, "default": 1,
+                               "description": "k, the number of layers."},
+                    "first_gap_um": positive("The first layer's gap above the floor, micrometres (default layer_um)."),
+                    "strike": {"enum": ["top", "centre"], "default": "top",
+                               "description": "top: remove every sphere whose top is above the blade; centre: every sphere whose centre is."},
+                    "melt": {"type": "boolean", "default": true,
+                             "description": "Consolidate each layer into a flat solid before the next."},
+                    "solid_fraction": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 1,
+                                       "description": "The consolidated layer's density relative to the solid."},
+                    "overfill_um": {"type": "number", "minimum": 0,
+                                    "description": "How far above the blade the pour reaches everywhere, micrometres (default d_max)."}
+                },
+                "required": ["layer_um"],
+                "additionalProperties": false
+            },
             "analysis": {
                 "type": "object",
                 "properties": {
@@ -196,7 +219,7 @@ pub fn job_json_schema() -> Value {
             }
         },
         "required": ["psd", "box"],
-        "anyOf": [{"required": ["particles"]}, {"properties": {"box": {"required": ["z_um"]}}}, {"required": ["drops"]}],
+        "anyOf": [{"required": ["particles"]}, {"properties": {"box": {"required": ["z_um"]}}}, {"required": ["drops"]}, {"required": ["spread"]}],
         "additionalProperties": false
     })
 }

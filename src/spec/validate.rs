@@ -2,10 +2,11 @@
 //! by a JSON pointer to its field (RFC 6901), so a client can fix them all in one go.
 
 use super::drops::{DropBed, check_drop};
-use super::request::{AdhesionRequest, JobRequest, PsdRequest};
+use super::request::{AdhesionRequest, JobRequest, PsdRequest, SpreadRequest};
+use super::schema::MAX_LAYERS;
 use super::{
     Adhesion, AnalysisParams, Boundary, DEFAULT_BOND_THRESHOLD, DEFAULT_DENSITY_KG_M3,
-    DEFAULT_GAP_NM, DEFAULT_HAMAKER_J, JobSpec, estimate_spheres,
+    DEFAULT_GAP_NM, DEFAULT_HAMAKER_J, JobSpec, Spread, estimate_spheres,
 };
 use crate::math::Brief;
 use crate::psd::{ParamError, SizeDistribution};
@@ -100,8 +101,8 @@ impl ValidationErrors {
 /// Sort key of a pointer: its top-level field by the order of the job's fields, then each
 /// segment, indices by number.
 fn order_key(pointer: &str) -> Vec<(usize, u64, String)> {
-    const FIELDS: [&str; 8] =
-        ["psd", "box", "particles", "boundary", "adhesion", "seed", "analysis", "drops"];
+    const FIELDS: [&str; 9] =
+        ["psd", "box", "particles", "boundary", "adhesion", "seed", "analysis", "drops", "spread"];
     pointer
         .split('/')
         .skip(1)
@@ -129,6 +130,10 @@ impl Problems {
     /// Checks `v > 0` and finite.
     pub fn positive(&mut self, pointer: &str, v: f64) -> bool {
         self.check(pointer, v, v > 0.0, "must be positive")
+    }
+    /// Problems so far.
+    pub fn len(&self) -> usize {
+        self.0.len()
     }
     fn check(&mut self, pointer: &str, v: f64, ok: bool, what: &str) -> bool {
         if !v.is_finite() {
@@ -246,9 +251,10 @@ impl JobSpec {
             }
         }
         let z_ok = b.z_um.is_none_or(|z| p.positive("/box/z_um", z));
+        let spread = req.spread.as_ref().and_then(|s| spread(s, req, dist.as_ref(), &mut p));
         match (req.particles, &req.drops) {
             (Some(0), _) => p.push("/particles", "must be at least 1"),
-            (None, None) if b.z_um.is_none() => p.push(
+            (None, None) if b.z_um.is_none() && req.spread.is_none() => p.push(
                 "/particles",
                 "give particles, box.z_um or drops: the job needs a rule to stop",
             ),
@@ -305,6 +311,34 @@ impl JobSpec {
                     );
                 }
             }
+        } else if let Some(sp) = spread
+            && let Some(d) = &dist
+            && side_ok == [true; 2]
+        {
+            let probe = JobSpec {
+                psd: d.clone(),
+                lx_um: b.x_um,
+                ly_um: b.y_um,
+                layer_height_um: None,
+                particles: req.particles,
+                boundary,
+                adhesion,
+                seed: None,
+                analysis,
+                drops: None,
+                spread: Some(sp),
+            };
+            let (n, _) = probe.planned_total(None);
+            if n > limits.max_particles {
+                let ptr = if req.particles.is_some() { "/particles" } else { "/spread/layers" };
+                p.push(
+                    ptr,
+                    format!(
+                        "the layers need about {n} drops, more than the limit of {}",
+                        limits.max_particles
+                    ),
+                );
+            }
         } else if let Some(d) = &dist
             && side_ok == [true; 2]
             && z_ok
@@ -335,8 +369,58 @@ impl JobSpec {
             seed: req.seed,
             analysis,
             drops: req.drops.clone(),
+            spread,
         })
     }
+}
+
+/// The `spread` object's values, its defaults resolved (`None` after a problem): the rules
+/// across fields are that a spread job has neither `box.z_um` nor `drops`.
+fn spread(
+    s: &SpreadRequest,
+    req: &JobRequest,
+    dist: Option<&SizeDistribution>,
+    p: &mut Problems,
+) -> Option<Spread> {
+    let before = p.len();
+    if req.bed.z_um.is_some() {
+        p.push(
+            "/box/z_um",
+            "a spread job's height follows from its layers: leave z_um out (spread.layer_um, spread.layers)",
+        );
+    }
+    if req.drops.is_some() {
+        p.push("/drops", "a spread job draws its drops from psd: leave drops out");
+    }
+    p.positive("/spread/layer_um", s.layer_um);
+    let layers = s.layers.unwrap_or(1);
+    if layers == 0 || layers > MAX_LAYERS {
+        p.push("/spread/layers", format!("must be between 1 and {MAX_LAYERS}"));
+    }
+    let first_gap_um = s.first_gap_um.unwrap_or(s.layer_um);
+    if s.first_gap_um.is_some() {
+        p.positive("/spread/first_gap_um", first_gap_um);
+    }
+    let solid_fraction = s.solid_fraction.unwrap_or(1.0);
+    p.check(
+        "/spread/solid_fraction",
+        solid_fraction,
+        solid_fraction > 0.0 && solid_fraction <= 1.0,
+        "must lie in (0, 1]",
+    );
+    if let Some(o) = s.overfill_um {
+        p.check("/spread/overfill_um", o, o >= 0.0 && o.is_finite(), "must be at least 0");
+    }
+    let d_max = dist?.d_max();
+    (p.len() == before).then(|| Spread {
+        layer_um: s.layer_um,
+        layers: layers as u32,
+        first_gap_um,
+        strike: s.strike.unwrap_or_default(),
+        melt: s.melt.unwrap_or(true),
+        solid_fraction,
+        overfill_um: s.overfill_um.unwrap_or(d_max),
+    })
 }
 
 impl PsdRequest {

@@ -105,7 +105,7 @@ fn empty_and_one_sphere_beds_draw_every_figure() {
         ("empty", vec![], Boundary::Periodic),
         ("one sphere", vec![sphere(5.0, 5.0, 2.0, 2.0)], Boundary::Walls),
     ] {
-        let p = Packing { lx: 20.0, ly: 10.0, boundary, spheres };
+        let p = Packing::new(20.0, 10.0, boundary, spheres);
         let a = analyse(&p, &AnalysisParams::default());
         let input = Input { packing: &p, analysis: &a, job: None };
         for fig in Figure::ALL {
@@ -121,17 +121,17 @@ fn empty_and_one_sphere_beds_draw_every_figure() {
 /// A hand-made periodic bed: the plane y = 5 cuts spheres 0 (dy = 0), 1 (dy = 1) and 3
 /// (dy = -4, and it crosses x = Lx) and misses sphere 2 (dy = 3 > r).
 fn hand_made() -> (Packing, Analysis) {
-    let p = Packing {
-        lx: 30.0,
-        ly: 10.0,
-        boundary: Boundary::Periodic,
-        spheres: vec![
+    let p = Packing::new(
+        30.0,
+        10.0,
+        Boundary::Periodic,
+        vec![
             sphere(10.0, 5.0, 2.0, 2.0), // cut through its centre: disc r = 2
             sphere(20.0, 6.0, 3.0, 1.5), // dy = 1: r = sqrt(1.25)
             sphere(15.0, 8.0, 1.0, 1.0), // dy = 3 > r: not cut
             sphere(29.5, 1.0, 6.0, 4.5), // dy = -4 (inside the box): r = sqrt(4.25); crosses x = Lx
         ],
-    };
+    );
     let a = analyse(&p, &AnalysisParams::default());
     (p, a)
 }

@@ -27,11 +27,11 @@ fn one_sphere() -> Packing {
         supports: [NO_SUPPORT; 3],
         contacts: 0,
     };
-    Packing { lx: 10.0, ly: 12.0, boundary: Boundary::Walls, spheres: vec![s] }
+    Packing::new(10.0, 12.0, Boundary::Walls, vec![s])
 }
 
 fn empty() -> Packing {
-    Packing { lx: 10.0, ly: 10.0, boundary: Boundary::Periodic, spheres: vec![] }
+    Packing::new(10.0, 10.0, Boundary::Periodic, vec![])
 }
 
 /// The beds every format is checked on.
@@ -48,7 +48,7 @@ fn beds() -> Vec<(&'static str, Packing)> {
 fn via_csv(p: &Packing) -> Vec<Sphere> {
     let mut csv = Vec::new();
     write_packing_csv(p, &mut csv).unwrap();
-    read_packing_csv(csv.as_slice()).ok().expect("the CSV reads back")
+    read_packing_csv(csv.as_slice()).ok().expect("the CSV reads back").0
 }
 
 fn top(p: &Packing) -> f64 {

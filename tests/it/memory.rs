@@ -62,6 +62,7 @@ fn a_job_past_any_address_space_is_out_of_memory() {
         seed: Some(1),
         analysis: AnalysisParams::default(),
         drops: None,
+        spread: None,
     };
     let e = deposit_with_stats(&job, 1, None, &mut NoObserver).unwrap_err();
     assert!(
