@@ -1085,16 +1085,19 @@ components:
                 enum:
                 - volume
                 - number
+                title: Basis of fractions
               diameter_um:
                 description: Diameter, micrometres.
                 exclusiveMinimum: 0
+                title: Diameter
                 type: number
+                x-order: 0
               kind:
                 const: monodisperse
             required:
             - kind
             - diameter_um
-            title: monodisperse
+            title: Monodisperse (one diameter)
             type: object
           - additionalProperties: false
             description: Density uniform in d between the bounds.
@@ -1105,21 +1108,26 @@ components:
                 enum:
                 - volume
                 - number
+                title: Basis of fractions
               kind:
                 const: uniform
               max_um:
                 description: Upper truncation bound, micrometres.
                 exclusiveMinimum: 0
+                title: Largest diameter
                 type: number
+                x-order: 1
               min_um:
                 description: Lower truncation bound, micrometres.
                 exclusiveMinimum: 0
+                title: Smallest diameter
                 type: number
+                x-order: 0
             required:
             - kind
             - min_um
             - max_um
-            title: uniform
+            title: Uniform in d
             type: object
           - additionalProperties: false
             description: Normal in d, truncated to [min_um, max_um].
@@ -1130,31 +1138,40 @@ components:
                 enum:
                 - volume
                 - number
+                title: Basis of fractions
               kind:
                 const: normal
               max_um:
                 description: Upper truncation bound, micrometres.
                 exclusiveMinimum: 0
+                title: Largest diameter
                 type: number
+                x-order: 3
               mean_um:
                 description: Mean, micrometres.
                 exclusiveMinimum: 0
+                title: Mean
                 type: number
+                x-order: 0
               min_um:
                 description: Lower truncation bound, micrometres.
                 exclusiveMinimum: 0
+                title: Smallest diameter
                 type: number
+                x-order: 2
               std_um:
                 description: Standard deviation, micrometres.
                 exclusiveMinimum: 0
+                title: Standard deviation
                 type: number
+                x-order: 1
             required:
             - kind
             - mean_um
             - std_um
             - min_um
             - max_um
-            title: normal
+            title: Normal, truncated
             type: object
           - additionalProperties: false
             description: Normal in ln d, truncated; bounds default to median exp(-+4 sigma).
@@ -1165,29 +1182,38 @@ components:
                 enum:
                 - volume
                 - number
+                title: Basis of fractions
               kind:
                 const: lognormal
               max_um:
                 description: Upper truncation bound, micrometres.
                 exclusiveMinimum: 0
+                title: Largest diameter
                 type: number
+                x-order: 3
               median_um:
                 description: Median, micrometres.
                 exclusiveMinimum: 0
+                title: Median
                 type: number
+                x-order: 0
               min_um:
                 description: Lower truncation bound, micrometres.
                 exclusiveMinimum: 0
+                title: Smallest diameter
                 type: number
+                x-order: 2
               sigma:
                 description: Standard deviation of ln d.
                 exclusiveMinimum: 0
+                title: σ of ln d
                 type: number
+                x-order: 1
             required:
             - kind
             - median_um
             - sigma
-            title: lognormal
+            title: Lognormal
             type: object
           - additionalProperties: false
             description: A truncated lognormal fitted to d10, d50, d90 (least squares in ln d).
@@ -1198,34 +1224,45 @@ components:
                 enum:
                 - volume
                 - number
+                title: Basis of fractions
               d10_um:
                 description: 10th percentile, micrometres.
                 exclusiveMinimum: 0
+                title: d10
                 type: number
+                x-order: 0
               d50_um:
                 description: Median, micrometres.
                 exclusiveMinimum: 0
+                title: d50
                 type: number
+                x-order: 1
               d90_um:
                 description: 90th percentile, micrometres.
                 exclusiveMinimum: 0
+                title: d90
                 type: number
+                x-order: 2
               kind:
                 const: percentiles
               max_um:
                 description: Upper truncation bound, micrometres.
                 exclusiveMinimum: 0
+                title: Largest diameter
                 type: number
+                x-order: 4
               min_um:
                 description: Lower truncation bound, micrometres.
                 exclusiveMinimum: 0
+                title: Smallest diameter
                 type: number
+                x-order: 3
             required:
             - kind
             - d10_um
             - d50_um
             - d90_um
-            title: percentiles
+            title: Percentiles d10, d50, d90
             type: object
           - additionalProperties: false
             description: Bins with density uniform in d inside each; fractions sum to 1 within 1e-6.
@@ -1236,22 +1273,39 @@ components:
                 enum:
                 - volume
                 - number
+                title: Basis of fractions
               bins:
+                examples:
+                - - fraction: 0.2
+                    max_um: 5
+                    min_um: 1
+                  - fraction: 0.5
+                    max_um: 10
+                    min_um: 5
+                  - fraction: 0.3
+                    max_um: 16
+                    min_um: 10
                 items:
                   additionalProperties: false
                   properties:
                     fraction:
                       maximum: 1
                       minimum: 0
+                      title: Fraction
                       type: number
+                      x-order: 2
                     max_um:
                       description: Upper edge, micrometres (> min_um).
                       exclusiveMinimum: 0
+                      title: To
                       type: number
+                      x-order: 1
                     min_um:
                       description: Lower edge, micrometres.
                       exclusiveMinimum: 0
+                      title: From
                       type: number
+                      x-order: 0
                   required:
                   - min_um
                   - max_um
@@ -1259,13 +1313,15 @@ components:
                   type: object
                 maxItems: 10000
                 minItems: 1
+                title: Size bins (one per row; fractions sum to 1)
                 type: array
+                x-order: 0
               kind:
                 const: table
             required:
             - kind
             - bins
-            title: table
+            title: Table of size bins
             type: object
           - additionalProperties: false
             description: Cumulative passing curve, linear in d between points, from 0 % to 100 %.
@@ -1276,31 +1332,49 @@ components:
                 enum:
                 - volume
                 - number
+                title: Basis of fractions
               kind:
                 const: cumulative
               points:
+                examples:
+                - - d_um: 1
+                    passing_pct: 0
+                  - d_um: 5
+                    passing_pct: 20
+                  - d_um: 8
+                    passing_pct: 50
+                  - d_um: 12
+                    passing_pct: 85
+                  - d_um: 16
+                    passing_pct: 100
                 items:
                   additionalProperties: false
                   properties:
                     d_um:
                       description: Diameter, micrometres, strictly increasing.
                       exclusiveMinimum: 0
+                      title: Diameter
                       type: number
+                      x-order: 0
                     passing_pct:
                       maximum: 100
                       minimum: 0
+                      title: Passing
                       type: number
+                      x-order: 1
                   required:
                   - d_um
                   - passing_pct
                   type: object
                 maxItems: 10000
                 minItems: 2
+                title: Points of the passing curve (0 % to 100 %)
                 type: array
+                x-order: 0
             required:
             - kind
             - points
-            title: cumulative
+            title: Cumulative curve (certificate)
             type: object
         seed:
           maximum: 18446744073709551615

@@ -10,8 +10,16 @@ fn positive(description: &str) -> Value {
     json!({"type": "number", "exclusiveMinimum": 0, "description": description})
 }
 
+/// `schema` with a `title`: the label a form shows (the web page's; its unit comes from the
+/// name's suffix, `_um` or `_pct`).
+fn titled(title: &str, mut schema: Value) -> Value {
+    schema["title"] = json!(title);
+    schema
+}
+
 fn basis() -> Value {
     json!({
+        "title": "Basis of fractions",
         "enum": ["volume", "number"],
         "default": "volume",
         "description": "What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3)."
@@ -19,8 +27,10 @@ fn basis() -> Value {
 }
 
 /// One `psd` kind: `kind` fixed to `name`, the given properties, and the required ones.
+/// `title` is the kind as a form names it.
 fn kind(
     name: &str,
+    title: &str,
     description: &str,
     mut props: serde_json::Map<String, Value>,
     required: &[&str],
@@ -30,7 +40,7 @@ fn kind(
     let mut req: Vec<&str> = vec!["kind"];
     req.extend_from_slice(required);
     json!({
-        "title": name,
+        "title": title,
         "description": description,
         "type": "object",
         "properties": props,
@@ -39,57 +49,95 @@ fn kind(
     })
 }
 
+/// The properties of an object, each with `x-order`, its place in `pairs` (a JSON object's
+/// keys have no order; a form shows the fields in this one; the annotation is oapi-codegen's).
 fn props(pairs: &[(&str, Value)]) -> serde_json::Map<String, Value> {
-    pairs.iter().map(|(k, v)| (k.to_string(), v.clone())).collect()
+    pairs
+        .iter()
+        .enumerate()
+        .map(|(k, (name, v))| {
+            let mut v = v.clone();
+            v["x-order"] = json!(k);
+            (name.to_string(), v)
+        })
+        .collect()
+}
+
+/// `rows` of an object with `columns`: a `table`'s bins, a `cumulative` curve's points.
+/// `example` is what a form starts from.
+fn rows(title: &str, columns: &[(&str, Value)], min_items: usize, example: Value) -> Value {
+    let required: Vec<&str> = columns.iter().map(|(name, _)| *name).collect();
+    json!({
+        "title": title,
+        "type": "array",
+        "items": {
+            "type": "object",
+            "properties": props(columns),
+            "required": required,
+            "additionalProperties": false
+        },
+        "minItems": min_items,
+        "maxItems": crate::psd::MAX_TABLE_ROWS,
+        "examples": [example]
+    })
 }
 
 fn psd_schema() -> Value {
-    let bin = json!({
-        "type": "object",
-        "properties": {
-            "min_um": positive("Lower edge, micrometres."),
-            "max_um": positive("Upper edge, micrometres (> min_um)."),
-            "fraction": {"type": "number", "minimum": 0, "maximum": 1}
-        },
-        "required": ["min_um", "max_um", "fraction"],
-        "additionalProperties": false
-    });
-    let point = json!({
-        "type": "object",
-        "properties": {
-            "d_um": positive("Diameter, micrometres, strictly increasing."),
-            "passing_pct": {"type": "number", "minimum": 0, "maximum": 100}
-        },
-        "required": ["d_um", "passing_pct"],
-        "additionalProperties": false
-    });
-    let lo = positive("Lower truncation bound, micrometres.");
-    let hi = positive("Upper truncation bound, micrometres.");
+    let bins = rows(
+        "Size bins (one per row; fractions sum to 1)",
+        &[
+            ("min_um", titled("From", positive("Lower edge, micrometres."))),
+            ("max_um", titled("To", positive("Upper edge, micrometres (> min_um)."))),
+            (
+                "fraction",
+                json!({"title": "Fraction", "type": "number", "minimum": 0, "maximum": 1}),
+            ),
+        ],
+        1,
+        json!([{"min_um": 1, "max_um": 5, "fraction": 0.2}, {"min_um": 5, "max_um": 10, "fraction": 0.5},
+               {"min_um": 10, "max_um": 16, "fraction": 0.3}]),
+    );
+    let points = rows(
+        "Points of the passing curve (0 % to 100 %)",
+        &[
+            ("d_um", titled("Diameter", positive("Diameter, micrometres, strictly increasing."))),
+            (
+                "passing_pct",
+                json!({"title": "Passing", "type": "number", "minimum": 0, "maximum": 100}),
+            ),
+        ],
+        2,
+        json!([{"d_um": 1, "passing_pct": 0}, {"d_um": 5, "passing_pct": 20}, {"d_um": 8, "passing_pct": 50},
+               {"d_um": 12, "passing_pct": 85}, {"d_um": 16, "passing_pct": 100}]),
+    );
+    let lo = titled("Smallest diameter", positive("Lower truncation bound, micrometres."));
+    let hi = titled("Largest diameter", positive("Upper truncation bound, micrometres."));
     json!({
         "description": "Particle size distribution, tagged by kind.",
         "oneOf": [
-            kind("monodisperse", "Every sphere of one diameter.",
-                props(&[("diameter_um", positive("Diameter, micrometres."))]), &["diameter_um"]),
-            kind("uniform", "Density uniform in d between the bounds.",
+            kind("monodisperse", "Monodisperse (one diameter)", "Every sphere of one diameter.",
+                props(&[("diameter_um", titled("Diameter", positive("Diameter, micrometres.")))]), &["diameter_um"]),
+            kind("uniform", "Uniform in d", "Density uniform in d between the bounds.",
                 props(&[("min_um", lo.clone()), ("max_um", hi.clone())]), &["min_um", "max_um"]),
-            kind("normal", "Normal in d, truncated to [min_um, max_um].",
-                props(&[("mean_um", positive("Mean, micrometres.")), ("std_um", positive("Standard deviation, micrometres.")),
+            kind("normal", "Normal, truncated", "Normal in d, truncated to [min_um, max_um].",
+                props(&[("mean_um", titled("Mean", positive("Mean, micrometres."))),
+                        ("std_um", titled("Standard deviation", positive("Standard deviation, micrometres."))),
                         ("min_um", lo.clone()), ("max_um", hi.clone())]),
                 &["mean_um", "std_um", "min_um", "max_um"]),
-            kind("lognormal", "Normal in ln d, truncated; bounds default to median exp(-+4 sigma).",
-                props(&[("median_um", positive("Median, micrometres.")), ("sigma", positive("Standard deviation of ln d.")),
+            kind("lognormal", "Lognormal", "Normal in ln d, truncated; bounds default to median exp(-+4 sigma).",
+                props(&[("median_um", titled("Median", positive("Median, micrometres."))),
+                        ("sigma", titled("σ of ln d", positive("Standard deviation of ln d."))),
                         ("min_um", lo.clone()), ("max_um", hi.clone())]),
                 &["median_um", "sigma"]),
-            kind("percentiles", "A truncated lognormal fitted to d10, d50, d90 (least squares in ln d).",
-                props(&[("d10_um", positive("10th percentile, micrometres.")), ("d50_um", positive("Median, micrometres.")),
-                        ("d90_um", positive("90th percentile, micrometres.")), ("min_um", lo), ("max_um", hi)]),
+            kind("percentiles", "Percentiles d10, d50, d90", "A truncated lognormal fitted to d10, d50, d90 (least squares in ln d).",
+                props(&[("d10_um", titled("d10", positive("10th percentile, micrometres."))),
+                        ("d50_um", titled("d50", positive("Median, micrometres."))),
+                        ("d90_um", titled("d90", positive("90th percentile, micrometres."))), ("min_um", lo), ("max_um", hi)]),
                 &["d10_um", "d50_um", "d90_um"]),
-            kind("table", "Bins with density uniform in d inside each; fractions sum to 1 within 1e-6.",
-                props(&[("bins", json!({"type": "array", "items": bin, "minItems": 1, "maxItems": crate::psd::MAX_TABLE_ROWS}))]),
-                &["bins"]),
-            kind("cumulative", "Cumulative passing curve, linear in d between points, from 0 % to 100 %.",
-                props(&[("points", json!({"type": "array", "items": point, "minItems": 2, "maxItems": crate::psd::MAX_TABLE_ROWS}))]),
-                &["points"])
+            kind("table", "Table of size bins", "Bins with density uniform in d inside each; fractions sum to 1 within 1e-6.",
+                props(&[("bins", bins)]), &["bins"]),
+            kind("cumulative", "Cumulative curve (certificate)", "Cumulative passing curve, linear in d between points, from 0 % to 100 %.",
+                props(&[("points", points)]), &["points"])
         ]
     })
 }
@@ -259,6 +307,45 @@ mod tests {
         assert_eq!(keys(&examples[5]["bins"][0]), schema_keys(bins));
         let points = &kinds[6]["properties"]["points"]["items"];
         assert_eq!(keys(&examples[6]["points"][0]), schema_keys(points));
+    }
+
+    /// What a form builds from (the web page's `psd.js`): a title and a distinct `x-order`
+    /// on every field of every kind and of every row, and rows to start from that make a
+    /// valid job.
+    #[test]
+    fn every_psd_field_has_a_title_and_an_order_and_the_rows_an_example() {
+        let schema = job_json_schema();
+        let titled_in_order = |object: &Value, what: &str| {
+            let mut order: Vec<u64> = Vec::new();
+            for (name, p) in object["properties"].as_object().unwrap() {
+                if name == "kind" {
+                    continue; // the selector's value, titled by its kind
+                }
+                assert!(p["title"].is_string(), "{what}.{name}: a title");
+                if name != "basis" {
+                    order.push(
+                        p["x-order"].as_u64().unwrap_or_else(|| panic!("{what}.{name}: x-order")),
+                    );
+                }
+            }
+            order.sort();
+            assert_eq!(order, (0..order.len() as u64).collect::<Vec<_>>(), "{what}");
+        };
+        for k in schema["properties"]["psd"]["oneOf"].as_array().unwrap() {
+            let name = k["properties"]["kind"]["const"].as_str().unwrap();
+            assert!(k["title"].is_string() && k["title"] != name, "{name}: a title for people");
+            titled_in_order(k, name);
+            for (field, p) in k["properties"].as_object().unwrap() {
+                if p["type"] != "array" {
+                    continue;
+                }
+                titled_in_order(&p["items"], field);
+                let psd = json!({"kind": name, field: p["examples"][0]});
+                let job = json!({"psd": psd, "box": {"x_um": 200, "y_um": 200}, "particles": 10});
+                let spec = JobSpec::from_json(job.to_string().as_bytes(), &Limits::default());
+                assert!(spec.is_ok(), "{name}: {spec:?}");
+            }
+        }
     }
 
     #[test]

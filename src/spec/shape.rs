@@ -18,9 +18,10 @@ use std::cmp::Ordering;
 use std::sync::OnceLock;
 
 /// Every keyword the checker understands; the annotations among them (`title`,
-/// `description`, `default`, `examples`, `$schema`, `$comment`) change no verdict.
+/// `description`, `default`, `examples`, `x-order`: the order a form shows an object's
+/// fields in, `$schema`, `$comment`) change no verdict.
 #[cfg(test)]
-const KEYWORDS: [&str; 21] = [
+const KEYWORDS: [&str; 22] = [
     "type",
     "properties",
     "required",
@@ -40,6 +41,7 @@ const KEYWORDS: [&str; 21] = [
     "description",
     "default",
     "examples",
+    "x-order",
     "$schema",
     "$comment",
 ];
