@@ -1,9 +1,11 @@
 // One job: its status and a progress bar fed by the job's Server-Sent Events, cancel and
-// delete; once it has finished, the summary, the figures, every download, the 3D view and
-// the job's JSON with the curl lines that fetch and rerun it.
+// delete (a refusal shown beside the buttons); once it has finished, the summary, the
+// figures (figures.js), every download, the 3D view and the job's JSON with the curl lines
+// that fetch and rerun it.
 
-import {api, blobUrl, downloadLink, getBytes, getJson, Problem, streamEvents, token} from './api.js';
+import {api, downloadLink, getBytes, getJson, Problem, streamEvents, token} from './api.js';
 import {fmtInt, fmtNum, fmtPct, fmtSeconds, fmtTime, h, problemBlock, replace} from './dom.js';
+import {showFigures} from './figures.js';
 import {statusBadge} from './jobs.js';
 
 const TERMINAL = new Set(['successful', 'failed', 'dismissed']);
@@ -73,10 +75,21 @@ export async function renderJob(root, id) {
       }}, 'Cancel the job'));
       return;
     }
+    // A refused DELETE (the job removed meanwhile, the store unavailable) is shown here;
+    // the page stays.
+    const deleteProblem = h('div', {id: 'delete-problem', 'aria-live': 'polite'});
     const confirmBox = h('span', {class: 'confirm', hidden: true},
       'Delete this job and all its files? ',
-      h('button', {type: 'button', id: 'delete-yes', class: 'danger', onclick: async () => {
-        await api(`/jobs/${id}`, {method: 'DELETE'});
+      h('button', {type: 'button', id: 'delete-yes', class: 'danger', onclick: async (ev) => {
+        ev.target.disabled = true;
+        replace(deleteProblem);
+        try {
+          await api(`/jobs/${id}`, {method: 'DELETE'});
+        } catch (e) {
+          ev.target.disabled = false;
+          if (e.status !== 401) replace(deleteProblem, e.doc ? problemBlock(e.doc) : h('p', {class: 'problem'}, String(e)));
+          return;
+        }
         abort.abort();
         location.assign('/jobs');
       }}, 'Yes, delete'), ' ',
@@ -86,7 +99,7 @@ export async function renderJob(root, id) {
       confirmBox.hidden = false;
       confirmBox.querySelector('button').focus();
     }}, 'Delete the job');
-    replace(actions, del, confirmBox, ' ', h('a', {href: '/'}, 'New job'));
+    replace(actions, del, confirmBox, ' ', h('a', {href: '/'}, 'New job'), deleteProblem);
   }
 
   function drawScripts() {
@@ -139,18 +152,7 @@ export async function renderJob(root, id) {
     replace(results, summary, viewerBox, figures, downloads);
 
     showViewer(viewerBox, s.particles).catch((e) => viewerBox.append(e.doc ? problemBlock(e.doc) : h('p', {class: 'problem'}, String(e.message || e))));
-    const list = await getJson(`/jobs/${id}/results/figures`);
-    const grid = h('div', {class: 'figure-grid'});
-    figures.append(grid);
-    for (const f of list.figures) {
-      const png = f.links.find((l) => l.type === 'image/png');
-      const svgLink = f.links.find((l) => l.type === 'image/svg+xml');
-      const img = h('img', {alt: f.title, width: 800, height: 500, decoding: 'async', 'data-figure': f.name});
-      grid.append(h('figure', {}, img, h('figcaption', {}, f.title, ' · ',
-        downloadLink(h('a', {}, 'SVG'), svgLink.href, `${id}-${f.name}.svg`), ' · ',
-        downloadLink(h('a', {}, 'PNG'), png.href, `${id}-${f.name}.png`))));
-      blobUrl(png.href).then((u) => { img.src = u; }).catch(() => { img.alt = `${f.title} (could not be drawn)`; });
-    }
+    await showFigures(figures, id);
   }
 
   async function showViewer(box, spheres) {

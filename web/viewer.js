@@ -9,13 +9,13 @@
 
 import * as THREE from 'three';
 import {OrbitControls} from 'three/addons/controls/OrbitControls.js';
+// The figures' own colour maps (viridis, and the rest kinds' Okabe-Ito colours), which the
+// server writes from src/figures/style.rs: the view and the figures colour alike.
+import {REST_COLORS, VIRIDIS} from './palette.js';
 
-/** The rest kinds' colours, the figures' own (src/figures/style.rs, Okabe-Ito). */
-const REST_COLORS = ['#0072b2', '#e69f00', '#cc79a7', '#009e73', '#d55e00'];
-/** Viridis at five stops, interpolated. */
-const VIRIDIS = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
 const LUT_SIZE = 256;
 
+/** Viridis at `t` in [0, 1], linear between the stops (as the figures interpolate). */
 function viridis(t) {
   const x = Math.min(Math.max(t, 0), 1) * (VIRIDIS.length - 1);
   const k = Math.min(Math.floor(x), VIRIDIS.length - 2);
@@ -139,7 +139,7 @@ export class BedViewer {
     const c = this.mesh.instanceColor.array;
     const legend = [];
     if (mode === 'rest') {
-      const table = lut((t) => hex(REST_COLORS[Math.round(t * 4)]), 5);
+      const table = lut((t) => REST_COLORS[Math.round(t * 4)], 5);
       const counts = [0, 0, 0, 0, 0];
       for (let i = 0; i < n; i++) {
         const k = Math.min(u8[20 * i + 16], 4);
@@ -147,7 +147,7 @@ export class BedViewer {
         c[3 * i] = table[3 * k]; c[3 * i + 1] = table[3 * k + 1]; c[3 * i + 2] = table[3 * k + 2];
       }
       this.header.rest_kinds.forEach((name, k) => {
-        if (counts[k]) legend.push(swatch(REST_COLORS[k], `${name} (${counts[k].toLocaleString('en-GB')})`));
+        if (counts[k]) legend.push(swatch(`rgb(${REST_COLORS[k].join(',')})`, `${name} (${counts[k].toLocaleString('en-GB')})`));
       });
     } else {
       const field = mode === 'height' ? 2 : 3;
@@ -209,10 +209,6 @@ export class BedViewer {
     }
     return (1000 * frames) / (performance.now() - start);
   }
-}
-
-function hex(s) {
-  return [1, 3, 5].map((i) => parseInt(s.slice(i, i + 2), 16));
 }
 
 function fmt(x) {

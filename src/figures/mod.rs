@@ -44,6 +44,9 @@ pub use raster::svg_to_png;
 pub use section::{Disc, SectionLayout, section_layout};
 pub use segments::{SegmentsLayout, segments_layout};
 pub use style::{FONT, HEIGHT, WIDTH};
+/// The colour maps, for the page's 3D view (`server::assets` writes them as `palette.js`).
+#[cfg(feature = "server")]
+pub(crate) use style::{REST_COLORS, VIRIDIS};
 pub use surface::{SurfaceLayout, surface_layout};
 pub use view::{ViewLayout, view_layout};
 

@@ -46,7 +46,9 @@ pub fn fontdb() -> Arc<resvg::usvg::fontdb::Database> {
 }
 
 /// Viridis at a few control points (matplotlib's table, every 32nd entry); linear between.
-const VIRIDIS: [[u8; 3]; 9] = [
+/// The page's 3D view uses these stops too (`palette.js`, made from them by
+/// `server::assets`).
+pub const VIRIDIS: [[u8; 3]; 9] = [
     [68, 1, 84],
     [71, 44, 122],
     [59, 81, 139],
@@ -71,7 +73,7 @@ pub fn viridis(t: f64) -> [u8; 3] {
 }
 
 /// One colour per rest kind, in `RestKind::ALL` order (Okabe-Ito, readable by colour-blind
-/// readers).
+/// readers); the page's 3D view's too.
 pub const REST_COLORS: [[u8; 3]; 5] =
     [[0, 114, 178], [230, 159, 0], [204, 121, 167], [0, 158, 115], [213, 94, 0]];
 

@@ -8,6 +8,10 @@
 //! its bytes; text files also have a gzip variant, compressed once (on the first request)
 //! and tagged apart (`"HASH-gz"`), so a strong tag never names two byte streams.
 //!
+//! Two assets are made here rather than read from `web/`: `presets.json` (the jobs of
+//! `configs/jobs/`) and `palette.js` (the figures' colour maps, so that the 3D view and the
+//! figures colour alike from one table).
+//!
 //! Exports: [`assets`] (the table, built once), [`Asset`], [`THREE_VERSION`].
 
 use crate::digest::{FNV_OFFSET, fnv1a};
@@ -21,13 +25,21 @@ pub const THREE_VERSION: &str = "0.187.0";
 /// Every file of `web/` but the HTML shell (`index.html`, a template: `routes::page`).
 /// A test checks that this list and the folder agree.
 const FILES: &[(&str, &[u8])] = &[
-    ("app.js", include_bytes!("../../web/app.js")),
+    ("adhesion.js", include_bytes!("../../web/adhesion.js")),
+    ("analysis.js", include_bytes!("../../web/analysis.js")),
     ("api.js", include_bytes!("../../web/api.js")),
+    ("app.js", include_bytes!("../../web/app.js")),
+    ("box.js", include_bytes!("../../web/box.js")),
     ("chart.js", include_bytes!("../../web/chart.js")),
     ("dom.js", include_bytes!("../../web/dom.js")),
+    ("fields.js", include_bytes!("../../web/fields.js")),
+    ("figures.js", include_bytes!("../../web/figures.js")),
     ("form.js", include_bytes!("../../web/form.js")),
     ("job.js", include_bytes!("../../web/job.js")),
     ("jobs.js", include_bytes!("../../web/jobs.js")),
+    ("preview.js", include_bytes!("../../web/preview.js")),
+    ("psd.js", include_bytes!("../../web/psd.js")),
+    ("rows.js", include_bytes!("../../web/rows.js")),
     ("viewer.js", include_bytes!("../../web/viewer.js")),
     ("style.css", include_bytes!("../../web/style.css")),
     ("vendor/three/three.module.js", include_bytes!("../../web/vendor/three/three.module.js")),
@@ -98,6 +110,22 @@ fn presets_json() -> Vec<u8> {
     serde_json::to_vec(&serde_json::json!({"presets": list})).unwrap_or_default()
 }
 
+/// `palette.js`: the figures' viridis stops and rest-kind colours as an ES module, sRGB
+/// bytes `[r, g, b]`.
+fn palette_js() -> Vec<u8> {
+    let rows = |c: &[[u8; 3]]| serde_json::to_string(c).unwrap_or_default();
+    format!(
+        "// Made by the server from src/figures/style.rs: the figures' colour maps, sRGB [r, g, b].\n\
+         /** Viridis at evenly spaced stops from 0 to 1 (linear between). */\n\
+         export const VIRIDIS = {};\n\
+         /** One colour per rest kind, in the packing's rest-kind order (Okabe-Ito). */\n\
+         export const REST_COLORS = {};\n",
+        rows(&crate::figures::VIRIDIS),
+        rows(&crate::figures::REST_COLORS)
+    )
+    .into_bytes()
+}
+
 fn gzip(bytes: &[u8]) -> Option<Vec<u8>> {
     let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
     enc.write_all(bytes).ok()?;
@@ -109,6 +137,7 @@ fn build() -> Assets {
     let mut all: Vec<(&'static str, Vec<u8>)> =
         FILES.iter().map(|(p, b)| (*p, b.to_vec())).collect();
     all.push(("presets.json", presets_json()));
+    all.push(("palette.js", palette_js()));
     let mut version = FNV_OFFSET;
     let mut files = BTreeMap::new();
     for (path, bytes) in all {
@@ -178,6 +207,22 @@ mod tests {
             let limits = crate::spec::Limits::default();
             assert!(crate::spec::JobSpec::from_json(job.as_bytes(), &limits).is_ok(), "{name}");
         }
+    }
+
+    /// The 3D view's colours are the figures' (one table, not two that drift).
+    #[test]
+    fn palette_js_holds_the_figures_colour_maps() {
+        let text = String::from_utf8(assets().files["palette.js"].bytes.clone()).unwrap();
+        let array = |name: &str| -> Vec<[u8; 3]> {
+            let line =
+                text.lines().find(|l| l.starts_with(&format!("export const {name} = "))).unwrap();
+            let json = line.split_once(" = ").unwrap().1.trim_end_matches(';');
+            serde_json::from_str(json).unwrap()
+        };
+        assert_eq!(array("VIRIDIS"), crate::figures::VIRIDIS);
+        assert_eq!(array("VIRIDIS").len(), 9);
+        assert_eq!(array("REST_COLORS"), crate::figures::REST_COLORS);
+        assert_eq!(assets().files["palette.js"].media_type, "text/javascript; charset=utf-8");
     }
 
     #[test]

@@ -163,6 +163,136 @@ async fn cancel_turns_a_running_job_dismissed() {
     app.shutdown().await;
 }
 
+/// The fields the form shows for the kind chosen: (pointer, required, min, max, label).
+const KIND_FIELDS: &str = r#"
+  return [...document.querySelectorAll('#psd-fields input')].map((i) => {
+    const label = i.labels && i.labels.length ? i.labels[0].textContent : i.getAttribute('aria-label');
+    return [i.dataset.pointer, i.required, i.getAttribute('min'), i.getAttribute('max'), label];
+  });
+"#;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_form_offers_every_psd_kind_of_the_schema_with_its_fields() {
+    let Some(b) = Browser::start().await else { return };
+    let app = spawn_app().await;
+    let process: Value = app.get("/processes/deposition").await.json().await.unwrap();
+    let psd = &process["jobSchema"]["properties"]["psd"];
+    let kinds = psd["oneOf"].as_array().unwrap();
+    b.goto(&app.url("/")).await;
+    b.until(
+        "the preview of the opening preset",
+        "return document.getElementById('pv-valid')?.textContent === 'Ready to run.'",
+    )
+    .await;
+    // The selector lists the schema's kinds, in its order, by their titles.
+    let options = b
+        .eval("return [...document.querySelectorAll('#f-psd-kind option')].map(o => [o.value, o.textContent])")
+        .await;
+    let want: Vec<Value> = kinds
+        .iter()
+        .map(|k| serde_json::json!([k["properties"]["kind"]["const"], k["title"]]))
+        .collect();
+    assert_eq!(options, Value::Array(want));
+    let basis = b
+        .eval("return [...document.querySelectorAll('#f-psd-basis option')].map(o => o.value)")
+        .await;
+    assert_eq!(basis, kinds[0]["properties"]["basis"]["enum"]);
+    let bound = |p: &Value, keys: [&str; 2]| {
+        keys.iter()
+            .find_map(|k| p.get(*k))
+            .map(|v| Value::String(v.to_string()))
+            .unwrap_or(Value::Null)
+    };
+    for k in kinds {
+        let name = k["properties"]["kind"]["const"].as_str().unwrap();
+        b.find("#f-psd-kind").await.select_by_value(name).await.unwrap();
+        assert_eq!(b.text("#psd-kind-about").await, k["description"].as_str().unwrap(), "{name}");
+        assert_eq!(
+            b.eval("return document.querySelector('#f-psd-basis').closest('.field').hidden").await,
+            name == "monodisperse",
+            "{name}: the basis is offered for every kind but one diameter"
+        );
+        let shown: Vec<Value> = b.eval(KIND_FIELDS).await.as_array().unwrap().clone();
+        let required: Vec<&str> =
+            k["required"].as_array().unwrap().iter().map(|r| r.as_str().unwrap()).collect();
+        let mut want = 0;
+        for (field, p) in k["properties"].as_object().unwrap() {
+            if field == "kind" || field == "basis" {
+                continue;
+            }
+            // Each of the schema's fields, once per row for an array's columns.
+            let cells: Vec<(String, &Value, bool)> = if p["type"] == "array" {
+                let rows = b
+                    .eval(&format!(
+                        "return document.querySelectorAll('#rows-{field} tbody tr').length"
+                    ))
+                    .await;
+                assert!(rows.as_u64().unwrap() >= 1, "{name}: rows of {field}");
+                let columns = p["items"]["properties"].as_object().unwrap();
+                (0..rows.as_u64().unwrap())
+                    .flat_map(|i| {
+                        columns
+                            .iter()
+                            .map(move |(c, cp)| (format!("/psd/{field}/{i}/{c}"), cp, false))
+                    })
+                    .collect()
+            } else {
+                vec![(format!("/psd/{field}"), p, required.contains(&field.as_str()))]
+            };
+            for (pointer, p, required) in cells {
+                want += 1;
+                let f = shown.iter().find(|f| f[0] == pointer.as_str());
+                let f = f.unwrap_or_else(|| panic!("{name}: no input for {pointer}: {shown:?}"));
+                assert_eq!(f[1], required, "{pointer} required");
+                assert_eq!(f[2], bound(p, ["minimum", "exclusiveMinimum"]), "{pointer} min");
+                assert_eq!(f[3], bound(p, ["maximum", "exclusiveMaximum"]), "{pointer} max");
+                let title = p["title"].as_str().expect("every field has a title");
+                assert!(f[4].as_str().unwrap().starts_with(title), "{pointer}: {f:?}");
+            }
+        }
+        assert_eq!(shown.len(), want, "{name}: only the schema's fields: {shown:?}");
+    }
+    // A kind's fields are what is sent: the lognormal preset's bounds, kept, make a uniform
+    // distribution over them.
+    b.find("#f-psd-kind").await.select_by_value("uniform").await.unwrap();
+    b.until(
+        "the uniform preview",
+        "return document.getElementById('pv-valid')?.textContent === 'Ready to run.' && document.getElementById('preview').textContent.includes('1 to 16 µm')",
+    )
+    .await;
+    b.assert_no_console_errors(&[]).await;
+    drop(b);
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_refused_delete_is_shown_and_the_page_stays() {
+    let Some(b) = Browser::start().await else { return };
+    let app = spawn_app().await;
+    let id = app.submit(&job(50, 1)).await;
+    app.wait_status(&id, "successful").await;
+    b.goto(&app.url(&format!("/jobs/{id}"))).await;
+    b.until("seven figures, each loaded", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 7 && im.every(i => i.complete && i.naturalWidth > 0)").await;
+    // Removed meanwhile (another tab, a script): the page's DELETE answers 404.
+    let r = app.client.delete(app.url(&format!("/jobs/{id}"))).send().await.unwrap();
+    assert_eq!(r.status(), 200);
+    b.click("#delete").await;
+    b.click("#delete-yes").await;
+    let shown = b
+        .until(
+            "the refusal beside the buttons",
+            "return document.querySelector('#delete-problem .problem')?.textContent",
+        )
+        .await;
+    let shown = shown.as_str().unwrap();
+    assert!(shown.contains("404") && shown.contains("no-such-job"), "{shown}");
+    assert_eq!(b.eval("return location.pathname").await, format!("/jobs/{id}"));
+    assert_eq!(b.eval("return document.getElementById('delete-yes').disabled").await, false);
+    b.assert_no_console_errors(&[404]).await;
+    drop(b);
+    app.shutdown().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn with_tokens_the_page_shows_the_401_and_works_once_given_one() {
     let Some(b) = Browser::start().await else { return };
@@ -181,6 +311,13 @@ async fn with_tokens_the_page_shows_the_401_and_works_once_given_one() {
     b.until("successful, through the event stream", "return document.querySelector('#job-status [data-status=successful]') !== null && document.getElementById('job-progress').value === 100").await;
     b.until("the figures, fetched with the token", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 7 && im.every(i => i.complete && i.naturalWidth > 0)").await;
     b.until("the 3D view", "return window.powderbedViewer && powderbedViewer.frames > 0").await;
+    b.assert_no_console_errors(&[401]).await;
+    // The figures' object URLs are revoked once drawn: the images stay, the bytes are freed.
+    let urls = b
+        .eval_async("Promise.all([...document.querySelectorAll('#figures img')].map(i => fetch(i.src).then(() => 'open: ' + i.src, () => i.src.startsWith('blob:') ? 'revoked' : i.src))).then(done)")
+        .await;
+    assert_eq!(urls, serde_json::json!(vec!["revoked"; 7]));
+    b.console().await; // the revoked URLs' own failed fetches
     // The jobs list in the same tab keeps the token; the header offers to forget it.
     b.goto(&app.url("/jobs?status=successful")).await;
     b.until(

@@ -96,6 +96,7 @@ async fn assets_are_versioned_with_strong_etags_and_cached_for_a_year() {
         ("vendor/three/addons/controls/OrbitControls.js", "text/javascript; charset=utf-8"),
         ("vendor/three/LICENSE", "text/plain; charset=utf-8"),
         ("presets.json", "application/json"),
+        ("palette.js", "text/javascript; charset=utf-8"),
     ] {
         let url = app.url(&format!("{base}/{path}"));
         let r = app.client.get(&url).send().await.unwrap();
@@ -130,6 +131,18 @@ async fn assets_are_versioned_with_strong_etags_and_cached_for_a_year() {
     let first = &presets["presets"][0];
     assert_eq!(first["name"], "paper-904L-16um");
     assert_eq!(first["job"], serde_json::from_str::<Value>(PRESET_904L).unwrap());
+    // The 3D view's colour maps, made from the figures' (src/figures/style.rs): viridis at
+    // the figures' nine stops, from its dark purple to its yellow.
+    let palette = app.get(&format!("{base}/palette.js")).await.text().await.unwrap();
+    let line = palette.lines().find(|l| l.starts_with("export const VIRIDIS = ")).unwrap();
+    let stops: Vec<[u8; 3]> = serde_json::from_str(
+        line.trim_start_matches("export const VIRIDIS = ").trim_end_matches(';'),
+    )
+    .unwrap();
+    assert_eq!(stops.len(), 9, "{palette}");
+    assert_eq!((stops[0], stops[8]), ([68, 1, 84], [253, 231, 37]));
+    let viewer = app.get(&format!("{base}/viewer.js")).await.text().await.unwrap();
+    assert!(viewer.contains("from './palette.js'"), "the viewer's colours are the palette's");
     // Another build's version, or no such file: 404 no-such-asset, naming where they are.
     let r = app.get("/assets/0000000000000000/app.js").await;
     let p = assert_problem(r, 404, "no-such-asset").await;
