@@ -6,7 +6,10 @@
 //! the ratio of times measures the scaling alone), and 10^5 spheres of the 904L preset with
 //! adhesion (its box widened to hold them at the preset's layer height), and 10^5 spheres of
 //! a size ratio of 20 (90% by number of 1-1.2 um, 10% of 19-20 um; no adhesion).
-//! `mono-1e7` (10^7 spheres, the same bed height) runs only when named in `--cases`.
+//! `mono-1e7` (10^7 spheres, the same bed height) runs only when named in `--cases`;
+//! `spread-904L` (ten spread layers of 30 um of the 904L preset on 250 x 250 um,
+//! docs/model.md 8) too, and reports the share of its time the strike-offs and releases
+//! took beside the pours.
 //!
 //! `--threads 1,2` runs every case on each thread count; the repetitions are interleaved
 //! (every case and count once, then again), so that a machine whose speed drifts by the
@@ -122,6 +125,15 @@ fn case_spec(name: &str) -> Option<JobSpec> {
             s.seed = Some(1);
             Some(s)
         }
+        "spread-904L" => {
+            // Ten layers of 30 um of the 904L powder on 250 x 250 um (docs/model.md 8).
+            let mut job: serde_json::Value = serde_json::from_str(PRESET_904L).ok()?;
+            job["box"] = serde_json::json!({"x_um": 250.0, "y_um": 250.0});
+            job.as_object_mut()?.remove("particles");
+            job["spread"] = serde_json::json!({"layer_um": 30.0, "layers": 10});
+            job["seed"] = serde_json::json!(1);
+            JobSpec::from_value(&job, &Limits::default()).ok()
+        }
         _ => None,
     }
 }
@@ -131,6 +143,9 @@ fn run_case(name: &str, threads: usize) -> ExitCode {
         eprintln!("powderbed bench: unknown case {name}");
         return ExitCode::from(2);
     };
+    if spec.spread.is_some() {
+        return run_spread_case(name, &spec, threads);
+    }
     let start = Instant::now();
     let (p, stats) = match deposit_on(&spec, 1, None, threads, &mut NoObserver) {
         Ok(x) => x,
@@ -152,6 +167,40 @@ fn run_case(name: &str, threads: usize) -> ExitCode {
             "tie_breaks": stats.tie_breaks, "threads": threads,
             "recomputed_share": stats.recomputed as f64 / n,
             "digest": format!("{:#018x}", crate::digest::packing_digest(&p)),
+        })
+    );
+    ExitCode::SUCCESS
+}
+
+/// A spread case: its drops per second (the pours' and the releases' time together), and
+/// the share of the time the strike-offs and releases took beside the pours'.
+fn run_spread_case(name: &str, spec: &JobSpec, threads: usize) -> ExitCode {
+    let start = Instant::now();
+    let run = match crate::engine::spread_on(spec, 1, threads, &mut NoObserver) {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("powderbed bench: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let secs = start.elapsed().as_secs_f64();
+    let drops: u64 = run.layers.iter().map(|l| l.dropped).sum();
+    let released: u64 = run.layers.iter().map(|l| l.released).sum();
+    let n = drops as f64;
+    let rss = crate::machine::peak_rss_bytes().unwrap_or(0);
+    println!(
+        "{}",
+        serde_json::json!({
+            "case": name, "spheres": drops, "seconds": secs, "spheres_per_s": n / secs,
+            "peak_rss_bytes": rss, "rss_bytes_per_sphere": rss as f64 / n,
+            "engine_heap_bytes_per_sphere": run.stats.heap_bytes as f64 / n,
+            "events_per_sphere": run.stats.events as f64 / n, "anomalies": run.stats.anomalies,
+            "tie_breaks": run.stats.tie_breaks, "threads": threads,
+            "recomputed_share": run.stats.recomputed as f64 / n,
+            "digest": format!("{:#018x}", crate::digest::packing_digest(&run.packing)),
+            "layers": run.layers.len(), "kept": run.packing.spheres.len(), "released": released,
+            "pour_s": run.pour_s, "release_s": run.release_s,
+            "release_share_of_pour": run.release_s / run.pour_s,
         })
     );
     ExitCode::SUCCESS
@@ -251,6 +300,24 @@ pub fn bench(a: BenchArgs) -> ExitCode {
                 f("events_per_sphere"),
                 100.0 * f("recomputed_share"),
             );
+        }
+    }
+    for (ci, case) in a.cases.iter().enumerate() {
+        for (ti, t) in counts.iter().enumerate() {
+            let Some(v) = &best[ci * counts.len() + ti] else { continue };
+            if let Some(share) = v["release_share_of_pour"].as_f64() {
+                println!(
+                    "\n{case}, {t} threads: {} layers, {} drops, {} kept, {} releases; pours {:.3} s, \
+                     strike-offs and releases {:.3} s ({:.1}% of the pours)",
+                    v["layers"],
+                    v["spheres"],
+                    v["kept"],
+                    v["released"],
+                    v["pour_s"].as_f64().unwrap_or(f64::NAN),
+                    v["release_s"].as_f64().unwrap_or(f64::NAN),
+                    100.0 * share
+                );
+            }
         }
     }
     if let Some(one) = counts.iter().position(|&t| t == 1) {

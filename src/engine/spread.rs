@@ -27,6 +27,7 @@ use crate::packing::{Boundary, Packing, RestKind, SUPPORT_WALL0, Sphere};
 use crate::rng::TieBreakRng;
 use crate::spec::{JobSpec, Strike};
 use std::collections::BTreeSet;
+use std::time::Instant;
 
 /// A layer's pour drops at most this many times its estimated count (and 1000 more), so a
 /// pour that never covers (it cannot happen with spheres that rest) still ends.
@@ -77,6 +78,10 @@ pub struct SpreadRun {
     /// early, after striking off and releasing the layer it was pouring.
     pub capped: bool,
     pub stats: RunStats,
+    /// Wall-clock seconds of the pours and of the strike-offs with their releases, over
+    /// all layers (`bench --case spread-904L`); not part of the result.
+    pub pour_s: f64,
+    pub release_s: f64,
 }
 
 /// What the release loop keeps of each drop.
@@ -141,6 +146,7 @@ pub fn spread_on(
     let mut substrate = 0.0;
     let mut step = 0u64;
     let mut capped = false;
+    let (mut pour_s, mut release_s) = (0.0, 0.0);
     for n in 1..=sp.layers {
         // The blade in this layer's frame (the substrate is its floor with melting).
         let blade = sp.blade_um(n) - substrate;
@@ -154,7 +160,10 @@ pub fn spread_on(
         let first = bed.placed;
         let layer_cap = (per_layer as f64 * LAYER_CAP_FACTOR + 1000.0) as u64;
         bed.limit = cap.min(first.saturating_add(layer_cap));
+        let poured = Instant::now();
         grid = pour(&rules, &mut source, &mut bed, grid, threads, observer)?;
+        pour_s += poured.elapsed().as_secs_f64();
+        let struck = Instant::now();
         capped = !bed.surface.covered() && bed.placed >= cap;
         memory::reserve(&mut state, (bed.placed - first) as usize, SPHERES)?;
         state.resize(bed.placed as usize, DropState { layer: n, ..DropState::default() });
@@ -178,6 +187,7 @@ pub fn spread_on(
         let mut releases = Releases { rules: &rules, grid: &mut grid, state: &mut state, step };
         let released = releases.run(&mut bed, &removed, observer)?;
         step = releases.step;
+        release_s += struck.elapsed().as_secs_f64();
 
         let kept: Vec<Sphere> = (first..bed.placed)
             .filter(|&i| !state[i as usize].gone)
@@ -224,7 +234,7 @@ pub fn spread_on(
     if let Err(e) = super::validate_spread_packing(&packing, spec.adhesion.as_ref()) {
         panic!("engine bug, invariants broken (seed {seed}):\n{}", e.join("\n"));
     }
-    Ok(SpreadRun { packing, layers, substrate_um, capped, stats })
+    Ok(SpreadRun { packing, layers, substrate_um, capped, stats, pour_s, release_s })
 }
 
 fn sphere_volume(s: &Sphere) -> f64 {
