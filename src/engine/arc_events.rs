@@ -8,8 +8,9 @@
 //! `EVENT_ANGLE_EPS` of the first are applied together.
 
 use super::contact::{Choice, Contact, Obstacle, Shape};
-use super::descent::{End, Falling, Few, Four, Query, Step, World, insert_contact};
+use super::descent::{End, Falling, Few, Four, Step, World, insert_contact};
 use super::path::{Arc, Trig};
+use super::query_record::Query;
 use crate::math::{
     BOUNDS_PAD, CONTACT_PREFILTER_REL, CONTACT_REL, ENTRY_COS_EPS, EVENT_ANGLE_EPS, Real,
     VALIDITY_EPS, Vec3, max2, min_image,

@@ -11,6 +11,7 @@
 
 use super::contact::{Choice, Contact, Obstacle, SetKeys, Shape, choose_motion};
 use super::grid::{Entry, HGrid};
+use super::query_record::{Query, Sweep};
 use crate::adhesion::BondModel;
 use crate::math::{REST_SPEED, Real, SLACK_LADDER, Vec3, min_image, wrap};
 use crate::packing::Boundary;
@@ -41,111 +42,32 @@ pub struct World<'a> {
     pub sweep: Option<&'a Sweep>,
 }
 
-/// The lateral region a descent's grid queries read: the union of their boxes, each grown by
-/// the query's reach (the falling radius), in the descent's unwrapped coordinates. A grid
-/// query visits, on a level whose largest radius is `R_k`, the columns that overlap its
-/// region grown by `R_k` more; `parallel` turns that into a test against a newer sphere.
-/// Empty (`lo > hi`) until the first query.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Region {
-    pub lo: [Real; 2],
-    pub hi: [Real; 2],
+/// The job's rules, as every descent reads them; shared by the threads of `parallel`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Rules {
+    pub(super) lx: Real,
+    pub(super) ly: Real,
+    pub(super) boundary: Boundary,
+    /// Adhesion model and sticking threshold; `None` without adhesion.
+    pub(super) adhesion: Option<(BondModel, Real)>,
+    /// The job's seed (the tie-break draws of drop `i` are keyed by `(seed, i)`).
+    pub(super) seed: u64,
 }
 
-impl Region {
-    pub const EMPTY: Self = Self { lo: [Real::INFINITY; 2], hi: [Real::NEG_INFINITY; 2] };
-
-    /// Whether the region holds a query (and no infinite or NaN bound).
-    pub fn is_finite(&self) -> bool {
-        self.lo.iter().chain(&self.hi).all(|v| v.is_finite()) && self.lo[0] <= self.hi[0]
+impl Rules {
+    /// The bed as `grid` holds it, for one descent; `sweep` records its queries.
+    #[inline]
+    pub(super) fn world<'a>(&self, grid: &'a HGrid, sweep: Option<&'a Sweep>) -> World<'a> {
+        let (lx, ly, boundary, adhesion) = (self.lx, self.ly, self.boundary, self.adhesion);
+        World { grid, lx, ly, boundary, adhesion, sweep }
     }
 
-    /// The union with the box `[lo, hi]` grown by `reach` laterally.
-    #[inline]
-    pub fn with(self, lo: &Vec3, hi: &Vec3, reach: Real) -> Self {
-        Self {
-            lo: [self.lo[0].min(lo.x - reach), self.lo[1].min(lo.y - reach)],
-            hi: [self.hi[0].max(hi.x + reach), self.hi[1].max(hi.y + reach)],
+    /// The periods along x and y (infinite between walls).
+    pub(super) fn periods(&self) -> (Real, Real) {
+        match self.boundary {
+            Boundary::Periodic => (self.lx, self.ly),
+            Boundary::Walls => (Real::INFINITY, Real::INFINITY),
         }
-    }
-}
-
-/// One grid query of a descent, as its closure tests the spheres it visits: a sphere of
-/// radius `R` centred at `c` can change what the query finds only if `c` lies within
-/// `(R + reach) (1 + rel)` of the box `[lo, hi]` (unwrapped coordinates).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Query {
-    pub lo: Vec3,
-    pub hi: Vec3,
-    pub reach: Real,
-    pub rel: Real,
-}
-
-/// A [`Query`] as a speculative descent keeps it: the box in `f32` (28 bytes instead of 64:
-/// the descents are handed from thread to thread), the reach left out (every query of a
-/// descent reaches by its falling radius). [`QueryBox::bounds`] gives a box that holds the
-/// query's.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct QueryBox {
-    lo: [f32; 3],
-    hi: [f32; 3],
-    rel: f32,
-}
-
-impl QueryBox {
-    /// `q`'s box and `rel`, each to the nearest `f32` (a plain conversion: this runs at
-    /// every query of a speculative descent).
-    #[inline]
-    pub fn of(q: &Query) -> Self {
-        Self {
-            lo: [q.lo.x as f32, q.lo.y as f32, q.lo.z as f32],
-            hi: [q.hi.x as f32, q.hi.y as f32, q.hi.z as f32],
-            rel: q.rel as f32,
-        }
-    }
-
-    /// A box that holds the query's: each bound moved outwards by an `f32` ulp of itself
-    /// (twice the rounding); and `rel` (rounded by a relative `2^-24` at most).
-    pub fn bounds(&self) -> ([Real; 3], [Real; 3], Real) {
-        const ULP: Real = 1.0 / (1u32 << 23) as Real;
-        let out = |v: f32, sign: Real| {
-            let v = Real::from(v);
-            v + sign * v.abs() * ULP
-        };
-        (self.lo.map(|v| out(v, -1.0)), self.hi.map(|v| out(v, 1.0)), Real::from(self.rel))
-    }
-}
-
-/// The queries of a speculative descent (inline for a descent of a few segments).
-pub type Queries = SmallVec<[QueryBox; 8]>;
-
-/// The recorder of a speculative descent's [`Region`] and [`Query`]s.
-#[derive(Debug)]
-pub struct Sweep {
-    region: std::cell::Cell<Region>,
-    queries: std::cell::RefCell<Queries>,
-}
-
-impl Default for Sweep {
-    fn default() -> Self {
-        Self { region: std::cell::Cell::new(Region::EMPTY), queries: Default::default() }
-    }
-}
-
-impl Sweep {
-    pub fn region(&self) -> Region {
-        self.region.get()
-    }
-
-    /// The queries recorded, in order.
-    pub fn into_queries(self) -> Queries {
-        self.queries.into_inner()
-    }
-
-    #[inline]
-    pub fn add(&self, q: Query) {
-        self.region.set(self.region.get().with(&q.lo, &q.hi, q.reach));
-        self.queries.borrow_mut().push(QueryBox::of(&q));
     }
 }
 

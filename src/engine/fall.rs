@@ -2,9 +2,10 @@
 //! the highest contact below it, the floor at the latest.
 
 use super::contact::{Contact, Obstacle, Shape};
-use super::descent::{Falling, Few, Four, Query, Step, World, insert_contact};
+use super::descent::{Falling, Few, Four, Step, World, insert_contact};
 use super::grid::Entry;
 use super::path::fall_hit_height;
+use super::query_record::Query;
 use crate::math::{
     CONTACT_PREFILTER_REL, CONTACT_REL, DEAD_ON_TOP_REL, Real, Vec3, det, max2, min_image,
 };

@@ -2,8 +2,8 @@
 //! module doc of `grid`). A column holds its spheres' [`Entry`]s sorted by height, so a query
 //! reads the candidates of a column as one contiguous run from the top down.
 
-use super::EngineError;
-use super::memory::{CellHash, map_bytes, reserve, reserve_entry, reserve_exact};
+use crate::engine::EngineError;
+use crate::engine::memory::{CellHash, map_bytes, reserve, reserve_entry, reserve_exact};
 use crate::math::Real;
 use std::collections::HashMap;
 
