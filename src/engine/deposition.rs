@@ -8,7 +8,7 @@ use super::drops::{DropSource, Placing};
 use super::grid::HGrid;
 use super::surface::SurfaceTracker;
 #[cfg(debug_assertions)]
-use super::validate_packing;
+use super::validate::validate_packing;
 use super::{EngineError, Observer, RunStats, memory, parallel};
 use crate::adhesion::BondModel;
 use crate::packing::Boundary;
