@@ -206,7 +206,7 @@ fn check_meridian(c: Vec3, reach: Real, x0: Vec3) -> Real {
     worst
 }
 
-/// The circle of two supports, built as `descent.rs`'s `arc_for` does (docs/model.md 3.2).
+/// The circle of two supports, built as `arc_events.rs`'s `arc_for` does (docs/model.md 3.2).
 fn two_support_circle(ca: Vec3, da: Real, cb: Vec3, db: Real) -> (Vec3, Vec3, Real) {
     let ab = cb - ca;
     let d = ab.norm();
@@ -222,7 +222,7 @@ fn on_circle(p: Vec3, u: Vec3, rho: Real, alpha: Real) -> Vec3 {
     p + (top * alpha.cos() + side * alpha.sin()) * rho
 }
 
-/// Release closed form as in `descent.rs`'s `reactions_along`: `lambda_k` along the arc as
+/// Release closed form as in `arc_events.rs`'s `reactions_along`: `lambda_k` along the arc as
 /// `Trig`s, `n_A . n_B` constant on the circle.
 fn reaction_trigs(arc: &Arc, ca: &Vec3, da: Real, cb: &Vec3, db: Real) -> [Trig; 2] {
     let f0 = arc.point(0.0);
