@@ -13,14 +13,14 @@
 //! substrate's height in the machine's frame is [`LayerRaw::substrate_um`]. Without melting
 //! the substrate is the floor and the frame is the bed's.
 
-use super::descent::Settled;
+use super::bed::{Bed, Records, SPHERES, touching};
+use super::deposition::pour;
+use super::descent::{Rules, Settled};
+use super::drops::{DropSource, Placing};
 use super::grid::HGrid;
 use super::memory;
 use super::surface::SurfaceTracker;
-use super::{
-    Bed, DropSource, EngineError, Observer, Placing, Records, Rules, RunStats, SPHERES, pour,
-    touching,
-};
+use super::{EngineError, Observer, RunStats};
 use crate::adhesion::BondModel;
 use crate::math::{COORDINATION_GAP_REL, Real, Vec3, min_image};
 use crate::packing::{Boundary, Packing, RestKind, SUPPORT_WALL0, Sphere};
