@@ -1557,7 +1557,7 @@ components:
         status: {type: string, const: ok}
     Ready:
       type: object
-      required: [status, workers, busy, queued, database, replica]
+      required: [status, workers, busy, queued, database, replica, limits]
       properties:
         status: {type: string, const: ready}
         workers: {type: integer}
@@ -1565,3 +1565,20 @@ components:
         queued: {type: integer, description: "accepted jobs waiting in the store (every replica's)"}
         database: {type: string, enum: [sqlite, postgres]}
         replica: {type: string, description: "this process's name in the job store (replica_id)"}
+        limits: {$ref: "#/components/schemas/ReadyLimits"}
+    ReadyLimits:
+      type: object
+      description: |
+        The job memory this replica admits, resolved at start-up. Under an address-space limit
+        the service inherited (`ulimit -v`, systemd `LimitAS=`, `prlimit --as`, a container's
+        rlimits), `max_job_memory_mb` is lowered so that a job and its process's headroom fit
+        under it; a job whose estimate exceeds `max_job_memory_bytes` is refused with a 422
+        naming its field.
+      required: [max_job_memory_bytes, job_address_space_bytes, inherited_address_space_bytes, lowered_by_inherited_limit]
+      properties:
+        max_job_memory_bytes: {type: integer, description: "largest estimated peak memory of one job admitted, bytes"}
+        job_address_space_bytes: {type: integer, description: "address-space limit of each job's process, bytes (never above the inherited one)"}
+        inherited_address_space_bytes:
+          type: [integer, "null"]
+          description: "the hard address-space limit (RLIMIT_AS) the service inherited, bytes; null: unlimited"
+        lowered_by_inherited_limit: {type: boolean, description: "whether max_job_memory_bytes is below the setting's because of the inherited limit"}

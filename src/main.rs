@@ -27,6 +27,10 @@ enum Command {
     /// Run the HTTP service (the default command).
     #[cfg(feature = "server")]
     Serve(powderbed::server::ServeArgs),
+    /// Check that the service the settings describe answers GET /health (exit 0), for a
+    /// container's HEALTHCHECK; exit 1 otherwise.
+    #[cfg(feature = "server")]
+    Health(powderbed::server::HealthArgs),
     /// Run one job for the service, in a process of its own (the service starts it).
     #[cfg(feature = "server")]
     #[command(hide = true)]
@@ -42,6 +46,8 @@ fn main() -> ExitCode {
         Some(Command::Bench(a)) => powderbed::cli::bench(a),
         #[cfg(feature = "server")]
         Some(Command::Serve(a)) => serve(a),
+        #[cfg(feature = "server")]
+        Some(Command::Health(a)) => powderbed::server::run_health(a),
         #[cfg(feature = "server")]
         Some(Command::JobWorker) => powderbed::server::job_worker_main(),
         #[cfg(feature = "server")]

@@ -14,7 +14,12 @@
 //! - `openapi`: the router's routes equal the spec's paths; the spec is served.
 //! - `recovery`: shutdown requeues, restart finishes; unwritable data directory.
 //! - `binary`: the real binary: start, SIGTERM, kill -9 mid-job and restart; served files
-//!   equal `powderbed run`'s.
+//!   equal `powderbed run`'s; `powderbed health`; the settings file at its default path; a
+//!   burst of 503s logged at WARN, counted.
+//! - `inherited_limit`: the binary under `prlimit --as` (an inherited address-space limit):
+//!   the job memory lowered to fit and reported in `/ready`, a normal job successful, a larger
+//!   one refused with a 422 at its field, one out of memory in its process failed alone; a
+//!   limit too low for any job stops the start.
 //! - `limits`: jobs over the memory or work limit refused naming their field; a job out of
 //!   memory, past `max_job_seconds` or dismissed ends alone in its own process.
 //! - `load`: 50 concurrent clients polling while jobs run.
@@ -50,6 +55,8 @@ mod errors;
 mod events;
 #[path = "server/figures.rs"]
 mod figures;
+#[path = "server/inherited_limit.rs"]
+mod inherited_limit;
 #[path = "server/lifecycle.rs"]
 mod lifecycle;
 #[path = "server/limits.rs"]

@@ -1,7 +1,8 @@
 //! The HTTP service (`powderbed serve`): an OGC API - Processes job API around the engine.
 //!
 //! A tour, in the order a job travels:
-//! - [`settings`]: layered configuration (embedded `configs/powderbed.toml`, file, env, flags).
+//! - [`settings`]: layered configuration (embedded `configs/powderbed.toml`, file, env, flags);
+//!   `memory` lowers the job memory to fit an inherited address-space limit.
 //! - `routes`: the axum router; `POST /jobs` validates the job (`library`) and stores it
 //!   ([`store`]: SQLite on one machine, PostgreSQL for several replicas), which queues it
 //!   (the store is the queue, bounded by `max_queued`), and rings the `wakeup`.
@@ -26,10 +27,13 @@ mod follow;
 mod hub;
 mod lease;
 mod library;
+mod memory;
 mod model;
+mod probe;
 mod render;
 mod routes;
 pub mod settings;
+mod shedding;
 mod startup;
 mod state;
 pub mod store;
@@ -49,7 +53,8 @@ use std::path::PathBuf;
 /// Flags of `powderbed serve` (each overrides the configuration file and the environment).
 #[derive(Clone, Debug, Default, clap::Args)]
 pub struct ServeArgs {
-    /// Configuration file (TOML); settings it omits keep their defaults.
+    /// Configuration file (TOML); settings it omits keep their defaults. Default:
+    /// $POWDERBED_CONFIG, else /etc/powderbed/powderbed.toml if it exists.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Address to listen on, e.g. 127.0.0.1:8080.
@@ -68,8 +73,13 @@ pub struct ServeArgs {
 pub fn run_serve(args: ServeArgs) -> Result<(), Box<dyn std::error::Error>> {
     let flags =
         Overrides { bind: args.bind, data_dir: args.data_dir, database_url: args.database_url };
-    let settings = Settings::load(args.config.as_deref(), &flags)?;
+    let file = Settings::config_file(args.config.as_deref());
+    let settings = Settings::load(file.as_deref(), &flags)?;
     telemetry::init_logging(settings.log_format);
+    match &file {
+        Some(f) => tracing::info!(file = %f.display(), "settings read from {}", f.display()),
+        None => tracing::info!("no settings file: defaults and POWDERBED_* variables"),
+    }
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .thread_name("powderbed-http")
@@ -79,4 +89,42 @@ pub fn run_serve(args: ServeArgs) -> Result<(), Box<dyn std::error::Error>> {
         app.run_until(shutdown_signal()).await
     })
     .map_err(|e| format!("{e:#}").into())
+}
+
+/// Flags of `powderbed health` (the settings are read as `serve` reads them).
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct HealthArgs {
+    /// Configuration file (TOML), as for `serve`. Default: $POWDERBED_CONFIG, else
+    /// /etc/powderbed/powderbed.toml if it exists.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Address the service listens on (its `bind`); a wildcard is probed on loopback.
+    #[arg(long, value_name = "ADDR")]
+    pub bind: Option<std::net::SocketAddr>,
+}
+
+/// `GET /health` on the service the settings describe, within 3 s: exit status 0 when it
+/// answers 200 `{"status":"ok"}`, 1 otherwise (the reason on stderr).
+pub fn run_health(args: HealthArgs) -> std::process::ExitCode {
+    use std::process::ExitCode;
+    let flags = Overrides { bind: args.bind, ..Overrides::default() };
+    let file = Settings::config_file(args.config.as_deref());
+    let settings = match Settings::load(file.as_deref(), &flags) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("powderbed health: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let addr = probe::probe_addr(settings.bind);
+    match probe::check_health(addr, probe::HEALTH_TIMEOUT) {
+        Ok(()) => {
+            println!("ok: http://{addr}/health");
+            ExitCode::SUCCESS
+        }
+        Err(why) => {
+            eprintln!("powderbed health: unhealthy: {why}");
+            ExitCode::FAILURE
+        }
+    }
 }

@@ -10,6 +10,13 @@ use std::path::{Path, PathBuf};
 /// The defaults, exactly the shipped file.
 pub const DEFAULTS_TOML: &str = include_str!("../../configs/powderbed.toml");
 
+/// The settings file `serve` and `health` read when no `--config` is given and
+/// [`CONFIG_ENV`] is unset, if it exists (the image copies `configs/powderbed.toml` there).
+pub const DEFAULT_CONFIG_PATH: &str = "/etc/powderbed/powderbed.toml";
+/// The environment variable that names the settings file in place of
+/// [`DEFAULT_CONFIG_PATH`] (the file must exist); set but empty: no file.
+pub const CONFIG_ENV: &str = "POWDERBED_CONFIG";
+
 /// Every setting's key (also the environment suffix, in capitals).
 const KEYS: [&str; 18] = [
     "bind",
@@ -145,6 +152,12 @@ impl Settings {
             .map_err(Box::new)
     }
 
+    /// The settings file to read: `flag` (`--config`), else the one [`CONFIG_ENV`] names
+    /// (none if it is empty), else [`DEFAULT_CONFIG_PATH`] if that file exists.
+    pub fn config_file(flag: Option<&Path>) -> Option<PathBuf> {
+        choose_config_file(flag, std::env::var_os(CONFIG_ENV), Path::new(DEFAULT_CONFIG_PATH))
+    }
+
     /// The limits every job is validated against.
     pub fn limits(&self) -> crate::spec::Limits {
         crate::spec::Limits {
@@ -210,9 +223,43 @@ impl Settings {
     }
 }
 
+/// [`Settings::config_file`] with the environment's value and the default path given.
+fn choose_config_file(
+    flag: Option<&Path>,
+    env: Option<std::ffi::OsString>,
+    default: &Path,
+) -> Option<PathBuf> {
+    match (flag, env) {
+        (Some(f), _) => Some(f.to_path_buf()),
+        (None, Some(e)) if e.is_empty() => None,
+        (None, Some(e)) => Some(PathBuf::from(e)),
+        (None, None) => default.is_file().then(|| default.to_path_buf()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_config_file_is_the_flag_then_the_variable_then_the_default_path_if_it_exists() {
+        let dir = tempfile::tempdir().unwrap();
+        let here = dir.path().join("powderbed.toml");
+        let absent = dir.path().join("absent.toml");
+        let flag = Path::new("flag.toml");
+        assert_eq!(
+            choose_config_file(Some(flag), Some("env.toml".into()), &here),
+            Some(flag.into())
+        );
+        assert_eq!(
+            choose_config_file(None, Some("env.toml".into()), &here),
+            Some("env.toml".into())
+        );
+        assert_eq!(choose_config_file(None, Some("".into()), &here), None);
+        assert_eq!(choose_config_file(None, None, &absent), None);
+        std::fs::write(&here, "workers = 1\n").unwrap();
+        assert_eq!(choose_config_file(None, None, &here), Some(here.clone()));
+    }
 
     #[test]
     fn embedded_file_gives_the_documented_defaults() {

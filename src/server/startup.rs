@@ -4,6 +4,7 @@
 use crate::server::files::DataDir;
 use crate::server::hub::{Hub, StopReason};
 use crate::server::lease;
+use crate::server::memory::{self, JobMemory};
 use crate::server::routes;
 use crate::server::settings::Settings;
 use crate::server::state::{AppState, Inner};
@@ -59,6 +60,19 @@ impl Application {
             settings.max_job_memory_mb,
             least.div_ceil(1_000_000)
         );
+        let memory = JobMemory::resolve(&settings, memory::inherited_address_space())
+            .map_err(anyhow::Error::msg)?;
+        if memory.lowered {
+            tracing::warn!(
+                inherited_address_space_bytes = memory.inherited_address_space_bytes,
+                max_job_memory_bytes = memory.max_job_memory_bytes,
+                configured_bytes = settings.max_job_memory_bytes(),
+                "max_job_memory_mb lowered to {} MB to fit the inherited address-space limit \
+                 of {} MB (ulimit -v, LimitAS=, prlimit --as); larger jobs are refused",
+                memory.max_job_memory_bytes / 1_000_000,
+                memory.inherited_address_space_bytes.unwrap_or(0) / 1_000_000
+            );
+        }
         let data = DataDir::open(&settings.data_dir).with_context(|| {
             format!("data directory {} is not writable", settings.data_dir.display())
         })?;
@@ -114,12 +128,12 @@ impl Application {
             replica,
             lease: settings.lease(),
             max_attempts: settings.max_attempts,
-            limits: settings.limits(),
+            limits: memory.limits(&settings),
             executor: match runner {
                 Some(r) => Executor::InProcess(r),
                 None => Executor::Child {
                     exe: settings.worker_exe().context("locating the powderbed executable")?,
-                    address_space_bytes: settings.job_address_space_bytes(),
+                    address_space_bytes: memory.address_space_bytes,
                 },
             },
             max_job_time: (settings.max_job_seconds > 0)
@@ -138,12 +152,14 @@ impl Application {
         let addr = listener.local_addr()?;
         let state = AppState(Arc::new(Inner {
             settings,
+            memory,
             store,
             hub,
             data,
             workers,
             worker_count,
             metrics: telemetry::metrics_handle(),
+            shed: Arc::default(),
             shutdown: CancellationToken::new(),
             shutting_down: AtomicBool::new(false),
         }));

@@ -4,8 +4,10 @@ use crate::server::error::ApiError;
 use crate::server::files::DataDir;
 use crate::server::follow;
 use crate::server::hub::{Hub, LiveJob};
+use crate::server::memory::JobMemory;
 use crate::server::model::{JobStatus, Snapshot};
 use crate::server::settings::Settings;
+use crate::server::shedding::ShedLog;
 use crate::server::store::JobStore;
 use crate::server::worker::WorkerCtx;
 use metrics_exporter_prometheus::PrometheusHandle;
@@ -20,12 +22,16 @@ pub struct AppState(pub Arc<Inner>);
 
 pub struct Inner {
     pub settings: Settings,
+    /// The job memory admitted, the inherited address-space limit applied.
+    pub memory: JobMemory,
     pub store: Arc<dyn JobStore>,
     pub hub: Arc<Hub>,
     pub data: DataDir,
     pub workers: Arc<WorkerCtx>,
     pub worker_count: usize,
     pub metrics: PrometheusHandle,
+    /// Counts the jobs refused with a full queue, for their rate-limited WARN lines.
+    pub shed: Arc<ShedLog>,
     /// Cancelled when shutdown begins: event streams end, the listener stops.
     pub shutdown: CancellationToken,
     pub shutting_down: AtomicBool,

@@ -32,7 +32,11 @@ async fn binary_runs_a_job_and_stops_on_sigterm() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn kill_9_mid_job_then_restart_ends_with_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
-    let spec = job(200_000, 1);
+    // A million spheres in a 1 mm square bed: about 4 s of work, so that the kill lands
+    // mid-job (200,000 spheres in 200 um used to finish before the kill now and then).
+    let n = 1_000_000;
+    let spec = serde_json::json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
+        "box": {"x_um": 1000, "y_um": 1000}, "particles": n, "seed": 1});
     let (big, queued, done);
     {
         let mut server = start(dir.path());
@@ -42,23 +46,26 @@ async fn kill_9_mid_job_then_restart_ends_with_the_same_bytes() {
         queued = server.submit(&job(300, 3)).await;
         // Kill it while the big job runs (as soon as it has placed something).
         let seen = server
-            .wait_for(&big, "running or successful", |d| {
-                d["status"] != "accepted" && d["placed"].as_u64().unwrap_or(0) > 0
-                    || d["status"] == "successful"
+            .wait_for(&big, "running", |d| {
+                d["status"] == "running" && d["placed"].as_u64().unwrap_or(0) > 0
+                    || crate::support::has_ended(d)
             })
             .await;
         server.kill(); // SIGKILL
-        if seen["status"] == "successful" {
-            eprintln!("note: the 200k-sphere job finished before the kill; restart still checked");
-        }
+        assert_eq!(seen["status"], "running", "the job ended before the kill: {seen}");
+        assert!(seen["placed"].as_u64().unwrap() < n / 2, "the kill came late: {seen}");
     }
     let server = start(dir.path());
+    // The restart found the job the kill interrupted, and only it, and queued it again.
+    let recovered = server.events("recovered jobs");
+    assert_eq!(recovered.len(), 1, "{:?}", server.log());
+    assert_eq!(recovered[0]["fields"]["requeued"], 1, "{recovered:?}");
     // Every accepted job is still there; the finished one still serves its results.
     let d = server.get_json(&format!("/jobs/{done}")).await;
     assert_eq!(d["status"], "successful");
     assert_eq!(server.get(&format!("/jobs/{done}/results/packing")).await.status(), 200);
     let doc = server.wait_status(&big, "successful").await;
-    assert_eq!(doc["placed"], 200_000);
+    assert_eq!(doc["placed"], n);
     let doc = server.wait_status(&queued, "successful").await;
     assert_eq!(doc["placed"], 300);
     // Same bytes as an uninterrupted run.
@@ -153,4 +160,111 @@ async fn text_logs_into_a_pipe_have_no_colour_codes() {
     assert!(log.iter().any(|l| l.contains("INFO")), "not the text format: {log:#?}");
     let coloured: Vec<&String> = log.iter().filter(|l| l.contains('\u{1b}')).collect();
     assert!(coloured.is_empty(), "escape codes in a piped log: {coloured:#?}");
+}
+
+/// `powderbed health` with `env` (no settings file); its exit status, stdout and stderr.
+fn health(env: &[(&str, &str)]) -> (std::process::ExitStatus, String, String) {
+    let t = std::time::Instant::now();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_powderbed"))
+        .arg("health")
+        .env("POWDERBED_CONFIG", "")
+        .envs(env.iter().copied())
+        .output()
+        .unwrap();
+    assert!(t.elapsed() < Duration::from_secs(5), "powderbed health took {:?}", t.elapsed());
+    let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+    (out.status, text(&out.stdout), text(&out.stderr))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn powderbed_health_probes_the_bound_port_and_fails_on_a_closed_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = start(dir.path());
+    let port = server.port();
+    assert_ne!(port, 8080, "a non-default port");
+    let bind = format!("127.0.0.1:{port}");
+    let (status, out, err) =
+        tokio::task::spawn_blocking(move || health(&[("POWDERBED_BIND", bind.as_str())]))
+            .await
+            .unwrap();
+    assert_eq!(status.code(), Some(0), "{out} {err}");
+    assert!(out.contains(&format!("ok: http://127.0.0.1:{port}/health")), "{out}");
+    // A wildcard bind (the image's 0.0.0.0) is probed on loopback.
+    let bind = format!("0.0.0.0:{port}");
+    let (status, _, err) =
+        tokio::task::spawn_blocking(move || health(&[("POWDERBED_BIND", bind.as_str())]))
+            .await
+            .unwrap();
+    assert_eq!(status.code(), Some(0), "{err}");
+    // A port nothing listens on: exit 1, why on stderr.
+    let closed = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
+    let bind = closed.to_string();
+    let (status, out, err) =
+        tokio::task::spawn_blocking(move || health(&[("POWDERBED_BIND", bind.as_str())]))
+            .await
+            .unwrap();
+    assert_eq!(status.code(), Some(1), "{out}");
+    assert!(err.contains("unhealthy") && err.contains(&closed.to_string()), "{err}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn serve_reads_the_settings_file_that_powderbed_config_names() {
+    // The stand-in for /etc/powderbed/powderbed.toml (tests cannot write /etc): the file
+    // says 3 workers, where the default is one per core and the test support says 1.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("powderbed.toml");
+    std::fs::write(&file, "workers = 3\n").unwrap();
+    let file_s = file.to_str().unwrap();
+    let mut cmd = ServerProcess::command(&[], dir.path(), &[], &[("POWDERBED_CONFIG", file_s)]);
+    cmd.env_remove("POWDERBED_WORKERS");
+    let server = ServerProcess::spawn("the configured server", cmd);
+    assert_eq!(server.get_json("/ready").await["workers"], 3);
+    let read = server.events(&format!("settings read from {file_s}"));
+    assert_eq!(read.len(), 1, "{:?}", server.log());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_burst_of_503s_is_logged_at_warn_a_line_a_second_with_counts_that_add_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = start_with(dir.path(), &[("POWDERBED_MAX_QUEUED", "2")]);
+    // The one worker is busy for the whole burst; two jobs wait; the rest are shed.
+    let long = serde_json::json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
+        "box": {"x_um": 3000, "y_um": 3000}, "particles": 5_000_000, "seed": 1});
+    let running = server.submit(&long).await;
+    server.wait_status(&running, "running").await;
+    let t = std::time::Instant::now();
+    let answers =
+        futures_util::future::join_all(
+            (0..200).map(|i| {
+                let (client, url) = (server.client.clone(), server.url("/jobs"));
+                async move {
+                    client.post(url).json(&job(100, i)).send().await.unwrap().status().as_u16()
+                }
+            }),
+        )
+        .await;
+    let burst_s = t.elapsed().as_secs_f64();
+    let shed = answers.iter().filter(|s| **s == 503).count() as u64;
+    assert_eq!(answers.iter().filter(|s| **s == 201).count(), 2, "{answers:?}");
+    assert_eq!(shed, 198, "{answers:?}");
+    // The last count comes at most a second after the burst.
+    let lines = crate::support::poll_until(
+        || async {
+            let lines = server.events("queue full: jobs refused with 503");
+            let sum: u64 = lines.iter().map(|l| l["fields"]["refused"].as_u64().unwrap()).sum();
+            serde_json::json!({"sum": sum, "lines": lines})
+        },
+        Duration::from_millis(100),
+        |v| v["sum"] == shed,
+        |v| format!("the WARN lines count {} of {shed} 503s", v["sum"]),
+    )
+    .await;
+    let lines = lines["lines"].as_array().unwrap().clone();
+    assert!(lines.iter().all(|l| l["level"] == "WARN"), "{lines:?}");
+    // One line to start the burst, then at most one a second.
+    let most = 2 + burst_s.ceil() as usize;
+    assert!(lines.len() <= most, "{} lines for a {burst_s:.1} s burst: {lines:?}", lines.len());
+    let errors: Vec<String> =
+        server.log().into_iter().filter(|l| l.contains("\"level\":\"ERROR\"")).collect();
+    assert!(errors.is_empty(), "the 503s were logged at ERROR: {errors:?}");
 }

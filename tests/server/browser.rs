@@ -1,7 +1,8 @@
 //! The web page in a real browser: headless Chromium over WebDriver (`support::browser`)
 //! against the service on a free port. Each test is one browser session and asserts what a
 //! person would see; each ends by checking that the page logged no console error. Without
-//! the Debian packages chromium and chromium-driver, each says SKIPPED on stderr and passes.
+//! the Debian packages chromium and chromium-driver, each says SKIPPED on stderr and passes
+//! (fails, under `POWDERBED_REQUIRE_FIXTURES=1`).
 //!
 //! `page_screenshots_for_the_docs` (ignored) regenerates docs/img/page-job.png and
 //! page-viewer.png: `cargo test --test api page_screenshots -- --ignored`.

@@ -1,6 +1,7 @@
 //! Several replicas (separate processes of the built binary) on one PostgreSQL job queue and
 //! one shared data directory. Each test starts its own throwaway PostgreSQL cluster
-//! (`support::postgres`) and prints `SKIPPED: ...` if the Debian package is not installed.
+//! (`support::postgres`) and prints `SKIPPED: ...` if the Debian package is not installed
+//! (fails instead under `POWDERBED_REQUIRE_FIXTURES=1`).
 //! Replicas run one worker each with a 2 s lease.
 
 use crate::support::postgres::TestPostgres;

@@ -1,7 +1,8 @@
 //! A headless Chromium for the page's tests, driven over WebDriver (fantoccini) through a
 //! chromedriver this fixture starts on a free loopback port. [`Browser::start`] returns
 //! `None`, after writing [`SKIPPED`] straight to stderr, on a machine without the Debian
-//! packages `chromium` and `chromium-driver`; `.ci/run` installs them.
+//! packages `chromium` and `chromium-driver`; `.ci/run` installs them, and sets
+//! `POWDERBED_REQUIRE_FIXTURES=1`, under which a missing browser fails the test instead.
 //!
 //! Chromium runs as the machine's notes ask for a root user on a closed network (no
 //! sandbox, no background networking, a fresh profile directory) and draws WebGL with
@@ -62,8 +63,7 @@ impl Browser {
     pub async fn start() -> Option<Browser> {
         if !std::path::Path::new(CHROMIUM).exists() || !std::path::Path::new(CHROMEDRIVER).exists()
         {
-            // Straight to the process's stderr: the harness captures `eprintln!` of passing tests.
-            let _ = writeln!(std::io::stderr(), "\n{SKIPPED}");
+            super::missing_fixture(SKIPPED);
             return None;
         }
         let port = free_port();

@@ -21,6 +21,22 @@ use tokio::sync::oneshot;
 /// Upper bound for anything a test waits for (a loaded 2-core machine is slow).
 pub const PATIENCE: Duration = Duration::from_secs(60);
 
+/// Set (to `1`) by `.ci/run`: a test whose fixture (PostgreSQL, Chromium) is missing fails
+/// instead of passing with a SKIPPED line.
+pub const REQUIRE_FIXTURES: &str = "POWDERBED_REQUIRE_FIXTURES";
+
+/// A test's fixture is missing: with [`REQUIRE_FIXTURES`]`=1`, panics (the test fails) with
+/// `skipped`, the line saying what to install; otherwise writes it straight to the process's
+/// stderr (`eprintln!` would be captured by the harness and shown only for failing tests)
+/// and the caller skips the test.
+pub fn missing_fixture(skipped: &str) {
+    if std::env::var(REQUIRE_FIXTURES).is_ok_and(|v| v == "1") {
+        panic!("{skipped}; {REQUIRE_FIXTURES}=1 forbids skipping");
+    }
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "\n{skipped}");
+}
+
 /// Whether a job's status document says it has ended, whichever way.
 pub fn has_ended(doc: &Value) -> bool {
     matches!(doc["status"].as_str(), Some("successful" | "failed" | "dismissed"))

@@ -66,13 +66,11 @@ fn free_port() -> u16 {
 }
 
 impl TestPostgres {
-    /// Starts a cluster, or prints [`SKIPPED`] and returns `None` if the package is missing.
+    /// Starts a cluster, or prints [`SKIPPED`] and returns `None` if the package is missing
+    /// (panics instead under `POWDERBED_REQUIRE_FIXTURES=1`: `super::missing_fixture`).
     pub fn start() -> Option<Self> {
         let Some(bin) = find_bin() else {
-            // Straight to the process's stderr: `eprintln!` would be captured by the test
-            // harness and shown only for failing tests.
-            use std::io::Write;
-            let _ = writeln!(std::io::stderr(), "\n{SKIPPED}");
+            super::missing_fixture(SKIPPED);
             return None;
         };
         let user = is_root().then(|| "postgres".to_string());

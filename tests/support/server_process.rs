@@ -24,10 +24,31 @@ impl ServerProcess {
     /// one worker, a 5 s shutdown deadline and JSON logs at `info`; `env` adds or overrides
     /// settings. Reads the address from its log.
     pub fn start(name: &str, data_dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Self {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_powderbed"))
-            .args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
+        Self::spawn(name, Self::command(&[], data_dir, args, env))
+    }
+
+    /// The command [`ServerProcess::start`] runs, the binary run by `under` if it is not
+    /// empty (a program and its arguments before the binary's path: `prlimit --as=N --`).
+    /// No settings file is read (`POWDERBED_CONFIG` empty) unless `env` names one.
+    pub fn command(
+        under: &[&str],
+        data_dir: &Path,
+        args: &[&str],
+        env: &[(&str, &str)],
+    ) -> Command {
+        let bin = env!("CARGO_BIN_EXE_powderbed");
+        let mut cmd = match under.split_first() {
+            None => Command::new(bin),
+            Some((program, rest)) => {
+                let mut c = Command::new(program);
+                c.args(rest).arg(bin);
+                c
+            }
+        };
+        cmd.args(["serve", "--bind", "127.0.0.1:0", "--data-dir"])
             .arg(data_dir)
             .args(args)
+            .env("POWDERBED_CONFIG", "")
             .env("POWDERBED_WORKERS", "1")
             .env("POWDERBED_SHUTDOWN_DEADLINE_S", "5")
             .env("POWDERBED_LOG_FORMAT", "json")
@@ -35,9 +56,14 @@ impl ServerProcess {
             .envs(env.iter().copied())
             .stdin(Stdio::null())
             .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("the binary starts");
+            .stderr(Stdio::piped());
+        cmd
+    }
+
+    /// Spawns `cmd` (from [`ServerProcess::command`], perhaps changed) and reads the
+    /// address from its log.
+    pub fn spawn(name: &str, mut cmd: Command) -> Self {
+        let mut child = cmd.spawn().expect("the binary starts");
         let stderr = child.stderr.take().unwrap();
         let (tx, rx) = mpsc::channel();
         let log = Arc::new(Mutex::new(Vec::<String>::new()));
@@ -68,6 +94,11 @@ impl ServerProcess {
             client: reqwest::Client::builder().no_proxy().build().unwrap(),
             log,
         }
+    }
+
+    /// The port it listens on.
+    pub fn port(&self) -> u16 {
+        self.base.rsplit(':').next().unwrap().parse().unwrap()
     }
 
     pub fn url(&self, path: &str) -> String {

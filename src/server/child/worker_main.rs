@@ -41,9 +41,11 @@ impl Observer for PipeObserver {
 
 /// Limits the address space of this process to `bytes`, so that an allocation beyond it
 /// fails (a `try_reserve` error, or an abort) in this process alone, before the machine
-/// runs short.
+/// runs short. Never above the hard limit it inherited (only root may raise that; the
+/// service already keeps `bytes` under it, see `server::memory`): soft = hard = the smaller.
 fn limit_address_space(bytes: u64) -> std::io::Result<()> {
-    use rustix::process::{Resource, Rlimit, setrlimit};
+    use rustix::process::{Resource, Rlimit, getrlimit, setrlimit};
+    let bytes = getrlimit(Resource::As).maximum.map_or(bytes, |hard| hard.min(bytes));
     setrlimit(Resource::As, Rlimit { current: Some(bytes), maximum: Some(bytes) })
         .map_err(std::io::Error::from)
 }

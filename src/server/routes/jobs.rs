@@ -26,7 +26,7 @@ pub async fn create(
 ) -> Result<Response, ApiError> {
     if let Some(boundary) = multipart_boundary(&headers) {
         let body = readable_body(&st, body)?;
-        let job = super::upload::job_with_drops(&body, boundary, &st.settings.limits()).await?;
+        let job = super::upload::job_with_drops(&body, boundary, &st.workers.limits).await?;
         return submit(&st, &headers, job).await;
     }
     let body = checked_body(&st, &headers, body)?;
@@ -119,7 +119,7 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
     {
         return replay(st, rec, &spec, &body).await;
     }
-    let spec = library::parse_job(&body, &st.settings.limits())?;
+    let spec = library::parse_job(&body, &st.workers.limits)?;
     let (total, total_is_estimate) = library::planned_total(&spec);
     let seed = spec.seed.unwrap_or_else(crate::rng::fresh_seed);
     let t = now();
@@ -157,6 +157,7 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
         Inserted::QueueFull => {
             metrics::counter!("powderbed_jobs_rejected_total", "reason" => "queue_full")
                 .increment(1);
+            st.shed.refused(st.settings.max_queued);
             Err(ApiError::QueueFull)
         }
     }

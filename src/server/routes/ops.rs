@@ -35,6 +35,12 @@ pub async fn ready(State(st): State<AppState>) -> Result<Json<Value>, ApiError> 
         "queued": queued(&st).await?,
         "database": st.store.kind(),
         "replica": st.workers.replica,
+        "limits": {
+            "max_job_memory_bytes": st.memory.max_job_memory_bytes,
+            "job_address_space_bytes": st.memory.address_space_bytes,
+            "inherited_address_space_bytes": st.memory.inherited_address_space_bytes,
+            "lowered_by_inherited_limit": st.memory.lowered,
+        },
     })))
 }
 

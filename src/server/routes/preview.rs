@@ -31,7 +31,7 @@ pub async fn preview(
             ApiError::BadRequest(r.body_text())
         }
     })?;
-    let limits = st.settings.limits();
+    let limits = st.workers.limits;
     // Tabulating a distribution is a millisecond of CPU: off the async runtime.
     let p = tokio::task::spawn_blocking(move || library::preview(&body, &limits))
         .await
