@@ -11,8 +11,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// The inherited limit: 3 GB, well above what the service itself maps (its peak virtual
-/// size is about 700 MB with one worker: threads' stacks and glibc's 64 MB arenas) and far
-/// below the 20 GB of job memory the tests configure.
+/// size, `VmPeak`, is 496 MB on 2 cores with one worker: threads' stacks and glibc's 64 MB
+/// arenas) and far below the 20 GB of job memory the tests configure.
 const INHERITED: u64 = 3_000_000_000;
 /// `settings::ADDRESS_SPACE_HEADROOM_BYTES`: a job's process maps this beyond its job.
 const HEADROOM: u64 = 512 << 20;
@@ -41,9 +41,10 @@ async fn under_an_inherited_limit_jobs_run_and_a_larger_one_is_refused_naming_it
     assert_eq!(limits["lowered_by_inherited_limit"], true, "{ready}");
     assert_eq!(limits["max_job_memory_bytes"], INHERITED - HEADROOM, "{ready}");
     assert_eq!(limits["job_address_space_bytes"], INHERITED, "{ready}");
-    let warned = server.log().iter().filter(|l| l.contains("lowered to fit the inherited")).count();
-    assert_eq!(warned, 1, "one WARN line at start-up: {:?}", server.log());
-    assert!(server.log().iter().any(|l| l.contains("\"level\":\"WARN\"") && l.contains("lowered")));
+    let warned: Vec<String> =
+        server.log().into_iter().filter(|l| l.contains("lowered to 2463 MB to fit")).collect();
+    assert_eq!(warned.len(), 1, "one line at start-up: {:?}", server.log());
+    assert!(warned[0].contains("\"level\":\"WARN\""), "{warned:?}");
     // (a) A normal job ends successful: its process may map the inherited limit, not more.
     let id = server.submit(&job(2000, 7)).await;
     let doc = server.wait_finished(&id).await;
