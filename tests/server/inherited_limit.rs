@@ -50,22 +50,20 @@ async fn under_an_inherited_limit_jobs_run_and_a_larger_one_is_refused_naming_it
     let doc = server.wait_finished(&id).await;
     assert_eq!(doc["status"], "successful", "{doc}");
     assert_eq!(doc["placed"], 2000);
-    // (b) A job whose estimate (8 GB of profile bins) fits the 20 GB setting but not the
+    // (b) A job whose estimate (3.4 GB, 3.2 GB of it for the x profile's bins of a 10 cm
+    // strip: little work, so memory is its only problem) fits the 20 GB setting but not the
     // lowered limit is refused before it runs, at its field, saying why.
-    let fine_bins = json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
-                           "box": {"x_um": 200, "y_um": 200}, "particles": 1000,
-                           "analysis": {"bin_um": 1e-7}});
-    let r = server.client.post(server.url("/jobs")).json(&fine_bins).send().await.unwrap();
+    let strip = json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
+                       "box": {"x_um": 1e5, "y_um": 50}, "particles": 100,
+                       "analysis": {"bin_um": 1e-3}});
+    let r = server.client.post(server.url("/jobs")).json(&strip).send().await.unwrap();
     assert_eq!(r.status(), 422);
     let p: serde_json::Value = r.json().await.unwrap();
     let errors = p["errors"].as_array().unwrap();
-    let memory = errors
-        .iter()
-        .find(|e| e["detail"].as_str().unwrap().contains("of memory"))
-        .unwrap_or_else(|| panic!("no memory problem in {errors:?}"));
-    assert_eq!(memory["pointer"], "/analysis/bin_um", "{memory}");
-    let detail = memory["detail"].as_str().unwrap();
-    assert!(detail.contains("the limit is 2.5 GB"), "{detail}");
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert_eq!(errors[0]["pointer"], "/analysis/bin_um", "{errors:?}");
+    let detail = errors[0]["detail"].as_str().unwrap();
+    assert!(detail.contains("of memory") && detail.contains("the limit is 2.5 GB"), "{detail}");
     assert!(detail.contains("lowered to fit the inherited address-space limit"), "{detail}");
     // The service is whole: the next job runs.
     let next = server.submit(&job(500, 8)).await;
