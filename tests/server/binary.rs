@@ -264,6 +264,7 @@ async fn a_burst_of_503s_is_logged_at_warn_a_line_a_second_with_counts_that_add_
     // One line to start the burst, then at most one a second.
     let most = 2 + burst_s.ceil() as usize;
     assert!(lines.len() <= most, "{} lines for a {burst_s:.1} s burst: {lines:?}", lines.len());
+    eprintln!("{shed} 503s in {burst_s:.2} s, logged in {} WARN line(s)", lines.len());
     let errors: Vec<String> =
         server.log().into_iter().filter(|l| l.contains("\"level\":\"ERROR\"")).collect();
     assert!(errors.is_empty(), "the 503s were logged at ERROR: {errors:?}");
