@@ -102,6 +102,7 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Invalid"}
         "503": {$ref: "#/components/responses/Unavailable"}
+        "507": {$ref: "#/components/responses/InsufficientStorage"}
   /jobs:
     get:
       tags: [jobs]
@@ -183,6 +184,7 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Invalid"}
         "503": {$ref: "#/components/responses/Unavailable"}
+        "507": {$ref: "#/components/responses/InsufficientStorage"}
   /jobs/{jobId}:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -279,7 +281,7 @@ paths:
         "406": {$ref: "#/components/responses/NotAcceptable"}
         "404": {$ref: "#/components/responses/NotReady"}
         "409": {$ref: "#/components/responses/JobFailed"}
-        "410": {$ref: "#/components/responses/JobDismissed"}
+        "410": {$ref: "#/components/responses/Gone"}
   /jobs/{jobId}/results/packing:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -347,7 +349,7 @@ paths:
         "404": {$ref: "#/components/responses/NotReady"}
         "406": {$ref: "#/components/responses/NotAcceptable"}
         "409": {$ref: "#/components/responses/JobFailed"}
-        "410": {$ref: "#/components/responses/JobDismissed"}
+        "410": {$ref: "#/components/responses/Gone"}
         "503": {$ref: "#/components/responses/RenderFailed"}
   /jobs/{jobId}/results/porosity:
     parameters:
@@ -382,7 +384,7 @@ paths:
         "404": {$ref: "#/components/responses/NotReady"}
         "406": {$ref: "#/components/responses/NotAcceptable"}
         "409": {$ref: "#/components/responses/JobFailed"}
-        "410": {$ref: "#/components/responses/JobDismissed"}
+        "410": {$ref: "#/components/responses/Gone"}
   /jobs/{jobId}/results/job:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -403,7 +405,7 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotReady"}
         "409": {$ref: "#/components/responses/JobFailed"}
-        "410": {$ref: "#/components/responses/JobDismissed"}
+        "410": {$ref: "#/components/responses/Gone"}
   /jobs/{jobId}/results/figures:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -421,7 +423,7 @@ paths:
         "406": {$ref: "#/components/responses/NotAcceptable"}
         "404": {$ref: "#/components/responses/NotReady"}
         "409": {$ref: "#/components/responses/JobFailed"}
-        "410": {$ref: "#/components/responses/JobDismissed"}
+        "410": {$ref: "#/components/responses/Gone"}
   /jobs/{jobId}/results/figures/{file}:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -484,7 +486,7 @@ paths:
             application/problem+json:
               schema: {$ref: "#/components/schemas/Problem"}
         "409": {$ref: "#/components/responses/JobFailed"}
-        "410": {$ref: "#/components/responses/JobDismissed"}
+        "410": {$ref: "#/components/responses/Gone"}
         "503": {$ref: "#/components/responses/RenderFailed"}
   /processes/deposition/preview:
     post:
@@ -575,7 +577,11 @@ paths:
     get:
       tags: [operations]
       operationId: ready
-      summary: "Readiness: the job store (the database) answers and every worker thread is alive"
+      summary: "Readiness: the job store (the database) answers, every worker thread is alive and the results volume is above min_free_disk_mb"
+      description: |
+        503 (type `urn:powderbed:problem:not-ready`) while the results volume's free space is
+        below `min_free_disk_mb`, with `detail` "free disk X below min_free_disk_mb Y": the
+        service takes no job then (POST /jobs answers 507, queued jobs wait).
       responses:
         "200":
           description: Ready.
@@ -594,7 +600,9 @@ paths:
         `powderbed_jobs{status}`, `powderbed_queue_depth` (accepted jobs in the store: with
         PostgreSQL, of every replica), `powderbed_workers_busy`,
         `powderbed_spheres_placed_total`, `powderbed_jobs_submitted_total`,
-        `powderbed_jobs_finished_total{status}`, `powderbed_jobs_rejected_total{reason}`,
+        `powderbed_jobs_finished_total{status}`, `powderbed_jobs_rejected_total{reason}`
+        (`queue_full`, `disk`), `powderbed_results_expired_total` (jobs whose results this
+        replica removed by the retention policy),
         `powderbed_job_attempts_total` (jobs started here, reruns included),
         `powderbed_jobs_requeued_total{reason}` (`shutdown`, `lease_expired`),
         `powderbed_leases_renewed_total`, `powderbed_leases_expired_total` (dead attempts
@@ -765,6 +773,28 @@ components:
           schema: {$ref: "#/components/schemas/Problem"}
     JobDismissed:
       description: The job was dismissed; it has no results.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    Gone:
+      description: |
+        The job has no results any more: it was dismissed (type
+        `urn:powderbed:problem:job-dismissed`), or the retention policy removed its result
+        files (type `urn:powderbed:problem:results-expired`, `retention_hours` or
+        `max_results_mb`; `detail` says when and which setting). The job's status document
+        stays, with the time in `expired`.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    InsufficientStorage:
+      description: |
+        The results volume is short of space (type
+        `urn:powderbed:problem:insufficient-storage`): its free space is below
+        `min_free_disk_mb` or below the job's estimated results (`detail` gives both
+        figures). Nothing was stored; retry after `Retry-After` seconds, once space is freed
+        (by DELETE of finished jobs or by the retention policy).
+      headers:
+        Retry-After: {$ref: "#/components/headers/RetryAfter"}
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -1344,6 +1374,10 @@ components:
         eta_s: {type: [number, "null"], description: Seconds left at the current rate.}
         seed: {type: integer, minimum: 0, description: The effective seed (named or drawn).}
         attempts: {type: integer, minimum: 0, description: "Times the job was started; a job whose process keeps ending with the service's is failed after max_attempts."}
+        expired:
+          type: [string, "null"]
+          format: date-time
+          description: When the retention policy (`retention_hours`, `max_results_mb`) removed the job's result files; its results then answer 410. Null while they are kept.
         links: {$ref: "#/components/schemas/Links"}
     Event:
       description: |

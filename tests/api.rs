@@ -29,6 +29,10 @@
 //!   throwaway cluster the test starts, `support::postgres`) and one data directory: jobs
 //!   round-robin, SIGKILL mid-job, lease expiry, cancel and events across replicas, a
 //!   poisoned job, the database restarted. Skipped, loudly, without the Debian package.
+//! - `storage`: below `min_free_disk_mb` a job is a 507 and `/ready` says why; a queued job
+//!   waits for space; a disk that fills mid-run (a small tmpfs) fails that job alone.
+//! - `retention`: `retention_hours` and `max_results_mb` on SQLite and on two PostgreSQL
+//!   replicas: the oldest results go first, 410 afterwards, the status documents kept.
 
 mod support;
 
@@ -64,3 +68,7 @@ mod page;
 mod recovery;
 #[path = "server/replicas.rs"]
 mod replicas;
+#[path = "server/retention.rs"]
+mod retention;
+#[path = "server/storage.rs"]
+mod storage;

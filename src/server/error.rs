@@ -47,6 +47,12 @@ pub enum ApiError {
     JobFailed(String),
     #[error("job dismissed")]
     JobDismissed,
+    /// The job's result files were removed by the retention policy: when (RFC 3339), why.
+    #[error("results expired at {at}: {why}")]
+    ResultsExpired { at: String, why: String },
+    /// The results volume is short of space (why: its free space and the floor or estimate).
+    #[error("insufficient storage: {0}")]
+    InsufficientStorage(String),
     #[error("body over the limit")]
     PayloadTooLarge(usize),
     #[error("unsupported media type")]
@@ -214,6 +220,25 @@ impl IntoResponse for ApiError {
                 "the job was dismissed; it has no results".into(),
                 None,
                 None,
+            ),
+            ResultsExpired { at, why } => (
+                StatusCode::GONE,
+                format!("{OURS}results-expired"),
+                "Results expired",
+                format!(
+                    "the job's result files were removed at {at}: {why}; its status document \
+                     stays"
+                ),
+                None,
+                None,
+            ),
+            InsufficientStorage(why) => (
+                StatusCode::INSUFFICIENT_STORAGE,
+                format!("{OURS}insufficient-storage"),
+                "Insufficient storage",
+                format!("{why}; the job was not stored, retry once space is freed"),
+                None,
+                Some(60),
             ),
             PayloadTooLarge(limit) => (
                 StatusCode::PAYLOAD_TOO_LARGE,

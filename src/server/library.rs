@@ -26,6 +26,12 @@ pub fn planned_total(spec: &JobSpec) -> (u64, bool) {
     spec.planned_total(None)
 }
 
+/// The job's estimated results on disk, bytes (`budget::Footprint::disk_bytes`, with the
+/// figures the service can make of it).
+pub fn disk_bytes(spec: &JobSpec) -> u64 {
+    crate::budget::Footprint::of(spec, spec.drops.as_deref()).disk_bytes(true)
+}
+
 /// The preview of a job (`POST /processes/deposition/preview`): its problems, curves and
 /// estimate; `Err` only for bytes that are not JSON.
 pub fn preview(bytes: &[u8], limits: &Limits) -> Result<crate::preview::Preview, SpecError> {

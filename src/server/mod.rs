@@ -20,6 +20,7 @@
 mod accept;
 mod assets;
 mod child;
+mod disk;
 mod error;
 mod files;
 mod follow;
@@ -28,6 +29,7 @@ mod lease;
 mod library;
 mod model;
 mod render;
+mod retention;
 mod routes;
 pub mod settings;
 mod startup;

@@ -79,6 +79,13 @@ pub struct JobRecord {
     pub version: u64,
     /// Times the job was started (each start is recorded before the job runs).
     pub attempts: u32,
+    /// Bytes of its published results directory when it finished (successful jobs): what
+    /// the `max_results_mb` quota counts.
+    pub results_bytes: Option<u64>,
+    /// When the retention policy removed its result files (the record stays).
+    pub expired: Option<OffsetDateTime>,
+    /// Why they were removed (the setting and its value), for the 410 of its results.
+    pub expired_reason: Option<String>,
 }
 
 /// A record plus what only the running worker knows.
@@ -136,6 +143,7 @@ impl Snapshot {
             "eta_s": self.eta_s(),
             "seed": r.seed,
             "attempts": r.attempts,
+            "expired": r.expired.map(rfc3339),
             "links": [
                 {"href": base, "rel": "self", "type": "application/json", "title": "this job"},
                 {"href": format!("{base}/events"), "rel": "events",

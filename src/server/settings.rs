@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 pub const DEFAULTS_TOML: &str = include_str!("../../configs/powderbed.toml");
 
 /// Every setting's key (also the environment suffix, in capitals).
-const KEYS: [&str; 18] = [
+const KEYS: [&str; 21] = [
     "bind",
     "data_dir",
     "workers",
@@ -30,6 +30,9 @@ const KEYS: [&str; 18] = [
     "database_url",
     "lease_s",
     "replica_id",
+    "min_free_disk_mb",
+    "retention_hours",
+    "max_results_mb",
 ];
 
 /// Address space a job's process maps beyond the heap its job needs: the executable and
@@ -90,6 +93,16 @@ pub struct Settings {
     /// uuid per start. Set it per replica to have a restarted replica recover its own jobs
     /// at once instead of after their leases.
     pub replica_id: String,
+    /// Least free space of the results volume (`data_dir`), MB (10^6 bytes): below it, or
+    /// below a job's estimated results, a new job is refused (507) and queued jobs wait.
+    /// 0: no floor (only the job's estimate counts).
+    pub min_free_disk_mb: u64,
+    /// Hours after it finished that a job's result files are removed (its status document
+    /// stays, marked `expired`); fractional hours allowed. 0: kept until deleted. >= 0.
+    pub retention_hours: f64,
+    /// Largest total of the finished jobs' result files, MB: beyond it the oldest jobs'
+    /// files are removed (their status documents stay). 0: no quota.
+    pub max_results_mb: u64,
 }
 
 /// Overrides given as flags.
@@ -200,6 +213,26 @@ impl Settings {
         std::time::Duration::from_secs(self.lease_s.max(2))
     }
 
+    /// `min_free_disk_mb` in bytes.
+    pub fn min_free_disk_bytes(&self) -> u64 {
+        self.min_free_disk_mb.saturating_mul(1_000_000)
+    }
+
+    /// `max_results_mb` in bytes; `None`: no quota.
+    pub fn max_results_bytes(&self) -> Option<u64> {
+        (self.max_results_mb > 0).then(|| self.max_results_mb.saturating_mul(1_000_000))
+    }
+
+    /// `retention_hours` as a duration; `None`: kept forever. Err: not a finite number >= 0.
+    pub fn retention(&self) -> Result<Option<std::time::Duration>, String> {
+        let h = self.retention_hours;
+        if !h.is_finite() || h < 0.0 {
+            return Err(format!("retention_hours must be a number >= 0 (0: keep), not {h}"));
+        }
+        // Beyond a century it is "forever" (and `Duration` has no infinity).
+        Ok((h > 0.0).then(|| std::time::Duration::from_secs_f64(h.min(876_000.0) * 3600.0)))
+    }
+
     /// Worker threads to start.
     pub fn worker_count(&self) -> usize {
         if self.workers == 0 {
@@ -226,6 +259,19 @@ mod tests {
         assert_eq!(s.database_url, "sqlite:");
         assert_eq!(s.lease_s, 30);
         assert_eq!(s.replica_id, "");
+        assert_eq!((s.min_free_disk_mb, s.max_results_mb), (1024, 0));
+        assert_eq!(s.retention(), Ok(None));
+    }
+
+    #[test]
+    fn retention_takes_fractional_hours_and_refuses_negative_ones() {
+        let mut s = Settings::defaults();
+        s.retention_hours = 0.5;
+        assert_eq!(s.retention(), Ok(Some(std::time::Duration::from_secs(1800))));
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            s.retention_hours = bad;
+            assert!(s.retention().unwrap_err().contains("retention_hours"), "{bad}");
+        }
     }
 
     // figment's `Jail` closures return its (large) error type.

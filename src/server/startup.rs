@@ -1,9 +1,11 @@
 //! [`Application`]: builds the service (store, recovery, workers, leases, listener) and runs
 //! it until a shutdown future completes. Shared by `powderbed serve` and the tests (port 0).
 
+use crate::server::disk::DiskGuard;
 use crate::server::files::DataDir;
 use crate::server::hub::{Hub, StopReason};
 use crate::server::lease;
+use crate::server::retention::Policy;
 use crate::server::routes;
 use crate::server::settings::Settings;
 use crate::server::state::{AppState, Inner};
@@ -29,7 +31,8 @@ pub struct Application {
     addr: SocketAddr,
     state: AppState,
     pool: WorkerPool,
-    /// The lease keeper and reaper, and what stops them (after the workers).
+    /// The lease keeper and reaper and the retention sweep, and what stops them (after the
+    /// workers).
     leases: (CancellationToken, Vec<JoinHandle<()>>),
 }
 
@@ -105,6 +108,14 @@ impl Application {
                 "recovered jobs"
             );
         }
+        // The quota (and the age) at start-up, before any job runs.
+        let retention = Policy::of(&settings).map_err(anyhow::Error::msg)?;
+        let expired = crate::server::retention::startup(store.as_ref(), &data, &retention)
+            .await
+            .context("applying the retention policy")?;
+        if expired > 0 {
+            tracing::info!(expired, "results removed by the retention policy");
+        }
         let hub = Arc::new(Hub::default());
         let workers = Arc::new(WorkerCtx {
             store: store.clone(),
@@ -125,13 +136,20 @@ impl Application {
             max_job_time: (settings.max_job_seconds > 0)
                 .then(|| Duration::from_secs(settings.max_job_seconds)),
             threads_per_job: settings.job_threads(),
+            disk: DiskGuard {
+                dir: settings.data_dir.clone(),
+                min_free_bytes: settings.min_free_disk_bytes(),
+            },
+            retention,
             rt: tokio::runtime::Handle::current(),
             alive: AtomicUsize::new(0),
             busy: AtomicUsize::new(0),
         });
         let pool = WorkerPool::start(workers.clone(), worker_count)?;
         let leases_stop = CancellationToken::new();
-        let leases = (leases_stop.clone(), lease::spawn(workers.clone(), leases_stop));
+        let mut tasks = lease::spawn(workers.clone(), leases_stop.clone());
+        tasks.push(crate::server::retention::spawn(workers.clone(), leases_stop.clone()));
+        let leases = (leases_stop, tasks);
         let listener = TcpListener::bind(settings.bind)
             .await
             .with_context(|| format!("binding {}", settings.bind))?;

@@ -17,10 +17,12 @@ use crate::job::JobOutput;
 use crate::server::child::protocol::Order;
 use crate::server::child::supervise::{Ended, Stop, Supervision, run_in_child};
 use crate::server::child::worker_main::panic_message;
+use crate::server::disk::DiskGuard;
 use crate::server::files::DataDir;
 use crate::server::hub::{Hub, LiveJob, StopReason};
 use crate::server::library;
 use crate::server::model::{JobRecord, JobStatus, Snapshot, now};
+use crate::server::retention::{self, Policy};
 use crate::server::store::{Claim, JobStore};
 use crate::server::wakeup::Wakeup;
 use crate::spec::{JobSpec, Limits};
@@ -83,6 +85,10 @@ pub struct WorkerCtx {
     pub max_job_time: Option<Duration>,
     /// Threads of each job's deposition in its process (`threads_per_job`, resolved).
     pub threads_per_job: usize,
+    /// No job is claimed while the results volume is below `min_free_disk_mb`.
+    pub disk: DiskGuard,
+    /// What is removed after a job finishes (`retention_hours`, `max_results_mb`).
+    pub retention: Policy,
     pub rt: Handle,
     /// Threads still running their loop.
     pub alive: AtomicUsize,
@@ -133,10 +139,28 @@ enum Outcome {
     Failed(String),
 }
 
-/// One worker's loop: claim, run, repeat, until the replica shuts down.
+/// One worker's loop: claim, run, repeat, until the replica shuts down. While the results
+/// volume is below its floor nothing is claimed: the queued jobs wait for space (looked at
+/// again every [`CLAIM_POLL`]) rather than fail writing their results.
 fn work(ctx: &WorkerCtx) {
+    let mut short = false;
     while !ctx.wake.is_closed() {
         let seen = ctx.wake.generation();
+        match ctx.disk.short() {
+            Some(why) => {
+                if !short {
+                    tracing::warn!(reason = %why, "not claiming jobs until disk space is freed");
+                }
+                short = true;
+                ctx.wake.wait(seen, CLAIM_POLL);
+                continue;
+            }
+            None if short => {
+                short = false;
+                tracing::info!("disk space freed; claiming jobs again");
+            }
+            None => {}
+        }
         let token = Uuid::now_v7();
         let claim = Claim { replica: ctx.replica.clone(), token, lease: ctx.lease, at: now() };
         match ctx.rt.block_on(ctx.store.claim_next(claim)) {
@@ -191,6 +215,8 @@ fn run_job(ctx: &WorkerCtx, rec: JobRecord, token: Uuid) {
         Outcome::Done => {
             fin.status = JobStatus::Successful;
             fin.message = Some(format!("placed {} spheres", fin.placed));
+            // What the quota counts (`max_results_mb`).
+            fin.results_bytes = crate::server::disk::dir_bytes(&ctx.data.job_dir(id)).ok();
         }
         Outcome::TimedOut | Outcome::Failed(_) => {
             let msg = match outcome {
@@ -233,6 +259,7 @@ fn run_job(ctx: &WorkerCtx, rec: JobRecord, token: Uuid) {
     }
     // The results are on disk: keep trying to record that for a while before giving up
     // (then the store still says running, and the job reruns once its lease expires).
+    let mut quota = false;
     let mut recorded = ctx.rt.block_on(ctx.store.finish(fin.clone(), token));
     for _ in 0..STORE_RETRIES {
         if recorded.is_ok() {
@@ -246,8 +273,12 @@ fn run_job(ctx: &WorkerCtx, rec: JobRecord, token: Uuid) {
             tracing::info!(job = %id, status = fin.status.as_str(), elapsed_s = started.elapsed().as_secs_f64(), "job finished");
             metrics::counter!("powderbed_jobs_finished_total", "status" => fin.status.as_str())
                 .increment(1);
-            live.tx
-                .send_replace(Snapshot { mean_height_um: obs.mean_height_um, ..Snapshot::of(fin) });
+            live.tx.send_replace(Snapshot {
+                mean_height_um: obs.mean_height_um,
+                ..Snapshot::of(fin.clone())
+            });
+            // Once it is no longer served from the hub (the quota may take this very job).
+            quota = fin.status == JobStatus::Successful;
         }
         Ok(false) => {
             // The claim no longer holds. Dismissed while it ran: its results must not
@@ -266,6 +297,12 @@ fn run_job(ctx: &WorkerCtx, rec: JobRecord, token: Uuid) {
         Err(e) => tracing::error!(job = %id, error = %e, "could not record job outcome"),
     }
     ctx.hub.remove_entry(id, &live);
+    if quota
+        && let Err(e) =
+            ctx.rt.block_on(retention::enforce(ctx.store.as_ref(), &ctx.data, &ctx.retention))
+    {
+        tracing::warn!(job = %id, error = %e, "could not apply the retention policy");
+    }
 }
 
 fn execute(ctx: &WorkerCtx, rec: &JobRecord, token: Uuid, obs: &mut JobObserver<'_>) -> Outcome {

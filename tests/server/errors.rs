@@ -344,6 +344,15 @@ mod failing {
         fn live_claims(&self) -> BoxFuture<'_, StoreResult<Vec<(Uuid, Uuid)>>> {
             guarded!(self, self.inner.live_claims())
         }
+        fn expire(&self, expiry: Expiry) -> BoxFuture<'_, StoreResult<Vec<Uuid>>> {
+            guarded!(self, self.inner.expire(expiry))
+        }
+        fn set_results_bytes(&self, id: Uuid, bytes: u64) -> BoxFuture<'_, StoreResult<()>> {
+            guarded!(self, self.inner.set_results_bytes(id, bytes))
+        }
+        fn unmeasured(&self) -> BoxFuture<'_, StoreResult<Vec<Uuid>>> {
+            guarded!(self, self.inner.unmeasured())
+        }
         fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
             guarded!(self, self.inner.delete(id))
         }

@@ -73,6 +73,8 @@ pub fn test_settings(dir: &Path) -> Settings {
     s.data_dir = dir.to_path_buf();
     s.workers = 1;
     s.shutdown_deadline_s = 3;
+    // The default floor (1 GB) would refuse every job on a small CI disk.
+    s.min_free_disk_mb = 16;
     // Child processes run the built binary, not this test harness.
     s.worker_exe = PathBuf::from(env!("CARGO_BIN_EXE_powderbed"));
     s

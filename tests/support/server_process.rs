@@ -31,6 +31,7 @@ impl ServerProcess {
             .env("POWDERBED_WORKERS", "1")
             .env("POWDERBED_SHUTDOWN_DEADLINE_S", "5")
             .env("POWDERBED_LOG_FORMAT", "json")
+            .env("POWDERBED_MIN_FREE_DISK_MB", "16")
             .env("RUST_LOG", "info")
             .envs(env.iter().copied())
             .stdin(Stdio::null())

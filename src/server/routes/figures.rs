@@ -142,7 +142,12 @@ pub async fn get(
     if let Some(y) = opts.section_y_um {
         args.push(format!("--section-y={y}"));
     }
+    let had = tokio::fs::metadata(&target).await.is_ok();
     render::ensure(&worker_exe(&st)?, &key, &target, &args).await?;
+    if !had {
+        crate::server::retention::grown(&st.workers, id).await;
+        ready(&st, id).await?; // the quota may have taken this very job
+    }
     let served = Served {
         tag_name: format!("figures/{stem}.{ext}"),
         media_type,

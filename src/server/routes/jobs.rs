@@ -120,6 +120,12 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
         return replay(st, rec, &spec, &body).await;
     }
     let spec = library::parse_job(&body, &st.settings.limits())?;
+    // Refused before it runs, not after: the results must fit, above the volume's floor.
+    if let Some(why) = st.workers.disk.refuse(library::disk_bytes(&spec)) {
+        metrics::counter!("powderbed_jobs_rejected_total", "reason" => "disk").increment(1);
+        tracing::warn!(reason = %why, "job refused: insufficient storage");
+        return Err(ApiError::InsufficientStorage(why));
+    }
     let (total, total_is_estimate) = library::planned_total(&spec);
     let seed = spec.seed.unwrap_or_else(crate::rng::fresh_seed);
     let t = now();
@@ -137,6 +143,9 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
         updated: t,
         version: 1,
         attempts: 0,
+        results_bytes: None,
+        expired: None,
+        expired_reason: None,
     };
     // The store counts the waiting jobs (of every replica) and inserts in one step, so a
     // refused job (503) leaves no trace and an accepted one is queued.

@@ -24,6 +24,10 @@ pub async fn ready(State(st): State<AppState>) -> Result<Json<Value>, ApiError> 
         return Err(ApiError::ShuttingDown);
     }
     st.store.ping().await?;
+    // The service cannot take jobs: submissions are 507 and the queue does not move.
+    if let Some(why) = st.workers.disk.short() {
+        return Err(ApiError::NotReady(why));
+    }
     let alive = st.workers.alive.load(Ordering::SeqCst);
     if alive < st.worker_count {
         return Err(ApiError::NotReady(format!("{alive} of {} workers alive", st.worker_count)));

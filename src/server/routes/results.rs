@@ -49,7 +49,13 @@ enum Format {
 pub(super) async fn ready(st: &AppState, id: Uuid) -> Result<(), ApiError> {
     let snap = st.snapshot(id).await?;
     match snap.rec.status {
-        JobStatus::Successful => Ok(()),
+        JobStatus::Successful => match snap.rec.expired {
+            Some(at) => Err(ApiError::ResultsExpired {
+                at: crate::server::model::rfc3339(at),
+                why: snap.rec.expired_reason.unwrap_or_else(|| "the retention policy".into()),
+            }),
+            None => Ok(()),
+        },
         JobStatus::Failed => Err(ApiError::JobFailed(snap.rec.message.unwrap_or_default())),
         JobStatus::Dismissed => Err(ApiError::JobDismissed),
         JobStatus::Accepted | JobStatus::Running => Err(ApiError::ResultNotReady),
@@ -185,7 +191,12 @@ pub async fn packing(
             "--format".to_string(),
             file.format_name().unwrap_or_default().to_string(),
         ];
+        let had = tokio::fs::metadata(&target).await.is_ok();
         render::ensure(&worker_exe(&st)?, &target, &target, &args).await?;
+        if !had {
+            crate::server::retention::grown(&st.workers, id).await;
+            ready(&st, id).await?; // the quota may have taken this very job
+        }
     }
     if let Some(max) = max
         && let Some(resp) = super::subset::serve_f32_subset(&st, id, max, &headers).await?

@@ -14,7 +14,7 @@
 /// The columns of a [`Snapshot`], as [`rows::snapshot`] reads them.
 macro_rules! cols {
     () => {
-        "id, status, message, seed, placed, total, total_is_estimate, created, started, finished, updated, version, attempts, mean_height_um, spheres_per_s"
+        "id, status, message, seed, placed, total, total_is_estimate, created, started, finished, updated, version, attempts, mean_height_um, spheres_per_s, results_bytes, expired, expired_reason"
     };
 }
 
@@ -122,6 +122,21 @@ pub struct Reaped {
     pub failed: bool,
 }
 
+/// What the retention policy removes ([`JobStore::expire`]): the successful jobs that
+/// finished at or before `finished_before` (`retention_hours`), then the oldest of the rest
+/// while the results of those kept total more than `max_bytes` (`max_results_mb`).
+#[derive(Clone, Debug)]
+pub struct Expiry {
+    pub finished_before: Option<OffsetDateTime>,
+    /// Why, for the jobs expired by age (the setting and its value).
+    pub age_reason: String,
+    pub max_bytes: Option<u64>,
+    /// Why, for the jobs expired by the quota.
+    pub quota_reason: String,
+    /// The time recorded as `expired`.
+    pub at: OffsetDateTime,
+}
+
 /// A page of the job list.
 #[derive(Clone, Debug)]
 pub struct ListQuery {
@@ -198,6 +213,17 @@ pub trait JobStore: Send + Sync + 'static {
     /// The claims (job, token) of running jobs whose lease has not expired: the partial
     /// results directories that are being written now.
     fn live_claims(&self) -> BoxFuture<'_, StoreResult<Vec<(Uuid, Uuid)>>>;
+    /// Marks the jobs `expiry` selects as expired (version bumped, record kept) and returns
+    /// them, each to exactly one caller: the one that removes its files. On PostgreSQL the
+    /// selection runs under an advisory lock, so replicas sweeping at once never both count
+    /// the same total (one decides, the other finds nothing left).
+    fn expire(&self, expiry: Expiry) -> BoxFuture<'_, StoreResult<Vec<Uuid>>>;
+    /// Records the size of a successful job's results directory (measured again after a
+    /// viewer format or figure was added to it).
+    fn set_results_bytes(&self, id: Uuid, bytes: u64) -> BoxFuture<'_, StoreResult<()>>;
+    /// Successful jobs, not expired, whose results size was never recorded (finished before
+    /// the store kept it): measured at start-up.
+    fn unmeasured(&self) -> BoxFuture<'_, StoreResult<Vec<Uuid>>>;
     /// Removes a job; false if there was none.
     fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>>;
     fn count_by_status(&self) -> BoxFuture<'_, StoreResult<Vec<(JobStatus, u64)>>>;

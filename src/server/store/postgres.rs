@@ -12,8 +12,8 @@
 
 use super::rows::{self, JobRow};
 use super::{
-    Claim, Heartbeat, Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Reaped, Recovered,
-    StoreError, StoreResult, to_i64,
+    Claim, Expiry, Heartbeat, Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Reaped,
+    Recovered, StoreError, StoreResult, to_i64,
 };
 use crate::server::model::{JobRecord, JobStatus, Snapshot};
 use futures_util::future::BoxFuture;
@@ -24,11 +24,16 @@ use std::time::Duration;
 use time::OffsetDateTime;
 use uuid::Uuid;
 
-const MIGRATIONS: [(i64, &str, &str); 1] =
-    [(1, "jobs", include_str!("../../../migrations/postgres/0001_jobs.sql"))];
+const MIGRATIONS: [(i64, &str, &str); 2] = [
+    (1, "jobs", include_str!("../../../migrations/postgres/0001_jobs.sql")),
+    (2, "retention", include_str!("../../../migrations/postgres/0002_retention.sql")),
+];
 
 /// The advisory lock that serializes inserts (the queue bound); "powder" in ASCII.
 const INSERT_LOCK: i64 = 0x706f_7764_6572;
+
+/// The advisory lock under which one replica at a time selects the jobs to expire.
+const RETENTION_LOCK: i64 = 0x7265_7461_696e; // "retain"
 
 /// How long a request waits for a connection before it answers 503 (the database is down
 /// or every connection is busy).
@@ -78,6 +83,9 @@ impl JobRow for PgRow {
         Ok(self.try_get(col)?)
     }
     fn int(&self, col: &str) -> StoreResult<i64> {
+        Ok(self.try_get(col)?)
+    }
+    fn opt_int(&self, col: &str) -> StoreResult<Option<i64>> {
         Ok(self.try_get(col)?)
     }
     fn attempts(&self) -> StoreResult<u32> {
@@ -284,7 +292,7 @@ impl JobStore for PgStore {
 
     fn finish(&self, rec: JobRecord, token: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
-            let done = sql!("UPDATE jobs SET status = $1, message = $2, placed = $3, total = $4, total_is_estimate = $5, finished = $6, updated = $7, version = $8, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE id = $9 AND lease_token = $10 AND status = 'running'")
+            let done = sql!("UPDATE jobs SET status = $1, message = $2, placed = $3, total = $4, total_is_estimate = $5, finished = $6, updated = $7, version = $8, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL, results_bytes = $11 WHERE id = $9 AND lease_token = $10 AND status = 'running'")
                 .bind(rec.status.as_str())
                 .bind(rec.message.clone())
                 .bind(to_i64(rec.placed))
@@ -295,6 +303,7 @@ impl JobStore for PgStore {
                 .bind(to_i64(rec.version))
                 .bind(rec.id)
                 .bind(token)
+                .bind(rec.results_bytes.map(to_i64))
                 .execute(&self.pool)
                 .await?;
             Ok(done.rows_affected() == 1)
@@ -384,6 +393,61 @@ impl JobStore for PgStore {
                 .map(|r| Ok((r.try_get("id")?, r.try_get("lease_token")?)))
                 .collect::<Result<_, sqlx::Error>>()
                 .map_err(Into::into)
+        })
+    }
+
+    fn expire(&self, e: Expiry) -> BoxFuture<'_, StoreResult<Vec<Uuid>>> {
+        Box::pin(async move {
+            let mut tx = self.pool.begin().await?;
+            sqlx::query("SELECT pg_advisory_xact_lock($1)")
+                .bind(RETENTION_LOCK)
+                .execute(&mut *tx)
+                .await?;
+            let mut ids: Vec<Uuid> = Vec::new();
+            if let Some(before) = e.finished_before {
+                ids.extend(
+                    sqlx::query_scalar::<_, Uuid>("UPDATE jobs SET expired = $1, expired_reason = $2, updated = $1, version = version + 1 WHERE status = 'successful' AND expired IS NULL AND finished <= $3 RETURNING id")
+                        .bind(e.at)
+                        .bind(&e.age_reason)
+                        .bind(before)
+                        .fetch_all(&mut *tx)
+                        .await?,
+                );
+            }
+            if let Some(max) = e.max_bytes {
+                // Newest first: a job goes once the newer ones with it take more than `max`.
+                ids.extend(
+                    sqlx::query_scalar::<_, Uuid>("UPDATE jobs SET expired = $1, expired_reason = $2, updated = $1, version = version + 1 WHERE expired IS NULL AND id IN (SELECT id FROM (SELECT id, SUM(COALESCE(results_bytes, 0)) OVER (ORDER BY finished DESC, seq DESC) AS kept FROM jobs WHERE status = 'successful' AND expired IS NULL) k WHERE kept > $3) RETURNING id")
+                        .bind(e.at)
+                        .bind(&e.quota_reason)
+                        .bind(to_i64(max))
+                        .fetch_all(&mut *tx)
+                        .await?,
+                );
+            }
+            tx.commit().await?;
+            Ok(ids)
+        })
+    }
+
+    fn set_results_bytes(&self, id: Uuid, bytes: u64) -> BoxFuture<'_, StoreResult<()>> {
+        Box::pin(async move {
+            sqlx::query(
+                "UPDATE jobs SET results_bytes = $1 WHERE id = $2 AND status = 'successful'",
+            )
+            .bind(to_i64(bytes))
+            .bind(id)
+            .execute(&self.pool)
+            .await?;
+            Ok(())
+        })
+    }
+
+    fn unmeasured(&self) -> BoxFuture<'_, StoreResult<Vec<Uuid>>> {
+        Box::pin(async move {
+            Ok(sqlx::query_scalar("SELECT id FROM jobs WHERE status = 'successful' AND expired IS NULL AND results_bytes IS NULL")
+                .fetch_all(&self.pool)
+                .await?)
         })
     }
 

@@ -16,6 +16,8 @@ pub(super) trait JobRow {
     fn text(&self, col: &str) -> StoreResult<Option<String>>;
     /// A 64-bit integer column (`seed`, bit-preserving; `placed`, `total`, `version`).
     fn int(&self, col: &str) -> StoreResult<i64>;
+    /// A nullable 64-bit integer column (`results_bytes`).
+    fn opt_int(&self, col: &str) -> StoreResult<Option<i64>>;
     /// `attempts` (a 32-bit `INTEGER` in PostgreSQL).
     fn attempts(&self) -> StoreResult<u32>;
     fn flag(&self, col: &str) -> StoreResult<bool>;
@@ -45,6 +47,9 @@ pub(super) fn snapshot(row: &impl JobRow) -> StoreResult<Snapshot> {
         updated: row.time("updated")?.ok_or_else(|| corrupt("updated"))?,
         version: row.int("version")? as u64,
         attempts: row.attempts()?,
+        results_bytes: row.opt_int("results_bytes")?.map(|n| n as u64),
+        expired: row.time("expired")?,
+        expired_reason: row.text("expired_reason")?,
     };
     Ok(Snapshot {
         rec,

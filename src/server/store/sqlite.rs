@@ -10,8 +10,8 @@
 
 use super::rows::{self, JobRow, corrupt};
 use super::{
-    Claim, Heartbeat, Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Reaped, Recovered,
-    StoreError, StoreResult, to_i64,
+    Claim, Expiry, Heartbeat, Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Reaped,
+    Recovered, StoreError, StoreResult, to_i64,
 };
 use crate::server::model::{JobRecord, JobStatus, Snapshot, parse_rfc3339, rfc3339};
 use futures_util::future::BoxFuture;
@@ -28,10 +28,11 @@ use uuid::Uuid;
 
 /// The schema's versions, applied in order by sqlx's migrator (recorded in
 /// `_sqlx_migrations`); embedded, so the binary needs no files beside it.
-const MIGRATIONS: [(i64, &str, &str); 3] = [
+const MIGRATIONS: [(i64, &str, &str); 4] = [
     (1, "jobs", include_str!("../../../migrations/sqlite/0001_jobs.sql")),
     (2, "attempts", include_str!("../../../migrations/sqlite/0002_attempts.sql")),
     (3, "leases", include_str!("../../../migrations/sqlite/0003_leases.sql")),
+    (4, "retention", include_str!("../../../migrations/sqlite/0004_retention.sql")),
 ];
 
 /// The migrator of a list of embedded migrations (also used by the PostgreSQL store).
@@ -91,6 +92,9 @@ impl JobRow for SqliteRow {
         Ok(self.try_get(col)?)
     }
     fn int(&self, col: &str) -> StoreResult<i64> {
+        Ok(self.try_get(col)?)
+    }
+    fn opt_int(&self, col: &str) -> StoreResult<Option<i64>> {
         Ok(self.try_get(col)?)
     }
     fn attempts(&self) -> StoreResult<u32> {
@@ -316,7 +320,7 @@ impl JobStore for SqliteStore {
 
     fn finish(&self, rec: JobRecord, token: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
-            let done = sql!("UPDATE jobs SET status = ?, message = ?, placed = ?, total = ?, total_is_estimate = ?, finished = ?, updated = ?, version = ?, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE id = ? AND lease_token = ? AND status = 'running'")
+            let done = sql!("UPDATE jobs SET status = ?, message = ?, placed = ?, total = ?, total_is_estimate = ?, finished = ?, updated = ?, version = ?, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL, results_bytes = ? WHERE id = ? AND lease_token = ? AND status = 'running'")
                 .bind(rec.status.as_str())
                 .bind(rec.message.clone())
                 .bind(to_i64(rec.placed))
@@ -325,6 +329,7 @@ impl JobStore for SqliteStore {
                 .bind(rec.finished.map(rfc3339))
                 .bind(rfc3339(rec.updated))
                 .bind(to_i64(rec.version))
+                .bind(rec.results_bytes.map(to_i64))
                 .bind(rec.id.to_string())
                 .bind(token.to_string())
                 .execute(&self.pool)
@@ -425,6 +430,57 @@ impl JobStore for SqliteStore {
                 }
             }
             Ok(out)
+        })
+    }
+
+    fn expire(&self, e: Expiry) -> BoxFuture<'_, StoreResult<Vec<Uuid>>> {
+        // Each statement runs under SQLite's write lock: a job is marked once.
+        Box::pin(async move {
+            let mut rows = Vec::new();
+            if let Some(before) = e.finished_before {
+                rows.extend(
+                    sql!("UPDATE jobs SET expired = ?, expired_reason = ?, updated = ?, version = version + 1 WHERE status = 'successful' AND expired IS NULL AND julianday(finished) <= julianday(?) RETURNING id")
+                        .bind(rfc3339(e.at))
+                        .bind(&e.age_reason)
+                        .bind(rfc3339(e.at))
+                        .bind(rfc3339(before))
+                        .fetch_all(&self.pool)
+                        .await?,
+                );
+            }
+            if let Some(max) = e.max_bytes {
+                // Newest first: a job goes once the newer ones with it take more than `max`.
+                rows.extend(
+                    sql!("UPDATE jobs SET expired = ?, expired_reason = ?, updated = ?, version = version + 1 WHERE expired IS NULL AND id IN (SELECT id FROM (SELECT id, SUM(COALESCE(results_bytes, 0)) OVER (ORDER BY julianday(finished) DESC, seq DESC) AS kept FROM jobs WHERE status = 'successful' AND expired IS NULL) WHERE kept > ?) RETURNING id")
+                        .bind(rfc3339(e.at))
+                        .bind(&e.quota_reason)
+                        .bind(rfc3339(e.at))
+                        .bind(to_i64(max))
+                        .fetch_all(&self.pool)
+                        .await?,
+                );
+            }
+            rows.iter().map(|r| Ok(r.uuid("id")?.ok_or_else(|| corrupt("id"))?)).collect()
+        })
+    }
+
+    fn set_results_bytes(&self, id: Uuid, bytes: u64) -> BoxFuture<'_, StoreResult<()>> {
+        Box::pin(async move {
+            sql!("UPDATE jobs SET results_bytes = ? WHERE id = ? AND status = 'successful'")
+                .bind(to_i64(bytes))
+                .bind(id.to_string())
+                .execute(&self.pool)
+                .await?;
+            Ok(())
+        })
+    }
+
+    fn unmeasured(&self) -> BoxFuture<'_, StoreResult<Vec<Uuid>>> {
+        Box::pin(async move {
+            let rows = sql!("SELECT id FROM jobs WHERE status = 'successful' AND expired IS NULL AND results_bytes IS NULL")
+                .fetch_all(&self.pool)
+                .await?;
+            rows.iter().map(|r| Ok(r.uuid("id")?.ok_or_else(|| corrupt("id"))?)).collect()
         })
     }
 
