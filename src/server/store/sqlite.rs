@@ -460,7 +460,7 @@ impl JobStore for SqliteStore {
                         .await?,
                 );
             }
-            rows.iter().map(|r| Ok(r.uuid("id")?.ok_or_else(|| corrupt("id"))?)).collect()
+            rows.iter().map(|r| r.uuid("id")?.ok_or_else(|| corrupt("id"))).collect()
         })
     }
 
@@ -480,7 +480,7 @@ impl JobStore for SqliteStore {
             let rows = sql!("SELECT id FROM jobs WHERE status = 'successful' AND expired IS NULL AND results_bytes IS NULL")
                 .fetch_all(&self.pool)
                 .await?;
-            rows.iter().map(|r| Ok(r.uuid("id")?.ok_or_else(|| corrupt("id"))?)).collect()
+            rows.iter().map(|r| r.uuid("id")?.ok_or_else(|| corrupt("id"))).collect()
         })
     }
 
