@@ -21,6 +21,7 @@
 mod accept;
 mod assets;
 mod child;
+mod disk;
 mod error;
 mod files;
 mod follow;
@@ -31,6 +32,7 @@ mod memory;
 mod model;
 mod probe;
 mod render;
+mod retention;
 mod routes;
 pub mod settings;
 mod shedding;
