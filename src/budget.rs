@@ -64,6 +64,12 @@ pub struct Part {
     pub pointer: &'static str,
     /// An upper bound of its peak heap, bytes.
     pub bytes: u64,
+    /// The default the field took when the job left it out (`4 d_max = 8 um`), for the
+    /// message; `None` when the job set it.
+    pub default: Option<String>,
+    /// What to set instead, for the message (`set a larger segment_um or a smaller box`);
+    /// empty for a part no field drives.
+    pub remedy: &'static str,
 }
 
 /// The estimate of one job.
@@ -75,21 +81,37 @@ pub struct Footprint {
     pub crossings: f64,
     /// The field the sphere count comes from (`/particles` or `/box/z_um`).
     count_pointer: &'static str,
+    /// The analysis's estimate (the bin width, the cube edge and the mean surface height it
+    /// assumed, which the disk figure also follows).
+    pub analysis: AnalysisFootprint,
+    /// Upper bounds of the result files, bytes.
+    pub files: crate::export::ResultSizes,
 }
 
-/// Bytes as a person reads them: `80 GB`, `1.5 MB`, `512 kB` (powers of ten).
+/// Bytes as a person reads them, in the largest unit (powers of ten) that keeps a digit
+/// before the point, to two significant figures below ten: `80 GB`, `1.5 MB`, `512 B`. A
+/// size of an exabyte or more (past any machine; a saturated count is one) prints as
+/// `more than 1 EB`. The one byte-size printer of the crate.
 pub fn human_bytes(b: u64) -> String {
-    let b = b as f64;
-    let (v, unit) = if b >= 1e12 {
-        (b / 1e12, "TB")
-    } else if b >= 1e9 {
-        (b / 1e9, "GB")
-    } else if b >= 1e6 {
-        (b / 1e6, "MB")
-    } else {
-        (b / 1e3, "kB")
-    };
-    if v >= 10.0 { format!("{v:.0} {unit}") } else { format!("{v:.1} {unit}") }
+    const UNITS: [&str; 6] = ["B", "kB", "MB", "GB", "TB", "PB"];
+    if b >= EXABYTE {
+        return "more than 1 EB".to_string();
+    }
+    let mut x = b as f64;
+    let mut u = 0;
+    while x >= 1000.0 && u + 1 < UNITS.len() {
+        x /= 1000.0;
+        u += 1;
+    }
+    if x < 10.0 && u > 0 { format!("{x:.1} {}", UNITS[u]) } else { format!("{x:.0} {}", UNITS[u]) }
+}
+
+/// 10^18 bytes: more memory or disk than any machine has.
+const EXABYTE: u64 = 1_000_000_000_000_000_000;
+
+/// How much something needs, for a sentence: "about 80 GB", or "more than 1 EB".
+pub fn amount(b: u64) -> String {
+    if b >= EXABYTE { human_bytes(b) } else { format!("about {}", human_bytes(b)) }
 }
 
 /// The least memory any job needs, bytes: a job of one sphere and its figures. A limit below
@@ -116,6 +138,44 @@ fn num(x: f64) -> String {
     if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-2) { format!("{x:e}") } else { format!("{x}") }
 }
 
+/// The packing's largest diameter is at least the diameter below which all of `n` draws
+/// fall with this chance: the default bin width and cube edge follow the largest sphere, and
+/// the estimate sizes them for this one rather than for `d_min` (which a job of many spheres
+/// reaches as its largest only by a miracle, and which made sparse beds of fine powders look
+/// a million times too large).
+pub const SMALL_DRAWS_CHANCE: f64 = 1e-9;
+/// The densest a bed can settle (random close packing, with margin): a layer-height job
+/// places at least its count at this fraction over the loosest bed's.
+const PHI_MAX: f64 = 0.64;
+
+/// The least the largest diameter of a job's packing can be (with [`SMALL_DRAWS_CHANCE`]),
+/// micrometres: the largest drop with drops, else the distribution's quantile at
+/// `SMALL_DRAWS_CHANCE^(1 / n)` for at least `n` draws.
+fn d_max_least(spec: &JobSpec, drops: Option<&[Drop]>, n: f64) -> f64 {
+    match drops {
+        Some(ds) => ds.iter().map(|d| d.diameter_um).fold(spec.psd.d_min(), f64::max),
+        None => spec.psd.quantile(SMALL_DRAWS_CHANCE.powf(1.0 / n.max(1.0))),
+    }
+}
+
+/// What a default value of an analysis field was, for a sentence (`None` when the job set it).
+fn default_note(set: Option<f64>, rule: &str, value: f64) -> Option<String> {
+    match set {
+        Some(_) => None,
+        None => Some(format!("{rule} = {} um", num(round3(value)))),
+    }
+}
+
+/// `x` to three significant figures (a diameter the estimate derived, for a sentence).
+fn round3(x: f64) -> f64 {
+    if x > 0.0 && x.is_finite() {
+        let scale = 10f64.powf(2.0 - x.log10().floor());
+        (x * scale).round() / scale
+    } else {
+        x
+    }
+}
+
 impl Footprint {
     /// The estimate for `spec`, run with `drops` if given (they fix the count and may hold
     /// smaller diameters than the distribution).
@@ -123,6 +183,7 @@ impl Footprint {
         let (mut d_min, mut d_max) = (spec.psd.d_min(), spec.psd.d_max());
         let mut mean_volume = spec.psd.mean_volume_um3();
         let estimate = spec.estimated_spheres();
+        let phi_min = if spec.adhesion.is_some() { PHI_MIN_ADHESIVE } else { PHI_MIN };
         let (spheres, count_pointer) = match (drops, spec.particles) {
             (Some(ds), _) => {
                 for d in ds {
@@ -135,8 +196,12 @@ impl Footprint {
             (None, Some(n)) if n <= estimate => (n, "/particles"),
             _ => (saturate(estimate as f64 * HEIGHT_JOB_SPHERES), "/box/z_um"),
         };
+        let least_count = match count_pointer {
+            "/box/z_um" => estimate as f64 * phi_min / PHI_MAX,
+            _ => spheres as f64,
+        };
+        let d_least = d_max_least(spec, drops, least_count).clamp(d_min, d_max);
         let area = spec.lx_um * spec.ly_um;
-        let phi_min = if spec.adhesion.is_some() { PHI_MIN_ADHESIVE } else { PHI_MIN };
         let from_count = spheres as f64 * mean_volume / (phi_min * area) + 3.0 * d_max;
         let height_um = match spec.layer_height_um {
             Some(z) if drops.is_none() => from_count.min(1.1 * z + 2.0 * d_max),
@@ -152,69 +217,126 @@ impl Footprint {
             height_um,
         };
         let e: EngineFootprint = engine::footprint(&bed);
-        let a: AnalysisFootprint = analysis::footprint(&bed, &spec.analysis);
+        let a: AnalysisFootprint = analysis::footprint(&bed, &spec.analysis, d_least);
         let sides = format!("{} x {} um", num(bed.lx), num(bed.ly));
-        let part = |phase, what: String, pointer, bytes| Part { phase, what, pointer, bytes };
+        let bin_default = default_note(spec.analysis.bin_um, "d_max / 4", a.bin_um);
+        let edge_default = default_note(spec.analysis.segment_um, "4 d_max", a.segment_um);
+        let count_remedy = match count_pointer {
+            "/box/z_um" => "set a lower layer or a smaller box",
+            "/drops" => "drop fewer spheres",
+            _ => "set fewer particles",
+        };
+        let box_remedy = "set a smaller box";
+        let part = |phase, what: String, pointer, bytes| Part {
+            phase,
+            what,
+            pointer,
+            bytes,
+            default: None,
+            remedy: "",
+        };
         let packing_bytes = spheres.saturating_mul(std::mem::size_of::<Sphere>() as u64);
         let parts = vec![
-            part(Phase::Job, format!("{spheres} spheres"), count_pointer, e.spheres),
-            part(
-                Phase::Deposition,
-                format!("the neighbour grid's cells ({sides} for {} um spheres)", num(d_min)),
-                "/box/x_um",
-                e.grid,
-            ),
-            part(
-                Phase::Deposition,
-                format!("the neighbour grid's copies of the {spheres} spheres"),
-                count_pointer,
-                e.grid_entries,
-            ),
-            part(
-                Phase::Deposition,
-                format!("the running surface's columns ({sides} for {} um spheres)", num(d_max)),
-                "/box/x_um",
-                e.surface,
-            ),
-            part(
-                Phase::Analysis,
-                format!("surface columns ({sides} for {} um spheres)", num(d_min)),
-                "/box/x_um",
-                saturate(a.surface),
-            ),
-            part(
-                Phase::Analysis,
-                format!("the z profile's bins (a bed up to {} um high)", num(height_um.ceil())),
-                "/analysis/bin_um",
-                saturate(a.profile_z),
-            ),
-            part(
-                Phase::Analysis,
-                format!("the x profile's bins ({} um wide)", num(bed.lx)),
-                "/analysis/bin_um",
-                saturate(a.profile_x),
-            ),
-            part(
-                Phase::Analysis,
-                "the segment cubes".to_string(),
-                "/analysis/segment_um",
-                saturate(a.segments),
-            ),
+            Part {
+                remedy: count_remedy,
+                ..part(Phase::Job, format!("{spheres} spheres"), count_pointer, e.spheres)
+            },
+            Part {
+                remedy: box_remedy,
+                ..part(
+                    Phase::Deposition,
+                    format!("the neighbour grid's cells ({sides} for {} um spheres)", num(d_min)),
+                    "/box/x_um",
+                    e.grid,
+                )
+            },
+            Part {
+                remedy: count_remedy,
+                ..part(
+                    Phase::Deposition,
+                    format!("the neighbour grid's copies of the {spheres} spheres"),
+                    count_pointer,
+                    e.grid_entries,
+                )
+            },
+            Part {
+                remedy: box_remedy,
+                ..part(
+                    Phase::Deposition,
+                    format!(
+                        "the running surface's columns ({sides} for {} um spheres)",
+                        num(d_max)
+                    ),
+                    "/box/x_um",
+                    e.surface,
+                )
+            },
+            Part {
+                remedy: box_remedy,
+                ..part(
+                    Phase::Analysis,
+                    format!("surface columns ({sides} for {} um spheres)", num(round3(d_least))),
+                    "/box/x_um",
+                    saturate(a.surface),
+                )
+            },
+            Part {
+                default: bin_default.clone(),
+                remedy: "set a larger bin_um",
+                ..part(
+                    Phase::Analysis,
+                    format!("the z profile's bins (a bed up to {} um high)", num(height_um.ceil())),
+                    "/analysis/bin_um",
+                    saturate(a.profile_z),
+                )
+            },
+            Part {
+                default: bin_default,
+                remedy: "set a larger bin_um",
+                ..part(
+                    Phase::Analysis,
+                    format!("the x profile's bins ({} um wide)", num(bed.lx)),
+                    "/analysis/bin_um",
+                    saturate(a.profile_x),
+                )
+            },
+            Part {
+                default: edge_default,
+                remedy: "set a larger segment_um or a smaller box",
+                ..part(
+                    Phase::Analysis,
+                    format!(
+                        "the segment cubes (under a mean surface up to {} um high)",
+                        num(round3(a.height_mean_um))
+                    ),
+                    "/analysis/segment_um",
+                    saturate(a.segments),
+                )
+            },
             part(Phase::Analysis, "the writers' buffers".into(), "", WRITE_BUFFER_BYTES),
-            part(
-                Phase::Figures,
-                format!("{spheres} spheres read back"),
-                count_pointer,
-                packing_bytes,
-            ),
-            part(
-                Phase::Figures,
-                format!("the figures' rasters and per-sphere lists ({spheres} spheres)"),
-                count_pointer,
-                crate::figures::peak_bytes(&bed),
-            ),
+            Part {
+                remedy: count_remedy,
+                ..part(
+                    Phase::Figures,
+                    format!("{spheres} spheres read back"),
+                    count_pointer,
+                    packing_bytes,
+                )
+            },
+            Part {
+                remedy: count_remedy,
+                ..part(
+                    Phase::Figures,
+                    format!("the figures' rasters and per-sphere lists ({spheres} spheres)"),
+                    count_pointer,
+                    crate::figures::peak_bytes(&bed),
+                )
+            },
         ];
-        Footprint { bed, parts, crossings: a.crossings, count_pointer }
+        // job.json is the request with its seed, pretty: printed here with the widest seed.
+        let job_json = serde_json::to_vec_pretty(&spec.to_request(u64::MAX)).map_or(0, |v| v.len());
+        let files = crate::export::result_sizes(&bed, &a, job_json as f64 + 1.0);
+        Footprint { bed, parts, crossings: a.crossings, count_pointer, analysis: a, files }
     }
 
     fn sum(&self, phases: &[Phase]) -> u64 {
@@ -234,7 +356,9 @@ impl Footprint {
     /// Peak resident memory of the process that renders the figures, bytes: it reads the
     /// packing back, analyses it again and draws one figure at a time.
     pub fn figures_peak_bytes(&self) -> u64 {
-        BASELINE_BYTES.saturating_add(self.sum(&[Phase::Figures, Phase::Analysis]))
+        // The result writers' buffers are the job's process's alone.
+        let analysis = self.sum(&[Phase::Analysis]).saturating_sub(WRITE_BUFFER_BYTES);
+        BASELINE_BYTES.saturating_add(self.sum(&[Phase::Figures])).saturating_add(analysis)
     }
 
     /// The larger of the two processes' peaks (the job's alone without `figures`): what
@@ -245,6 +369,15 @@ impl Footprint {
         } else {
             self.job_peak_bytes()
         }
+    }
+
+    /// An upper bound of the bytes the job's results directory holds: packing.csv, job.json,
+    /// summary.json and the porosity files, and with `figures` also what the service makes on
+    /// request (the packing's other formats: json, vtp, lammps, xyz, f32; every figure as SVG
+    /// and PNG). See `export::size`.
+    pub fn disk_bytes(&self, figures: bool) -> u64 {
+        let f = &self.files;
+        saturate(if figures { f.run_dir + f.formats + f.figures } else { f.run_dir })
     }
 
     /// The job's work in sphere depositions: the spheres, and the profiles' crossings at
@@ -275,11 +408,15 @@ impl Footprint {
         if peak > limits.max_memory_bytes {
             let p = self.largest(limits.figures);
             let pointer = if p.pointer.is_empty() { self.count_pointer } else { p.pointer };
+            let default =
+                p.default.as_ref().map_or(String::new(), |d| format!("at its default ({d}) "));
+            let remedy =
+                if p.remedy.is_empty() { String::new() } else { format!("; {}", p.remedy) };
             problems.push(FieldError {
                 pointer: pointer.into(),
                 detail: format!(
-                    "the job needs about {} of memory, {} of it for {}; the limit is {} ({})",
-                    human_bytes(peak),
+                    "{default}the job needs {} of memory, {} of it for {}; the limit is {} ({}){remedy}",
+                    amount(peak),
                     human_bytes(p.bytes),
                     p.what,
                     human_bytes(limits.max_memory_bytes),
@@ -367,6 +504,53 @@ mod tests {
         assert_eq!(human_bytes(80_000_000_000), "80 GB");
         assert_eq!(human_bytes(1_500_000), "1.5 MB");
         assert_eq!(human_bytes(2 << 30), "2.1 GB");
-        assert_eq!(human_bytes(512), "0.5 kB");
+        assert_eq!(human_bytes(512), "512 B");
+        assert_eq!(human_bytes(998_400_000_000_000_000), "998 PB");
+        // A saturated count is past any machine, not "18446744 TB".
+        assert_eq!(human_bytes(u64::MAX), "more than 1 EB");
+        assert_eq!(amount(u64::MAX), "more than 1 EB");
+        assert_eq!(amount(2 << 30), "about 2.1 GB");
+    }
+
+    /// The issue's job (issue 17): 100 spheres of a fine lognormal powder (0.01 to 2 um) on a
+    /// 5 mm bed were refused for 33 TB of segment cubes sized for 0.01 um spheres filling a
+    /// bed 6 um high; the bed has no whole cube under its mean surface, and runs in megabytes.
+    #[test]
+    fn a_sparse_bed_of_fine_powder_is_estimated_by_its_spheres() {
+        let fine = r#"{"psd":{"kind":"lognormal","median_um":0.5,"sigma":0.3,"min_um":0.01,"max_um":2},"box":{"x_um":5000,"y_um":5000},"particles":100"#;
+        for side in ["5000", "50000"] {
+            let job = fine.replace("5000", side) + "}";
+            let f = Footprint::of(&spec(&job), None);
+            // The job's process in megabytes; the figures' rasters are the same for any bed.
+            assert!(f.peak_bytes(false) < 64 << 20, "{}: {f:?}", human_bytes(f.peak_bytes(false)));
+            assert!(f.peak_bytes(true) < 200 << 20, "{}: {f:?}", human_bytes(f.peak_bytes(true)));
+            assert_eq!(f.analysis.segments, 0.0, "{f:?}");
+            assert!(f.check(&Limits { max_memory_bytes: 1 << 30, ..Limits::default() }).is_ok());
+        }
+        // Its default bin follows a largest sphere near the distribution's upper quantiles,
+        // not its 0.01 um minimum.
+        let f = Footprint::of(&spec(&format!("{fine}}}")), None);
+        assert!(f.analysis.bin_um > 0.1 && f.analysis.bin_um < 0.5, "{}", f.analysis.bin_um);
+    }
+
+    #[test]
+    fn a_defaulted_field_says_so_and_what_to_set() {
+        // 10^5 spheres of 1 um fill a 300 um box a few um deep: 0.05 um cubes, set, are
+        // billions; ten 0.01 um spheres on a 10 cm bed have 4 10^7 x bins by default.
+        let job = r#"{"psd":{"kind":"monodisperse","diameter_um":1},"box":{"x_um":300,"y_um":300},"particles":100000,"analysis":{"segment_um":0.05}}"#;
+        let e = refused(job, 100_000_000);
+        assert_eq!(e[0].pointer, "/analysis/segment_um", "{e:?}");
+        assert!(e[0].detail.starts_with("the job needs about"), "{}", e[0].detail);
+        assert!(e[0].detail.ends_with("; set a larger segment_um or a smaller box"), "{e:?}");
+        let job = r#"{"psd":{"kind":"monodisperse","diameter_um":0.01},"box":{"x_um":1e5,"y_um":1e5},"particles":10}"#;
+        let e = refused(job, 100_000_000);
+        let d = &e[0].detail;
+        assert_eq!(e[0].pointer, "/analysis/bin_um", "{e:?}");
+        assert!(d.starts_with("at its default (d_max / 4 = 2.5e-3 um) the job needs"), "{d}");
+        assert!(d.ends_with("; set a larger bin_um"), "{d}");
+        // Past any machine: said so, never a saturated integer.
+        let job = r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":200,"y_um":200},"particles":1000,"analysis":{"segment_um":1e-4}}"#;
+        let e = refused(job, 100_000_000);
+        assert!(e[0].detail.starts_with("the job needs more than 1 EB of memory"), "{e:?}");
     }
 }

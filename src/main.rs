@@ -18,6 +18,8 @@ struct Cli {
 enum Command {
     /// Run one job to files.
     Run(powderbed::cli::RunArgs),
+    /// Check a job as the service would, and print its estimate (exit 2 with every problem).
+    Validate(powderbed::cli::ValidateArgs),
     /// Write the packing of a finished run directory in other formats.
     Export(powderbed::cli::ExportArgs),
     /// Draw the figures of a finished run directory.
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Run(a)) => powderbed::cli::run(a),
+        Some(Command::Validate(a)) => powderbed::cli::validate(a),
         Some(Command::Export(a)) => powderbed::cli::export(a),
         Some(Command::Figures(a)) => powderbed::cli::figures(a),
         Some(Command::Bench(a)) => powderbed::cli::bench(a),

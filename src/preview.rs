@@ -90,7 +90,7 @@ pub fn preview(bytes: &[u8], limits: &Limits) -> Result<Preview, SpecError> {
         .map(|d| curves(&d));
     let (problems, estimate) = match JobSpec::from_json(bytes, limits) {
         Ok(spec) => {
-            let fp = Footprint::of(&spec, None);
+            let fp = Footprint::of(&spec, spec.drops.as_deref());
             let problems = fp.check(limits).err().map_or_else(Vec::new, |e| e.0);
             let spheres = spec.estimated_spheres();
             let work = fp.work_spheres();

@@ -53,28 +53,9 @@ pub fn map_bytes<K, V, S>(m: &HashMap<K, V, S>) -> usize {
     m.capacity() * (std::mem::size_of::<(K, V)>() + 1)
 }
 
-/// How much an [`EngineError::OutOfMemory`] asked for: "about 80 GB", or "more than 18 EB"
-/// for a request past any address space.
-pub fn amount(bytes: u64) -> String {
-    if bytes == u64::MAX {
-        format!("more than {}", human_bytes(bytes))
-    } else {
-        format!("about {}", human_bytes(bytes))
-    }
-}
-
-/// `bytes` in the largest unit that keeps at least one digit before the point, to two
-/// significant figures: "80 GB", "1.5 MB", "512 B".
-pub fn human_bytes(bytes: u64) -> String {
-    const UNITS: [&str; 7] = ["B", "kB", "MB", "GB", "TB", "PB", "EB"];
-    let mut x = bytes as f64;
-    let mut u = 0;
-    while x >= 1000.0 && u + 1 < UNITS.len() {
-        x /= 1000.0;
-        u += 1;
-    }
-    if x < 10.0 && u > 0 { format!("{x:.1} {}", UNITS[u]) } else { format!("{x:.0} {}", UNITS[u]) }
-}
+/// How much an [`EngineError::OutOfMemory`] asked for: "about 80 GB", or "more than 1 EB"
+/// for a request past any machine (the crate's one byte-size printer, `budget`).
+pub use crate::budget::amount;
 
 /// A hasher for the sparse grid's integer cell keys: one multiply by an odd constant (the
 /// keys are already well spread; lookups only, never an iteration order that matters).
@@ -107,12 +88,9 @@ mod tests {
 
     #[test]
     fn sizes_read_like_a_person_would_say_them() {
-        assert_eq!(human_bytes(512), "512 B");
-        assert_eq!(human_bytes(1_500_000), "1.5 MB");
-        assert_eq!(human_bytes(80_000_000_000), "80 GB");
-        assert_eq!(human_bytes(u64::MAX), "18 EB");
         assert_eq!(amount(80_000_000_000), "about 80 GB");
-        assert_eq!(amount(u64::MAX), "more than 18 EB");
+        assert_eq!(amount(999_000_000_000_000_000), "about 999 PB");
+        assert_eq!(amount(u64::MAX), "more than 1 EB");
     }
 
     #[test]
@@ -127,7 +105,7 @@ mod tests {
                 bytes: bytes_of::<u64>((usize::MAX / 16) as u128)
             }
         );
-        assert_eq!(e.to_string(), "the neighbour grid needs about 9.2 EB");
+        assert_eq!(e.to_string(), "the neighbour grid needs more than 1 EB");
         assert!(v.capacity() == 0);
     }
 }

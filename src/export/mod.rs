@@ -20,7 +20,7 @@
 //! Files, one idea each: `packing_csv`, `packing_json`, `vtp`, `lammps`, `xyz`, `f32` (one writer
 //! per format, each with its grammar and specification in its doc), `porosity` (profiles),
 //! `summary`, `atomic` (write-to-temp, fsync, rename), `run_dir`, `read` (a run directory
-//! back into memory).
+//! back into memory), `size` (the most bytes each file can hold, before the bed exists).
 
 mod atomic;
 mod decimal;
@@ -31,6 +31,7 @@ mod packing_json;
 mod porosity;
 mod read;
 mod run_dir;
+mod size;
 mod summary;
 #[cfg(test)]
 mod tests;
@@ -49,6 +50,7 @@ pub use read::{CsvProblem, ReadError, RunDir, read_packing_csv, read_run_dir};
 pub use run_dir::{
     PACKING_FORMATS, RUN_DIR_FILES, ResultFile, write_packing_file, write_run_dir, write_run_file,
 };
+pub use size::{ResultSizes, result_sizes};
 pub use summary::{Summary, Timings};
 pub use vtp::write_vtp;
 pub use xyz::{XYZ_PROPERTIES, write_xyz};

@@ -137,3 +137,82 @@ fn bad_drops_file_exits_2() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read_to_string(out.join("packing.csv")).unwrap().lines().count(), 2);
 }
+
+/// `powderbed validate` (issue 17): a preset is valid with its estimate on stdout.
+#[test]
+fn validate_prints_the_estimate_of_a_good_job() {
+    let preset = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/jobs/paper-904L-16um.json");
+    let out = powderbed().args(["validate", preset]).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert!(lines[0].ends_with("paper-904L-16um.json: valid"), "{stdout}");
+    // A layer-height job: its count is an estimate.
+    let spheres: u64 = lines[1].strip_prefix("spheres: about ").unwrap().parse().unwrap();
+    assert!((5_000..50_000).contains(&spheres), "{stdout}");
+    assert!(lines[2].starts_with("peak memory: at most ") && lines[2].contains(" MB"), "{stdout}");
+    assert!(
+        lines[3].starts_with("disk: at most ") && lines[3].contains("with every format"),
+        "{stdout}"
+    );
+    assert!(
+        lines[4].starts_with("run time: about ") && lines[4].ends_with(" spheres/s)"),
+        "{stdout}"
+    );
+}
+
+/// A bad job exits 2 naming every pointer; nothing on stdout.
+#[test]
+fn validate_names_every_problem_of_a_bad_job() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = dir.path().join("bad.json");
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"uniform","min_um":5,"max_um":10},"box":{"x_um":-1,"y_um":200},"particles":0}"#,
+    )
+    .unwrap();
+    let out = powderbed().arg("validate").arg(&job).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(out.stdout.is_empty());
+    for pointer in ["/box/x_um: ", "/particles: "] {
+        assert!(err.contains(pointer), "{pointer} missing: {err}");
+    }
+    // Over the limits: the estimate's own problems, with the flags.
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":4000,"y_um":4000},"particles":2000000}"#,
+    )
+    .unwrap();
+    let out =
+        powderbed().arg("validate").arg(&job).args(["--max-memory-mb", "100"]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("/particles: the job needs about"), "{err}");
+    assert!(err.contains("the limit is 100 MB (--max-memory-mb); set fewer particles"), "{err}");
+}
+
+/// The issue's sparse job (100 spheres of a fine powder on a 5 mm bed) was refused for 33 TB;
+/// it is valid, and needs megabytes (most of them the figures' rasters, as for any bed).
+#[test]
+fn validate_admits_the_sparse_bed_of_fine_powder() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = dir.path().join("sparse.json");
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"lognormal","median_um":0.5,"sigma":0.3,"min_um":0.01,"max_um":2},"box":{"x_um":5000,"y_um":5000},"particles":100}"#,
+    )
+    .unwrap();
+    let out =
+        powderbed().arg("validate").arg(&job).args(["--max-memory-mb", "1000"]).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("spheres: 100\n"), "{stdout}");
+    let mb: f64 = stdout
+        .split("peak memory: at most ")
+        .nth(1)
+        .and_then(|s| s.split(" MB").next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(mb < 200.0, "{stdout}");
+}

@@ -68,7 +68,7 @@ fn a_job_past_any_address_space_is_out_of_memory() {
         matches!(e, EngineError::OutOfMemory { what: "the surface height map", bytes } if bytes > 1 << 60),
         "{e:?}"
     );
-    assert_eq!(e.to_string(), "the surface height map needs more than 18 EB");
+    assert_eq!(e.to_string(), "the surface height map needs more than 1 EB");
 }
 
 /// The engine's footprint (`engine::footprint`, the memory budget's estimate) bounds the
