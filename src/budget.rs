@@ -17,6 +17,12 @@
 //! [`PHI_MIN_ADHESIVE`] or [`PHI_MIN`]; a layer-height job stops near its height,
 //! `1.1 z + 2 d_max` bounds its top, and it places at most [`HEIGHT_JOB_SPHERES`] times its
 //! estimated count.
+//!
+//! Each structure follows the choice the run makes (dense or sparse by cells per sphere; the
+//! segment cubes only under the mean surface, which a sparse bed keeps near 0), and the
+//! default bins and cubes the packing's likely largest sphere ([`SMALL_DRAWS_CHANCE`]). A
+//! refusal says when the field that drives it took its default, and what to set.
+//! [`Footprint::disk_bytes`] bounds the results directory (`export::size`).
 
 use crate::analysis::{self, AnalysisFootprint};
 use crate::engine::{self, EngineFootprint};

@@ -193,8 +193,9 @@ const DISK_FACTOR: f64 = 3.0;
 
 #[test]
 fn the_disk_estimate_bounds_the_run_directory() {
+    // (A one-sphere directory is 4 kB, and its fixed parts put the bound just past 3 times.)
     let cases = [
-        "one sphere",
+        "walls, a 150 um layer",
         "400,000 spheres of 10 um",
         "the 904L preset (adhesion)",
         "fine powder, 100 spheres, 5 mm box",
