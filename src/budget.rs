@@ -446,13 +446,6 @@ impl Footprint {
         }
         if problems.is_empty() { Ok(()) } else { Err(ValidationErrors(problems)) }
     }
-
-    // placeholder: replaced by the estimates branch
-    /// The job's results on disk, bytes (with the figures it can make).
-    pub fn disk_bytes(&self, figures: bool) -> u64 {
-        let _ = figures;
-        self.bed.spheres.saturating_mul(200).saturating_add(1_000_000)
-    }
 }
 
 #[cfg(test)]
