@@ -18,6 +18,8 @@ struct Cli {
 enum Command {
     /// Run one job to files.
     Run(powderbed::cli::RunArgs),
+    /// Check a job as the service would, and print its estimate (exit 2 with every problem).
+    Validate(powderbed::cli::ValidateArgs),
     /// Write the packing of a finished run directory in other formats.
     Export(powderbed::cli::ExportArgs),
     /// Draw the figures of a finished run directory.
@@ -27,6 +29,10 @@ enum Command {
     /// Run the HTTP service (the default command).
     #[cfg(feature = "server")]
     Serve(powderbed::server::ServeArgs),
+    /// Check that the service the settings describe answers GET /health (exit 0), for a
+    /// container's HEALTHCHECK; exit 1 otherwise.
+    #[cfg(feature = "server")]
+    Health(powderbed::server::HealthArgs),
     /// Run one job for the service, in a process of its own (the service starts it).
     #[cfg(feature = "server")]
     #[command(hide = true)]
@@ -37,11 +43,14 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Run(a)) => powderbed::cli::run(a),
+        Some(Command::Validate(a)) => powderbed::cli::validate(a),
         Some(Command::Export(a)) => powderbed::cli::export(a),
         Some(Command::Figures(a)) => powderbed::cli::figures(a),
         Some(Command::Bench(a)) => powderbed::cli::bench(a),
         #[cfg(feature = "server")]
         Some(Command::Serve(a)) => serve(a),
+        #[cfg(feature = "server")]
+        Some(Command::Health(a)) => powderbed::server::run_health(a),
         #[cfg(feature = "server")]
         Some(Command::JobWorker) => powderbed::server::job_worker_main(),
         #[cfg(feature = "server")]

@@ -14,7 +14,12 @@
 //! - `openapi`: the router's routes equal the spec's paths; the spec is served.
 //! - `recovery`: shutdown requeues, restart finishes; unwritable data directory.
 //! - `binary`: the real binary: start, SIGTERM, kill -9 mid-job and restart; served files
-//!   equal `powderbed run`'s.
+//!   equal `powderbed run`'s; `powderbed health`; the settings file at its default path; a
+//!   burst of 503s logged at WARN, counted.
+//! - `inherited_limit`: the binary under `prlimit --as` (an inherited address-space limit):
+//!   the job memory lowered to fit and reported in `/ready`, a normal job successful, a larger
+//!   one refused with a 422 at its field, one out of memory in its process failed alone; a
+//!   limit too low for any job stops the start.
 //! - `limits`: jobs over the memory or work limit refused naming their field; a job out of
 //!   memory, past `max_job_seconds` or dismissed ends alone in its own process.
 //! - `load`: 50 concurrent clients polling while jobs run.
@@ -29,6 +34,10 @@
 //!   throwaway cluster the test starts, `support::postgres`) and one data directory: jobs
 //!   round-robin, SIGKILL mid-job, lease expiry, cancel and events across replicas, a
 //!   poisoned job, the database restarted. Skipped, loudly, without the Debian package.
+//! - `storage`: below `min_free_disk_mb` a job is a 507 and `/ready` says why; a queued job
+//!   waits for space; a disk that fills mid-run (a small tmpfs) fails that job alone.
+//! - `retention`: `retention_hours` and `max_results_mb` on SQLite and on two PostgreSQL
+//!   replicas: the oldest results go first, 410 afterwards, the status documents kept.
 
 mod support;
 
@@ -50,6 +59,8 @@ mod errors;
 mod events;
 #[path = "server/figures.rs"]
 mod figures;
+#[path = "server/inherited_limit.rs"]
+mod inherited_limit;
 #[path = "server/lifecycle.rs"]
 mod lifecycle;
 #[path = "server/limits.rs"]
@@ -64,3 +75,7 @@ mod page;
 mod recovery;
 #[path = "server/replicas.rs"]
 mod replicas;
+#[path = "server/retention.rs"]
+mod retention;
+#[path = "server/storage.rs"]
+mod storage;
