@@ -71,15 +71,23 @@ fn main() {
         .and_then(|i| args.get(i + 1))
         .and_then(|s| s.parse().ok())
         .unwrap_or(if quick { 1 } else { 2 });
-    let ratios: &[f64] = if quick { &[1.0, 2.0, 4.0, 8.0] } else { &[1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0] };
+    let ratios: &[f64] =
+        if quick { &[1.0, 2.0, 4.0, 8.0] } else { &[1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0] };
 
-    println!("### One struck layer on a flat plate against the gap (strike `top`, {seeds} seed(s))\n");
+    println!(
+        "### One struck layer on a flat plate against the gap (strike `top`, {seeds} seed(s))\n"
+    );
     for p in &POWDERS {
         // The feed's d50 from a layer as thick as the largest gap's feed is long.
         let probe = run(&job(p, json!({"layer_um": 100.0}), 1));
         let d50 = feed_d50(probe.layers.as_deref().expect("a spread job"));
-        println!("**{}** ({} x {} um, periodic, the preset's adhesion; feed d50 by volume {d50:.2} um)\n", p.name, p.side_um, p.side_um);
-        println!("| gap / d50 | gap (um) | phi | kept d50 / feed d50 | kept d90 / feed d90 | coverage | drops | removed | releases |");
+        println!(
+            "**{}** ({} x {} um, periodic, the preset's adhesion; feed d50 by volume {d50:.2} um)\n",
+            p.name, p.side_um, p.side_um
+        );
+        println!(
+            "| gap / d50 | gap (um) | phi | kept d50 / feed d50 | kept d90 / feed d90 | coverage | drops | removed | releases |"
+        );
         println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
         for &m in ratios {
             let gap = m * d50;
@@ -118,7 +126,9 @@ fn main() {
         println!();
     }
 
-    println!("### Ten melted layers of 30 um: the gap against the recurrence and its closed form\n");
+    println!(
+        "### Ten melted layers of 30 um: the gap against the recurrence and its closed form\n"
+    );
     for p in &POWDERS {
         eprintln!("{} ten layers", p.name);
         let out = run(&job(p, json!({"layer_um": 30.0, "layers": 10}), 1));
@@ -133,10 +143,13 @@ fn main() {
             s.gap_limit_um.unwrap_or(f64::NAN),
             s.layers_to_95pct.map_or("-".to_string(), |n| n.to_string())
         );
-        println!("| layer n | gap h_n (um) | phi_n | t + h_(n-1) (1 - phi_(n-1)) (um) | difference (um) | (t / phi) [1 - (1 - phi)^n] (um) | kept d50 / feed d50 |");
+        println!(
+            "| layer n | gap h_n (um) | phi_n | t + h_(n-1) (1 - phi_(n-1)) (um) | difference (um) | (t / phi) [1 - (1 - phi)^n] (um) | kept d50 / feed d50 |"
+        );
         println!("|---:|---:|---:|---:|---:|---:|---:|");
         for (i, r) in rows.iter().enumerate() {
-            let predicted = if i == 0 { 30.0 } else { 30.0 + rows[i - 1].gap_um * (1.0 - rows[i - 1].phi) };
+            let predicted =
+                if i == 0 { 30.0 } else { 30.0 + rows[i - 1].gap_um * (1.0 - rows[i - 1].phi) };
             let closed = 30.0 / phi * (1.0 - (1.0 - phi).powi(r.layer as i32));
             let kept = match (r.d50_um, r.feed_d50_um) {
                 (Some(k), Some(f)) => format!("{:.3}", k / f),

@@ -56,7 +56,10 @@ impl SegmentCubes {
     /// Cubes of edge `s` under the mean surface height `h`.
     pub fn new(p: &Packing, s: f64, h: f64) -> Result<Self, OutOfMemory> {
         let (nx, ny, nz) = (count(p.lx, s), count(p.ly, s), count(h, s));
-        let cubes = nx.checked_mul(ny).and_then(|c| c.checked_mul(nz));
+        // No whole cube below the surface (a sparse bed in a huge box): none to allocate,
+        // however many columns the box has (the budget's estimate counts them so).
+        let cubes =
+            if nz == 0 { Some(0) } else { nx.checked_mul(ny).and_then(|c| c.checked_mul(nz)) };
         let oom = OutOfMemory { what: "the segment cubes", bytes: u64::MAX };
         let solid = try_zeroed(cubes.ok_or(oom)?, "the segment cubes")?;
         Ok(SegmentCubes { s, nx, ny, nz, solid })

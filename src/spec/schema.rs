@@ -380,7 +380,20 @@ mod tests {
         let mut echoed = serde_json::to_value(&req).unwrap();
         // Drops replace the distribution's draws, so the example has none.
         echoed["drops"] = json!([{"diameter_um": 1.0, "x_um": 0.0, "y_um": 0.0}]);
+        // A spread job has no z_um and no drops, so the example has no spread either: the
+        // object with every field, as a spread job's record writes it.
+        let spread = crate::spec::SpreadRequest {
+            layer_um: 30.0,
+            layers: Some(2),
+            first_gap_um: Some(40.0),
+            strike: Some(crate::spec::Strike::Centre),
+            melt: Some(false),
+            solid_fraction: Some(0.9),
+            overfill_um: Some(5.0),
+        };
+        echoed["spread"] = serde_json::to_value(spread).unwrap();
         assert_eq!(keys(&echoed), schema_keys(&schema));
+        assert_eq!(keys(&echoed["spread"]), schema_keys(&schema["properties"]["spread"]));
         let drop = &schema["properties"]["drops"]["items"];
         assert_eq!(keys(&echoed["drops"][0]), schema_keys(drop));
         assert_eq!(keys(&echoed["box"]), schema_keys(&schema["properties"]["box"]));

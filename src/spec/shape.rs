@@ -461,7 +461,7 @@ mod tests {
         v.as_object_mut().unwrap().remove("particles");
         assert_eq!(problems(&v).len(), 1);
         assert!(
-            problems(&v)[0].starts_with("/particles: give particles, box.z_um or drops"),
+            problems(&v)[0].starts_with("/particles: give particles, box.z_um, drops or spread"),
             "{:?}",
             problems(&v)
         );

@@ -256,7 +256,7 @@ impl JobSpec {
             (Some(0), _) => p.push("/particles", "must be at least 1"),
             (None, None) if b.z_um.is_none() && req.spread.is_none() => p.push(
                 "/particles",
-                "give particles, box.z_um or drops: the job needs a rule to stop",
+                "give particles, box.z_um, drops or spread: the job needs a rule to stop",
             ),
             (Some(n), Some(ds)) if n != ds.len() as u64 => p.push(
                 "/particles",
