@@ -404,6 +404,41 @@ paths:
         "404": {$ref: "#/components/responses/NotReady"}
         "409": {$ref: "#/components/responses/JobFailed"}
         "410": {$ref: "#/components/responses/JobDismissed"}
+  /jobs/{jobId}/results/layers:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [results]
+      operationId: getLayers
+      summary: A spread job's layers, one row a layer, JSON (default) or CSV
+      description: |
+        The run directory's `layers.json` (an array of rows), or with `?f=csv` or
+        `Accept: text/csv` its `layers.csv`, the same bytes as `powderbed run` writes for the
+        job and seed (docs/model.md 8). A job without `spread` has no layers: 404 with type
+        `urn:powderbed:problem:no-layers`.
+      parameters:
+        - $ref: "#/components/parameters/Format"
+        - name: If-None-Match
+          in: header
+          schema: {type: string}
+      responses:
+        "200":
+          description: The layers.
+          headers:
+            ETag: {$ref: "#/components/headers/StrongETag"}
+            Content-Length: {schema: {type: integer}}
+          content:
+            application/json:
+              schema: {type: array, items: {$ref: "#/components/schemas/Layer"}}
+            text/csv:
+              schema: {type: string}
+        "304": {description: Unchanged.}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoLayers"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
   /jobs/{jobId}/results/figures:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -758,6 +793,14 @@ components:
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
+    NoLayers:
+      description: |
+        The job spreads no layers (type `urn:powderbed:problem:no-layers`: it has no
+        `spread`), its results are not ready (`.../result-not-ready`), or no such job
+        (`no-such-job`).
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
     JobFailed:
       description: The job failed; `detail` is its error.
       content:
@@ -863,6 +906,8 @@ components:
             - z_um
       - required:
         - drops
+      - required:
+        - spread
       description: 'A poured powder layer: spheres drawn from psd dropped into box until particles or box.z_um is reached.'
       examples:
       - box:
@@ -1380,6 +1425,47 @@ components:
           maximum: 18446744073709551615
           minimum: 0
           type: integer
+        spread:
+          additionalProperties: false
+          description: 'Layers spread by a recoater (docs/model.md 7): each layer poured until the surface stands overfill_um above the blade everywhere, struck off at the blade, its unsupported spheres released; with melt, consolidated before the next. Refuses box.z_um and drops; particles, if given, caps the drops.'
+          properties:
+            first_gap_um:
+              description: The first layer's gap above the floor, micrometres (default layer_um).
+              exclusiveMinimum: 0
+              type: number
+            layer_um:
+              description: t, the platform step per layer, micrometres.
+              exclusiveMinimum: 0
+              type: number
+            layers:
+              default: 1
+              description: k, the number of layers.
+              maximum: 10000
+              minimum: 1
+              type: integer
+            melt:
+              default: true
+              description: Consolidate each layer into a flat solid before the next.
+              type: boolean
+            overfill_um:
+              description: How far above the blade the pour reaches everywhere, micrometres (default d_max).
+              minimum: 0
+              type: number
+            solid_fraction:
+              default: 1
+              description: The consolidated layer's density relative to the solid.
+              exclusiveMinimum: 0
+              maximum: 1
+              type: number
+            strike:
+              default: top
+              description: 'top: remove every sphere whose top is above the blade; centre: every sphere whose centre is.'
+              enum:
+              - top
+              - centre
+          required:
+          - layer_um
+          type: object
       required:
       - psd
       - box
@@ -1499,10 +1585,60 @@ components:
             analysis: {type: number, minimum: 0}
             write: {type: number, minimum: 0, description: Every result file but summary.json.}
         spheres_per_s: {type: [number, "null"]}
+        substrate_um:
+          type: number
+          description: |
+            A spread job's final substrate in the machine's frame, micrometres (0 without
+            melting); every `z` of the packing is measured from it. Absent for a poured bed.
+        spread:
+          description: A spread job's layers in brief (`results/layers` has them all). Absent for a poured bed.
+          type: object
+          required: [layers, phi_last, gap_last_um, gap_limit_um, layers_to_95pct, capped]
+          properties:
+            layers: {type: integer, minimum: 0, description: Layers spread.}
+            phi_last: {type: number, description: "The mean `phi` of the last three layers (of all, when fewer)."}
+            gap_last_um: {type: number, description: "The last layer's gap `h_k`: the effective layer thickness, micrometres."}
+            gap_limit_um:
+              type: [number, "null"]
+              description: "`layer_um * solid_fraction / phi_last`, the gap the layers tend to with melting; null when `phi_last` is 0."
+            layers_to_95pct:
+              type: [integer, "null"]
+              description: The first layer whose gap is within 5 % of `gap_limit_um`; null when none is, or without melting.
+            capped: {type: boolean, description: "The job's `particles` ran out before the last layer was covered."}
+    Layer:
+      description: |
+        One spread layer (docs/model.md 8): lengths in micrometres in the machine's frame;
+        the size figures are of the layer's kept spheres (`d*`) and of its drops (`feed_d*`),
+        by volume, null when there are none.
+      type: object
+      required: [layer, blade_um, substrate_um, gap_um, solid_um, phi, dropped, removed, released,
+        kept, coverage, roughness_um, d10_um, d50_um, d90_um, feed_d10_um, feed_d50_um, feed_d90_um]
+      properties:
+        layer: {type: integer, minimum: 1}
+        blade_um: {type: number}
+        substrate_um: {type: number}
+        gap_um: {type: number, description: "`h_n`, the gap between the substrate and the blade."}
+        solid_um: {type: number, description: "`s_n`, the kept spheres' volume over the bed's area."}
+        phi: {type: number, description: "`s_n / h_n`, the layer's own packing fraction."}
+        dropped: {type: integer}
+        removed: {type: integer}
+        released: {type: integer}
+        kept: {type: integer}
+        coverage: {type: number}
+        roughness_um: {type: number}
+        d10_um: {type: [number, "null"]}
+        d50_um: {type: [number, "null"]}
+        d90_um: {type: [number, "null"]}
+        feed_d10_um: {type: [number, "null"]}
+        feed_d50_um: {type: [number, "null"]}
+        feed_d90_um: {type: [number, "null"]}
     PackingJson:
       type: object
       required: [spheres]
       properties:
+        substrate_um:
+          type: number
+          description: A spread bed's substrate in the machine's frame, micrometres; absent for a poured bed.
         spheres:
           type: array
           items:
@@ -1513,6 +1649,7 @@ components:
               x_um: {type: number}
               y_um: {type: number}
               z_um: {type: number}
+              layer: {type: integer, minimum: 1, description: "A spread bed's layer of the sphere; absent for a poured bed."}
 
     LandingPage:
       type: object

@@ -17,6 +17,13 @@
 //! [`PHI_MIN_ADHESIVE`] or [`PHI_MIN`]; a layer-height job stops near its height,
 //! `1.1 z + 2 d_max` bounds its top, and it places at most [`HEIGHT_JOB_SPHERES`] times its
 //! estimated count.
+//!
+//! A spread job (docs/model.md 8) drops about `JobSpec::spread_layer_drops` a layer, and its
+//! engine keeps a record of every drop, struck off or melted: its spheres are the layers'
+//! estimated drops (`JobSpec::planned_total`) times [`HEIGHT_JOB_SPHERES`], at most its
+//! `particles`. Its final bed is no higher than `g1 + (k - 1) t + d_max`: without melting the
+//! blade of the last layer stands there (a centre strike leaves half a sphere above it), and
+//! with melting the last gap `h_k = t + (1 - phi/rho_s) h_{k-1} <= t + h_{k-1}` is no deeper.
 
 use crate::analysis::{self, AnalysisFootprint};
 use crate::engine::{self, EngineFootprint};
@@ -133,13 +140,21 @@ impl Footprint {
                 (ds.len() as u64, "/drops")
             }
             (None, Some(n)) if n <= estimate => (n, "/particles"),
+            (None, cap) if spec.spread.is_some() => {
+                let n = saturate(estimate as f64 * HEIGHT_JOB_SPHERES);
+                (cap.map_or(n, |cap| n.min(cap)), "/spread/layers")
+            }
             _ => (saturate(estimate as f64 * HEIGHT_JOB_SPHERES), "/box/z_um"),
         };
         let area = spec.lx_um * spec.ly_um;
         let phi_min = if spec.adhesion.is_some() { PHI_MIN_ADHESIVE } else { PHI_MIN };
         let from_count = spheres as f64 * mean_volume / (phi_min * area) + 3.0 * d_max;
-        let height_um = match spec.layer_height_um {
-            Some(z) if drops.is_none() => from_count.min(1.1 * z + 2.0 * d_max),
+        let height_um = match (spec.spread, spec.layer_height_um) {
+            (Some(sp), _) => {
+                let top = sp.first_gap_um + f64::from(sp.layers.saturating_sub(1)) * sp.layer_um;
+                from_count.min(top + d_max)
+            }
+            (None, Some(z)) if drops.is_none() => from_count.min(1.1 * z + 2.0 * d_max),
             _ => from_count,
         };
         let bed = BedGeometry {
@@ -360,6 +375,42 @@ mod tests {
         // A million spheres is refused under a 50 MB limit, for its spheres.
         let e = fb.check(&Limits { max_memory_bytes: 50_000_000, ..Limits::default() });
         assert_eq!(e.unwrap_err().pointers(), ["/particles"]);
+    }
+
+    #[test]
+    fn a_904l_spread_job_is_sized_by_its_layers_and_bounded_by_its_blade() {
+        let job = |layers: u32, melt: bool, particles: &str| {
+            spec(&format!(
+                r#"{{"psd":{{"kind":"lognormal","median_um":7.9,"sigma":0.5,"min_um":1.0,
+                    "max_um":16.0,"basis":"volume"}},"adhesion":{{"density_kg_m3":7950.0}},
+                    "box":{{"x_um":250,"y_um":250}}{particles},
+                    "spread":{{"layer_um":30,"layers":{layers},"melt":{melt}}}}}"#
+            ))
+        };
+        let ten = job(10, true, "");
+        let f = Footprint::of(&ten, None);
+        // Every drop of every layer is recorded, with the height jobs' margin.
+        let drops = ten.planned_total(None).0;
+        assert_eq!(f.bed.spheres, saturate(drops as f64 * HEIGHT_JOB_SPHERES));
+        assert!(drops >= 10 * ten.spread_layer_drops() && drops > 100, "{drops}");
+        // Ten layers of 30 um reach at most 9 * 30 um above the first gap, and a sphere.
+        let d_max = ten.psd.d_max();
+        assert!(f.bed.height_um <= 30.0 + 9.0 * 30.0 + d_max + 1e-9, "{}", f.bed.height_um);
+        // Admitted under the default limits, and within 4x of what it needs: this job
+        // (configs/jobs/spread-904L-30um.json, seed 42) dropped 323,270 spheres and peaked
+        // at 63 MB resident (`powderbed run --threads 1`, engine 0.2.0).
+        assert!(f.check(&Limits::default()).is_ok(), "{f:?}");
+        assert!(f.bed.spheres >= 323_270, "{} spheres", f.bed.spheres);
+        let peak = f.job_peak_bytes();
+        assert!((63_000_000..4 * 63_000_000).contains(&peak), "{}", human_bytes(peak));
+        // More layers, more spheres; without melting the same bound on the height.
+        assert!(Footprint::of(&job(20, true, ""), None).bed.spheres > f.bed.spheres);
+        let dry = Footprint::of(&job(10, false, ""), None);
+        assert_eq!(dry.bed.height_um, f.bed.height_um);
+        // `particles` caps the drops and is then the field a refusal names.
+        let capped = Footprint::of(&job(10, true, r#","particles":500"#), None);
+        assert_eq!((capped.bed.spheres, capped.count_pointer), (500, "/particles"));
+        assert_eq!(f.count_pointer, "/spread/layers");
     }
 
     #[test]

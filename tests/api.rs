@@ -25,6 +25,8 @@
 //! - `browser`: the page in headless Chromium over WebDriver (`support::browser`): the 904L
 //!   preset from the form to its figures and 3D view, a wrong field, cancel, tokens; no
 //!   console errors. Skipped, loudly, without the Debian chromium and chromium-driver.
+//! - `spread`: a spread job's layers as JSON and as the CLI's `layers.csv` (`results/layers`),
+//!   the summary's `spread`; a poured job's layers 404; a spread job with a height 422.
 //! - `replicas`: several processes of the built binary sharing one PostgreSQL queue (a
 //!   throwaway cluster the test starts, `support::postgres`) and one data directory: jobs
 //!   round-robin, SIGKILL mid-job, lease expiry, cancel and events across replicas, a
@@ -64,3 +66,5 @@ mod page;
 mod recovery;
 #[path = "server/replicas.rs"]
 mod replicas;
+#[path = "server/spread.rs"]
+mod spread;

@@ -20,7 +20,8 @@ pub struct RunArgs {
     /// The job specification (JSON).
     pub job: PathBuf,
     /// Output directory (created if missing): packing.csv, job.json, summary.json,
-    /// porosity.json, porosity_z.csv, porosity_x.csv.
+    /// porosity.json, porosity_z.csv, porosity_x.csv; a spread job's layers.csv and
+    /// layers.json.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Explicit drops (CSV header `diameter_um,x_um,y_um`) instead of sampling.
@@ -211,6 +212,22 @@ pub fn run(a: RunArgs) -> ExitCode {
         s.spheres_per_s.unwrap_or(0.0),
         a.out.display()
     );
+    if let (Some(rows), Some(sp)) = (&out.layers, &s.spread) {
+        for r in rows {
+            eprintln!(
+                "  layer {}: gap {:.2} um, phi {:.4}, {} kept of {} dropped",
+                r.layer, r.gap_um, r.phi, r.kept, r.dropped
+            );
+        }
+        let limit = sp.gap_limit_um.map_or("n/a".to_string(), |g| format!("{g:.2} um"));
+        eprintln!(
+            "{} layers{}, phi of the last {:.4}, last gap {:.2} um, limit {limit}",
+            sp.layers,
+            if sp.capped { " (particles ran out)" } else { "" },
+            sp.phi_last,
+            sp.gap_last_um
+        );
+    }
     if out.stats.anomalies > 0 {
         eprintln!(
             "powderbed run: warning: {} descents ended without a valid motion",

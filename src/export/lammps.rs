@@ -17,6 +17,15 @@
 //! ID 1 X Y Z R D REST CONTACTS       (one line per sphere, in drop order)
 //! ```
 //!
+//! A spread bed (docs/model.md 7, `packing.layers` not empty) has two more columns,
+//! `ITEM: ATOMS id type x y z radius diameter rest contacts layer substrate`: each sphere's
+//! `layer` (from 1) and its substrate's height in the machine's frame (metres, the same on
+//! every row; every `z` is measured from it). The substrate is a column because the dump has
+//! no header line for a number of one's own: LAMMPS' `read_dump` accepts only `ITEM: UNITS`
+//! and `ITEM: TIME` besides the four items above and stops at any other, while every reader
+//! (`read_dump` picks columns by name, OVITO maps each to a property) takes extra columns.
+//! A poured bed's file has neither, byte for byte what it was before layers existed.
+//!
 //! Units are SI, metres, as LIGGGHTS' `units si` expects (micrometres times `1e-6`, printed
 //! as the shortest decimal of that product). `id` is the drop order plus one (LAMMPS ids start
 //! at 1); `type` is 1 for every sphere (one material); `rest` is the rest-kind code (0 floor,
@@ -46,7 +55,10 @@ pub fn write_lammps(packing: &Packing, mut out: impl Write) -> io::Result<()> {
     for hi in [packing.lx, packing.ly, super::bed_top_um(packing)] {
         writeln!(w, "0 {}", f.format(hi * M_PER_UM))?;
     }
-    w.write_all(b"ITEM: ATOMS id type x y z radius diameter rest contacts\n")?;
+    let spread = !packing.layers.is_empty();
+    w.write_all(b"ITEM: ATOMS id type x y z radius diameter rest contacts")?;
+    w.write_all(if spread { b" layer substrate\n" } else { b"\n" })?;
+    let substrate = f.format(packing.substrate_um * M_PER_UM).to_string();
     let mut buf = Vec::with_capacity(CHUNK * 96);
     for (c, chunk) in packing.spheres.chunks(CHUNK).enumerate() {
         buf.clear();
@@ -56,7 +68,12 @@ pub fn write_lammps(packing: &Packing, mut out: impl Write) -> io::Result<()> {
                 buf.push(b' ');
                 buf.extend_from_slice(f.format(v * M_PER_UM).as_bytes());
             }
-            let _ = writeln!(buf, " {} {}", s.rest as u8, s.contacts);
+            let _ = write!(buf, " {} {}", s.rest as u8, s.contacts);
+            if spread {
+                let layer = packing.layers.get(c * CHUNK + k).copied().unwrap_or(0);
+                let _ = write!(buf, " {layer} {substrate}");
+            }
+            buf.push(b'\n');
         }
         w.write_all(&buf)?;
     }

@@ -53,7 +53,7 @@ pub use run_dir::{
 };
 pub use summary::{Summary, Timings};
 pub use vtp::write_vtp;
-pub use xyz::{XYZ_PROPERTIES, write_xyz};
+pub use xyz::{XYZ_PROPERTIES, XYZ_PROPERTIES_LAYERS, write_xyz};
 
 /// Height of the box the viewer formats declare, micrometres: the top of the highest sphere
 /// (`max z + r`); 1 um for an empty bed, so that no reader meets a flat cell.

@@ -1,15 +1,24 @@
 //! The packing as JSON:
 //! `{"spheres":[{"id":0,"x_um":..,"y_um":..,"z_um":..,"radius_um":..,"rest":"floor","contacts":3},...]}`
-//! streamed row by row.
+//! streamed row by row. A spread bed (docs/model.md 7, `packing.layers` not empty) adds its
+//! substrate's height in the machine's frame at the top, `{"substrate_um":..,"spheres":[..]}`
+//! (every `z` is measured from it), and each sphere's `"layer"` (from 1) after `contacts`; a
+//! poured bed's document has neither, byte for byte what it was before layers existed.
 
 use super::decimal::{push_f64, push_uint};
 use crate::packing::Packing;
 use std::io::{self, Write};
 use std::ops::Range;
 
-/// The opening of the document, before any row.
-pub fn packing_json_head() -> &'static str {
-    "{\"spheres\":["
+/// The opening of the document of `p`, before any row.
+pub fn packing_json_head(p: &Packing) -> String {
+    if p.layers.is_empty() {
+        return "{\"spheres\":[".to_string();
+    }
+    let mut out = b"{\"substrate_um\":".to_vec();
+    number(&mut out, p.substrate_um);
+    out.extend_from_slice(b",\"spheres\":[");
+    String::from_utf8(out).unwrap_or_default()
 }
 
 /// The close of the document, after the last row (newline included).
@@ -52,13 +61,17 @@ pub fn packing_json_rows(p: &Packing, range: Range<usize>, out: &mut Vec<u8>) {
         out.extend_from_slice(s.rest.as_str().as_bytes());
         out.extend_from_slice(b"\",\"contacts\":");
         push_uint(out, u64::from(s.contacts));
+        if let Some(&layer) = p.layers.get(id) {
+            out.extend_from_slice(b",\"layer\":");
+            push_uint(out, u64::from(layer));
+        }
         out.push(b'}');
     }
 }
 
 /// Writes the whole document: head, rows in chunks of [`PACKING_CHUNK_ROWS`](super::PACKING_CHUNK_ROWS), tail.
 pub fn write_packing_json(p: &Packing, mut w: impl Write) -> io::Result<()> {
-    w.write_all(packing_json_head().as_bytes())?;
+    w.write_all(packing_json_head(p).as_bytes())?;
     super::write_rows_in_chunks(p, &mut w, 110, packing_json_rows)?;
     w.write_all(packing_json_tail().as_bytes())?;
     w.flush()

@@ -105,7 +105,7 @@ fn json_is_valid_and_chunks_concatenate_to_the_whole() {
         let x = row["x_um"].as_f64().unwrap();
         assert!((x - s.center.x).abs() <= s.center.x.abs() * 1e-15, "row {i}");
     }
-    let mut pieces = packing_json_head().as_bytes().to_vec();
+    let mut pieces = packing_json_head(&p).as_bytes().to_vec();
     for start in (0..300).step_by(7) {
         packing_json_rows(&p, start..(start + 7).min(300), &mut pieces);
     }
@@ -300,4 +300,27 @@ fn a_failed_atomic_write_leaves_the_old_file_and_no_temp() {
     assert_eq!(err.to_string(), "boom");
     assert_eq!(std::fs::read(&path).unwrap(), b"old");
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn a_spread_beds_json_carries_its_layers_and_substrate_and_chunks_still_concatenate() {
+    let mut p = awkward_packing(40);
+    p.layers = (0..40).map(|i| 1 + i / 10).collect();
+    p.substrate_um = 1.0 / 3.0;
+    let mut whole = Vec::new();
+    write_packing_json(&p, &mut whole).unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&whole).unwrap();
+    assert_eq!(v["substrate_um"].as_f64(), Some(1.0 / 3.0));
+    let rows = v["spheres"].as_array().unwrap();
+    for (i, row) in rows.iter().enumerate() {
+        assert_eq!(row["layer"], u64::from(p.layers[i]), "row {i}");
+    }
+    let mut pieces = packing_json_head(&p).into_bytes();
+    for start in (0..40).step_by(3) {
+        packing_json_rows(&p, start..(start + 3).min(40), &mut pieces);
+    }
+    pieces.extend_from_slice(packing_json_tail().as_bytes());
+    assert_eq!(pieces, whole);
+    // A poured bed's document opens as it always did.
+    assert_eq!(packing_json_head(&awkward_packing(1)), "{\"spheres\":[");
 }

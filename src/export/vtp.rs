@@ -12,6 +12,7 @@
 //!    <Array type="String" Name="rest_names" NumberOfTuples="5" format="ascii">CODES</Array>
 //!    <DataArray type="Float64" Name="box_um" NumberOfComponents="2" NumberOfTuples="1" format="ascii">LX LY</DataArray>
 //!    <DataArray type="Int32" Name="periodic" NumberOfTuples="1" format="ascii">0|1</DataArray>
+//!    <DataArray type="Float64" Name="substrate_um" NumberOfTuples="1" format="ascii">ZS</DataArray> (spread beds)
 //!   </FieldData>
 //!   <Piece NumberOfPoints="N" NumberOfVerts="N" NumberOfLines="0" NumberOfStrips="0" NumberOfPolys="0">
 //!    <PointData Scalars="radius">
@@ -20,6 +21,7 @@
 //!     <DataArray type="Int64" Name="id" format="binary">B64</DataArray>         (drop order, from 0)
 //!     <DataArray type="Int32" Name="rest" format="binary">B64</DataArray>       (code, below)
 //!     <DataArray type="Int32" Name="contacts" format="binary">B64</DataArray>
+//!     <DataArray type="Int32" Name="layer" format="binary">B64</DataArray>      (spread beds: from 1)
 //!    </PointData>
 //!    <Points><DataArray type="Float64" Name="Points" NumberOfComponents="3" format="binary">B64</DataArray></Points>
 //!    <Verts>  (one vertex cell per sphere, so ParaView shows the points at once)
@@ -36,6 +38,10 @@
 //! string array: each name's bytes as decimal numbers, each name ended by `0`. Rest codes
 //! are [`RestKind`]'s order: 0 floor, 1 three, 2 stuck, 3 two, 4 hang. Coordinates and radii
 //! are micrometres, like the CSV.
+//!
+//! A spread bed (docs/model.md 7, `packing.layers` not empty) adds each sphere's `layer` and
+//! its substrate's height `ZS` in the machine's frame (every `z` is measured from it); a
+//! poured bed's file has neither, byte for byte what it was before layers existed.
 //!
 //! Streaming: each array is one pass over the spheres, encoded a chunk at a time through
 //! `base64::write::EncoderWriter`; memory stays constant whatever the bed's size. (`vtkio`
@@ -78,6 +84,14 @@ pub fn write_vtp(packing: &Packing, mut out: impl Write) -> io::Result<()> {
         "   <DataArray type=\"Int32\" Name=\"periodic\" NumberOfTuples=\"1\" format=\"ascii\">{}</DataArray>",
         i32::from(packing.boundary == Boundary::Periodic)
     )?;
+    let spread = !packing.layers.is_empty();
+    if spread {
+        writeln!(
+            w,
+            "   <DataArray type=\"Float64\" Name=\"substrate_um\" NumberOfTuples=\"1\" format=\"ascii\">{}</DataArray>",
+            packing.substrate_um
+        )?;
+    }
     w.write_all(b"  </FieldData>\n")?;
     writeln!(
         w,
@@ -94,6 +108,12 @@ pub fn write_vtp(packing: &Packing, mut out: impl Write) -> io::Result<()> {
     array(w, "Int32", "contacts", 1, s, |_, s, b| {
         b.extend_from_slice(&i32::from(s.contacts).to_le_bytes())
     })?;
+    if spread {
+        let layers = &packing.layers;
+        array(w, "Int32", "layer", 1, s, |i, _, b| {
+            b.extend_from_slice(&(layers.get(i).copied().unwrap_or(0) as i32).to_le_bytes())
+        })?;
+    }
     w.write_all(b"   </PointData>\n   <Points>\n")?;
     array(w, "Float64", "Points", 3, s, |_, s, b| {
         for v in [s.center.x, s.center.y, s.center.z] {

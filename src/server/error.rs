@@ -43,6 +43,9 @@ pub enum ApiError {
     Rejected { status: StatusCode, detail: String },
     #[error("results not ready")]
     ResultNotReady,
+    /// `results/layers` of a job that poured its bed rather than spreading layers.
+    #[error("this job spreads no layers")]
+    NoLayers,
     #[error("job failed: {0}")]
     JobFailed(String),
     #[error("job dismissed")]
@@ -198,6 +201,14 @@ impl IntoResponse for ApiError {
                 "the job has not finished; poll its status or watch its events".into(),
                 None,
                 Some(2),
+            ),
+            NoLayers => (
+                StatusCode::NOT_FOUND,
+                format!("{OURS}no-layers"),
+                "No layers",
+                "this job spreads no layers (its job has no `spread`)".into(),
+                None,
+                None,
             ),
             JobFailed(m) => (
                 StatusCode::CONFLICT,

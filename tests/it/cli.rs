@@ -137,3 +137,94 @@ fn bad_drops_file_exits_2() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read_to_string(out.join("packing.csv")).unwrap().lines().count(), 2);
 }
+
+/// `powderbed run` of `job` into `dir/name` with `--threads threads` and every packing
+/// format: the run directory's files (name, bytes), `summary.json` less its timings, and
+/// what the run printed on stderr.
+fn run_spread(
+    dir: &std::path::Path,
+    job: &std::path::Path,
+    name: &str,
+    threads: u32,
+) -> (Vec<(String, Vec<u8>)>, String) {
+    let out = dir.join(name);
+    let o = powderbed()
+        .args(["run"])
+        .arg(job)
+        .arg("--out")
+        .arg(&out)
+        .args(["--threads", &threads.to_string(), "--format", "json,vtp,lammps,xyz,f32"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            let name = e.file_name().to_string_lossy().into_owned();
+            let mut bytes = std::fs::read(e.path()).unwrap();
+            if name == "summary.json" {
+                let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+                for k in ["timings_s", "elapsed_s", "spheres_per_s"] {
+                    v.as_object_mut().unwrap().remove(k);
+                }
+                bytes = serde_json::to_vec(&v).unwrap();
+            }
+            (name, bytes)
+        })
+        .collect();
+    files.sort();
+    (files, String::from_utf8(o.stderr).unwrap())
+}
+
+#[test]
+fn a_spread_job_writes_its_layers_the_same_bytes_on_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = dir.path().join("job.json");
+    std::fs::write(
+        &job,
+        r#"{"psd":{"kind":"uniform","min_um":8,"max_um":16},"box":{"x_um":80,"y_um":80},
+            "spread":{"layer_um":20,"layers":3},"seed":9}"#,
+    )
+    .unwrap();
+    let (one, stderr) = run_spread(dir.path(), &job, "one", 1);
+    let names: Vec<&str> = one.iter().map(|(n, _)| n.as_str()).collect();
+    for f in ["layers.csv", "layers.json", "packing.csv", "summary.json", "job.json"] {
+        assert!(names.contains(&f), "{f} missing from {names:?}");
+    }
+    let csv = &one.iter().find(|(n, _)| n == "layers.csv").unwrap().1;
+    let csv = std::str::from_utf8(csv).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "layer,blade_um,substrate_um,gap_um,solid_um,phi,dropped,removed,released,kept,\
+             coverage,roughness_um,d10_um,d50_um,d90_um,feed_d10_um,feed_d50_um,feed_d90_um"
+        )
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 3, "one row a layer");
+    for (n, row) in rows.iter().enumerate() {
+        assert!(row.starts_with(&format!("{},", n + 1)), "{row}");
+        assert_eq!(row.split(',').count(), 18, "{row}");
+    }
+    // A line a layer on stderr, then the layers in brief.
+    for n in 1..=3 {
+        assert!(stderr.contains(&format!("  layer {n}: gap ")), "{stderr}");
+    }
+    assert!(stderr.contains("3 layers, phi of the last "), "{stderr}");
+    let summary = &one.iter().find(|(n, _)| n == "summary.json").unwrap().1;
+    let summary: serde_json::Value = serde_json::from_slice(summary).unwrap();
+    assert!(summary["spread"]["phi_last"].as_f64().is_some_and(|p| p > 0.0), "{summary}");
+
+    // The same job again, and on two threads: the same bytes, every file.
+    let (again, _) = run_spread(dir.path(), &job, "again", 1);
+    let (two, _) = run_spread(dir.path(), &job, "two", 2);
+    for (what, other) in [("again", &again), ("two threads", &two)] {
+        assert_eq!(other.len(), one.len(), "{what}");
+        for ((a, x), (b, y)) in one.iter().zip(other) {
+            assert_eq!(a, b);
+            assert!(x == y, "{a} differs ({what})");
+        }
+    }
+}

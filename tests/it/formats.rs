@@ -284,3 +284,114 @@ fn formats_are_deterministic_and_named_by_the_one_list() {
     assert_eq!(ResultFile::PackingXyz.name(), "packing.xyz");
     assert_eq!(ResultFile::packing_format("pdb"), None);
 }
+
+/// A small spread bed (three layers of 20 um): melted (the last layer on its substrate) or
+/// not (every layer on the floor).
+fn spread(melt: bool) -> Packing {
+    let spec = crate::support::spec(&format!(
+        r#"{{"psd":{{"kind":"uniform","min_um":8,"max_um":16}},"box":{{"x_um":80,"y_um":80}},
+            "spread":{{"layer_um":20,"layers":3,"melt":{melt}}},"seed":5}}"#
+    ));
+    let out = powderbed::job::run_job(&spec, 5, None, &mut powderbed::engine::NoObserver)
+        .expect("job runs");
+    let p = out.packing;
+    assert_eq!(p.layers.len(), p.spheres.len());
+    assert!(!p.spheres.is_empty());
+    if melt {
+        assert!(p.substrate_um > 0.0 && p.layers.iter().all(|&n| n == 3));
+    } else {
+        assert_eq!(p.substrate_um, 0.0);
+        assert_eq!((p.layers.iter().min(), p.layers.iter().max()), (Some(&1), Some(&3)));
+    }
+    p
+}
+
+#[test]
+fn a_spread_beds_layers_and_substrate_are_in_every_format() {
+    for melt in [true, false] {
+        let p = spread(melt);
+        let what = format!("melt {melt}");
+        let n = p.spheres.len();
+
+        // VTK: a `layer` point array, the substrate in field data.
+        let mut out = Vec::new();
+        write_vtp(&p, &mut out).unwrap();
+        let vtk = vtkio::Vtk::parse_xml(out.as_slice()).unwrap_or_else(|e| panic!("{what}: {e:?}"));
+        let DataSet::PolyData { pieces, .. } = vtk.data else { panic!("{what}: not PolyData") };
+        let Piece::Inline(piece) = pieces.into_iter().next().unwrap() else { panic!() };
+        let layer: Vec<i32> = piece
+            .data
+            .point
+            .iter()
+            .find_map(|a| match a {
+                Attribute::DataArray(d) if d.name == "layer" => Some(d.data.clone()),
+                _ => None,
+            })
+            .expect("a layer array")
+            .into_vec()
+            .unwrap();
+        assert_eq!(layer, p.layers.iter().map(|&l| l as i32).collect::<Vec<_>>(), "{what}");
+        let text = String::from_utf8(out).unwrap();
+        let field = format!(
+            "Name=\"substrate_um\" NumberOfTuples=\"1\" format=\"ascii\">{}</DataArray>",
+            p.substrate_um
+        );
+        assert!(text.contains(&field), "{what}");
+
+        // LAMMPS: `layer` and `substrate` columns (metres).
+        let mut out = Vec::new();
+        write_lammps(&p, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let mut lines = text.lines().skip_while(|l| !l.starts_with("ITEM: ATOMS"));
+        assert_eq!(
+            lines.next(),
+            Some("ITEM: ATOMS id type x y z radius diameter rest contacts layer substrate")
+        );
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split(' ').collect()).collect();
+        assert_eq!(rows.len(), n, "{what}");
+        for (row, &l) in rows.iter().zip(&p.layers) {
+            assert_eq!(row.len(), 11);
+            assert_eq!(row[9].parse::<u32>().unwrap(), l);
+            assert!(close(row[10].parse::<f64>().unwrap(), p.substrate_um * 1e-6), "{what}");
+        }
+
+        // Extended XYZ: a `layer:I:1` property and the substrate key, the very bits.
+        let mut out = Vec::new();
+        write_xyz(&p, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let mut lines = text.lines().skip(1);
+        let keys = parse_keys(lines.next().unwrap());
+        let key = |k: &str| keys.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
+        assert_eq!(key("Properties").as_deref(), Some(powderbed::export::XYZ_PROPERTIES_LAYERS));
+        let substrate: f64 = key("substrate_um").expect("substrate_um").parse().unwrap();
+        assert_eq!(substrate.to_bits(), p.substrate_um.to_bits(), "{what}");
+        let layers: Vec<u32> =
+            lines.map(|l| l.rsplit(' ').next().unwrap().parse().unwrap()).collect();
+        assert_eq!(layers, p.layers, "{what}");
+
+        // JSON: the substrate at the top, a `layer` per sphere.
+        let mut out = Vec::new();
+        powderbed::export::write_packing_json(&p, &mut out).unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+        assert_eq!(v["substrate_um"].as_f64(), Some(p.substrate_um), "{what}");
+        let layers: Vec<u64> =
+            v["spheres"].as_array().unwrap().iter().map(|s| s["layer"].as_u64().unwrap()).collect();
+        assert_eq!(layers, p.layers.iter().map(|&l| u64::from(l)).collect::<Vec<_>>());
+
+        // The CSV reads back the layers.
+        let mut csv = Vec::new();
+        write_packing_csv(&p, &mut csv).unwrap();
+        assert_eq!(read_packing_csv(csv.as_slice()).ok().unwrap().1, p.layers);
+    }
+}
+
+#[test]
+fn a_poured_beds_formats_name_no_layer_and_no_substrate() {
+    let p = deposited("periodic", 100);
+    for f in powderbed::export::PACKING_FORMATS {
+        let mut out = Vec::new();
+        f.write_packing(&p, &mut out).unwrap().unwrap();
+        let text = String::from_utf8_lossy(&out);
+        assert!(!text.contains("layer") && !text.contains("substrate"), "{f:?}");
+    }
+}

@@ -50,6 +50,7 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("post", "/processes/deposition/preview"),
     ("get", "/assets/{version}/{path}"),
     ("get", "/jobs/{jobId}/results/job"),
+    ("get", "/jobs/{jobId}/results/layers"),
 ];
 
 /// The service's router with all middleware.
@@ -69,6 +70,7 @@ pub fn router(st: AppState) -> Router {
         .route("/jobs/{id}/results/packing", get(results::packing))
         .route("/jobs/{id}/results/porosity", get(results::porosity))
         .route("/jobs/{id}/results/job", get(results::job))
+        .route("/jobs/{id}/results/layers", get(results::layers))
         .route("/jobs/{id}/results/figures", get(figures::list))
         .route("/jobs/{id}/results/figures/{file}", get(figures::get))
         .route("/health", get(ops::health))

@@ -125,6 +125,10 @@ pub async fn index(
         link(format!("{base}/figures"), "application/json", "figures (list)"),
         link(format!("{base}/job"), "application/json", "the job as it ran, with its seed"),
     ];
+    if summary.get("spread").is_some_and(|s| !s.is_null()) {
+        links.push(link(format!("{base}/layers"), "application/json", "layers (JSON)"));
+        links.push(link(format!("{base}/layers?f=csv"), "text/csv", "layers (CSV)"));
+    }
     links.extend(super::figures::figure_links(&base));
     Ok(axum::Json(json!({"jobID": id.to_string(), "summary": summary, "links": links}))
         .into_response())
@@ -235,6 +239,27 @@ pub async fn porosity(
         },
     };
     ready(&st, id).await?;
+    serve_file(&st, id, file, &headers).await
+}
+
+/// `GET /jobs/{id}/results/layers`: a spread job's layers, one row a layer (`layers.json`,
+/// or with `?f=csv` or `Accept: text/csv` `layers.csv`, the CLI's bytes); 404 for a poured
+/// job, which has neither file.
+pub async fn layers(
+    State(st): State<AppState>,
+    Path(id): Path<String>,
+    Query(q): Query<ResultQuery>,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
+    let id = parse_id(&id)?;
+    let file = match negotiate(&q, &headers, Format::Json)? {
+        Format::Json => ResultFile::LayersJson,
+        Format::Csv => ResultFile::LayersCsv,
+    };
+    ready(&st, id).await?;
+    if !tokio::fs::try_exists(st.data.file(id, file)).await.map_err(|e| missing(id, e))? {
+        return Err(ApiError::NoLayers);
+    }
     serve_file(&st, id, file, &headers).await
 }
 
