@@ -35,7 +35,7 @@ async fn client_errors_are_problem_documents() {
             "/box/y_um: is required",
             "/particles: must be at least 1 (got 0)",
             "/colour: is not a field here (the fields are adhesion, analysis, boundary, box, \
-             drops, particles, psd, seed)",
+             drops, particles, psd, seed, spread)",
         ],
         "{p}"
     );
