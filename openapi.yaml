@@ -413,7 +413,7 @@ paths:
       summary: The figures of a finished job, each with its options and links
       responses:
         "200":
-          description: Every figure (psd, view, section, porosity-x, porosity-z, surface, segments).
+          description: Every figure of the job (psd, view, section, porosity-x, porosity-z, surface, segments; a spread job also layers).
           content:
             application/json:
               schema: {$ref: "#/components/schemas/FigureList"}
@@ -431,7 +431,7 @@ paths:
         description: "`NAME.svg` or `NAME.png`, NAME one of the figures (see docs/figures.md)."
         schema:
           type: string
-          pattern: "^(psd|view|section|porosity-x|porosity-z|surface|segments)\\.(svg|png)$"
+          pattern: "^(psd|view|section|porosity-x|porosity-z|surface|segments|layers)\\.(svg|png)$"
     get:
       tags: [results]
       operationId: getFigure
@@ -1461,7 +1461,7 @@ components:
             type: object
             required: [name, title, options, links]
             properties:
-              name: {type: string, enum: [psd, view, section, porosity-x, porosity-z, surface, segments]}
+              name: {type: string, enum: [psd, view, section, porosity-x, porosity-z, surface, segments, layers]}
               title: {type: string}
               options:
                 description: The query options that change this figure.

@@ -1,4 +1,4 @@
-// The job's seven figures: each PNG shown with its SVG and PNG downloads. With a token, an
+// The job's figures (seven; a spread job's also `layers`): each PNG shown with its SVG and PNG downloads. With a token, an
 // <img> cannot send it, so each PNG is fetched into an object URL (api.js `blobUrl`), which
 // holds the image's bytes until revoked: it is revoked once the image has loaded (the
 // element keeps what it decoded), and any still loading when the figures are drawn again or

@@ -1,5 +1,5 @@
 // The new-job form: one fieldset a module (psd.js, whose kinds come from the job's JSON
-// Schema; box.js; adhesion.js; analysis.js), the presets of configs/jobs/, a live preview
+// Schema; box.js; spread.js, from the schema too; adhesion.js; analysis.js), the presets of configs/jobs/, a live preview
 // from the server (preview.js), and submission. Every input is named by the JSON pointer of
 // its field (`data-pointer`), so each problem the server reports (a 422's `errors`, or the
 // preview's `problems`) is shown beside its field.
@@ -11,6 +11,7 @@ import {boxFieldset} from './box.js';
 import {h, problemBlock, replace} from './dom.js';
 import {drawPreview} from './preview.js';
 import {psdFieldset} from './psd.js';
+import {spreadFieldset} from './spread.js';
 
 export async function renderForm(root) {
   const [presets, process] = await Promise.all([
@@ -18,7 +19,10 @@ export async function renderForm(root) {
     getJson('/processes/deposition'),
   ]);
   const schema = process.jobSchema.properties;
-  const fieldsets = [psdFieldset(schema.psd, changed), boxFieldset(), adhesionFieldset(schema.adhesion), analysisFieldset()];
+  const box = boxFieldset();
+  // The spread fieldset comes after the bed's: its put clears the bed's layer height.
+  const fieldsets = [psdFieldset(schema.psd, changed), box, spreadFieldset(schema.spread, box.element),
+    adhesionFieldset(schema.adhesion), analysisFieldset()];
 
   const formProblems = h('div', {id: 'form-problems', 'aria-live': 'polite'});
   const submit = h('button', {type: 'submit', id: 'submit', class: 'primary'}, 'Run this job');

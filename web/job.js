@@ -1,11 +1,12 @@
 // One job: its status and a progress bar fed by the job's Server-Sent Events, cancel and
 // delete (a refusal shown beside the buttons); once it has finished, the summary, the
-// figures (figures.js), every download, the 3D view and the job's JSON with the curl lines
+// figures (figures.js), a spread job's layer table (layers.js), every download, the 3D view and the job's JSON with the curl lines
 // that fetch and rerun it.
 
 import {api, downloadLink, getBytes, getJson, Problem, streamEvents, token} from './api.js';
 import {fmtInt, fmtNum, fmtPct, fmtSeconds, fmtTime, h, problemBlock, replace} from './dom.js';
 import {showFigures} from './figures.js';
+import {showLayers} from './layers.js';
 import {statusBadge} from './jobs.js';
 
 const TERMINAL = new Set(['successful', 'failed', 'dismissed']);
@@ -149,7 +150,9 @@ export async function renderJob(root, id) {
         const name = downloadName(id, l.href);
         return h('li', {}, downloadLink(h('a', {}, l.title), l.href, name), ' ', h('span', {class: 'hint'}, l.type));
       })));
-    replace(results, summary, viewerBox, figures, downloads);
+    const layers = s.spread ? h('section', {class: 'layers', id: 'layers'}, h('h2', {}, 'Layers')) : null;
+    replace(results, summary, layers, viewerBox, figures, downloads);
+    if (layers) showLayers(layers, id, s.spread);
 
     showViewer(viewerBox, s.particles).catch((e) => viewerBox.append(e.doc ? problemBlock(e.doc) : h('p', {class: 'problem'}, String(e.message || e))));
     await showFigures(figures, id);

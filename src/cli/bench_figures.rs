@@ -41,10 +41,15 @@ pub fn bench_figures(n: u64) -> ExitCode {
             let mb = std::fs::metadata(tmp.join(f.name())).map_or(0.0, |m| m.len() as f64 / 1e6);
             println!("| export {} | {secs:.3} | {mb:.1} |", f.format_name().unwrap_or_default());
         }
-        let input = Input { packing: &back.packing, analysis: &analysis, job: back.job.as_ref() };
+        let input = Input {
+            packing: &back.packing,
+            analysis: &analysis,
+            job: back.job.as_ref(),
+            layers: back.layers.as_deref(),
+        };
         let opts = Options::default();
         let all = Instant::now();
-        for fig in Figure::ALL {
+        for fig in Figure::of_bed(back.layers.is_some()) {
             let t = Instant::now();
             let svg = figures::render_svg(fig, &input, &opts).map_err(|e| e.to_string())?;
             let t_svg = t.elapsed().as_secs_f64();

@@ -1,16 +1,15 @@
 //! `powderbed figures DIR [--only NAMES] [options]`: draws the figures of a finished run
 //! directory into `DIR/figures/` as `NAME.svg` and `NAME.png`, from its `packing.csv`,
-//! `summary.json` and `job.json`, without rerunning the job. Non-default options are part
+//! `summary.json`, `job.json` and (a spread run's) `layers.json`, without rerunning the job.
+//! A poured run has every figure but `layers`. Non-default options are part
 //! of the file name (`Options::file_stem`), so every drawing has a name of its own.
 //!
-//! Exit status: 0 on success, 2 for a bad option or a directory that is not a run directory,
-//! 1 when a figure cannot be drawn or written.
+//! Exit status: 0 on success, 2 for a bad option, a spread figure of a poured run or a
+//! directory that is not a run directory, 1 when a figure cannot be drawn or written.
 
-use crate::analysis::{Analysis, analyse};
+use crate::analysis::analyse;
 use crate::export::{RunDir, read_run_dir, write_atomic};
 use crate::figures::{self, Figure, Input, Options, ViewColor};
-use crate::packing::Packing;
-use crate::spec::JobSpec;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -69,14 +68,12 @@ pub fn figures_dir(run_dir: &Path) -> PathBuf {
     run_dir.join("figures")
 }
 
-/// Draws `list` with `opts` into `DIR/figures/` (created if missing, but never `DIR`
-/// itself: a run directory removed meanwhile stays removed), each file written atomically.
-/// Returns the files written.
+/// Draws `list` of `input` with `opts` into `DIR/figures/` (created if missing, but never
+/// `DIR` itself: a run directory removed meanwhile stays removed), each file written
+/// atomically. Returns the files written.
 pub fn write_figures(
     run_dir: &Path,
-    packing: &Packing,
-    analysis: &Analysis,
-    job: Option<&JobSpec>,
+    input: &Input<'_>,
     list: &[Figure],
     opts: &Options,
 ) -> Result<Vec<PathBuf>, String> {
@@ -87,10 +84,9 @@ pub fn write_figures(
         }
         _ => {}
     }
-    let input = Input { packing, analysis, job };
     let mut written = Vec::new();
     for &fig in list {
-        let img = figures::render(fig, &input, opts).map_err(|e| format!("{}: {e}", fig.name()))?;
+        let img = figures::render(fig, input, opts).map_err(|e| format!("{}: {e}", fig.name()))?;
         let stem = opts.file_stem(fig);
         for (ext, bytes) in [("svg", img.svg.as_bytes()), ("png", img.png.as_slice())] {
             let path = out.join(format!("{stem}.{ext}"));
@@ -123,8 +119,24 @@ pub fn figures(a: FiguresArgs) -> ExitCode {
     }
     let params = run.job.as_ref().map(|j| j.analysis).unwrap_or_default();
     let analysis = analyse(&run.packing, &params);
-    let list = if a.only.is_empty() { Figure::ALL.to_vec() } else { a.only.clone() };
-    match write_figures(&a.dir, &run.packing, &analysis, run.job.as_ref(), &list, &opts) {
+    let spread = run.layers.is_some();
+    if let Some(f) = a.only.iter().find(|f| f.spread_only() && !spread) {
+        eprintln!(
+            "powderbed figures: `{}` is drawn for spread runs only, and {} is a poured run (no layers.json); its figures: {}",
+            f.name(),
+            a.dir.display(),
+            Figure::of_bed(false).iter().map(|f| f.name()).collect::<Vec<_>>().join(", ")
+        );
+        return ExitCode::from(2);
+    }
+    let list = if a.only.is_empty() { Figure::of_bed(spread) } else { a.only.clone() };
+    let input = Input {
+        packing: &run.packing,
+        analysis: &analysis,
+        job: run.job.as_ref(),
+        layers: run.layers.as_deref(),
+    };
+    match write_figures(&a.dir, &input, &list, &opts) {
         Ok(files) => {
             let peak =
                 crate::machine::peak_rss_bytes().map_or("n/a".into(), crate::budget::human_bytes);

@@ -185,14 +185,14 @@ pub fn run(a: RunArgs) -> ExitCode {
         if let Err(e) = opts.validate(out.packing.ly) {
             return usage_error(e);
         }
-        if let Err(e) = super::write_figures(
-            &a.out,
-            &out.packing,
-            &out.analysis,
-            Some(&spec),
-            &Figure::ALL,
-            &opts,
-        ) {
+        let input = crate::figures::Input {
+            packing: &out.packing,
+            analysis: &out.analysis,
+            job: Some(&spec),
+            layers: out.layers.as_deref(),
+        };
+        let list = Figure::of_bed(out.layers.is_some());
+        if let Err(e) = super::write_figures(&a.out, &input, &list, &opts) {
             eprintln!("powderbed run: {e}");
             return ExitCode::FAILURE;
         }

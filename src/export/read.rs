@@ -1,12 +1,13 @@
 //! Reading a finished run back: the packing from `packing.csv` (exact: the CSV's floats are
 //! shortest round-trip decimals, so every coordinate reads back to the same bits), the box
-//! from `summary.json`, the job from `job.json`. `powderbed export` and `powderbed figures`
+//! from `summary.json`, the job from `job.json`, a spread run's layers from `layers.json`. `powderbed export` and `powderbed figures`
 //! work from this, without rerunning the job.
 //!
 //! The CSV does not carry what each sphere rests on, so a packing read back has
 //! [`NO_SUPPORT`] in every `supports` slot; nothing downstream of the engine reads them.
 
 use super::{ResultFile, Summary, packing_csv_header};
+use crate::analysis::LayerRow;
 use crate::math::Vec3;
 use crate::packing::{NO_SUPPORT, Packing, RestKind, Sphere};
 use crate::spec::{JobSpec, Limits};
@@ -31,9 +32,12 @@ pub struct RunDir {
     pub summary: Summary,
     /// The job, from `job.json`; `None` for a directory written before `job.json` existed.
     pub job: Option<JobSpec>,
+    /// A spread run's layers, from `layers.json`; `None` for a poured bed (no such file).
+    pub layers: Option<Vec<LayerRow>>,
 }
 
-/// Reads `packing.csv`, `summary.json` and (if present) `job.json` of `dir`.
+/// Reads `packing.csv`, `summary.json` and (if present) `job.json` and `layers.json` of
+/// `dir`.
 pub fn read_run_dir(dir: &Path) -> Result<RunDir, ReadError> {
     let path = dir.join(ResultFile::Summary.name());
     let bytes =
@@ -45,6 +49,15 @@ pub fn read_run_dir(dir: &Path) -> Result<RunDir, ReadError> {
         Ok(bytes) => Some(
             // The job ran, so it passed the limits of its day; do not judge it by today's.
             JobSpec::from_json(&bytes, &Limits { max_particles: u64::MAX, ..Limits::default() })
+                .map_err(|e| ReadError::Json { path: path.clone(), message: e.to_string() })?,
+        ),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => None,
+        Err(source) => return Err(ReadError::Io { path, source }),
+    };
+    let path = dir.join(ResultFile::LayersJson.name());
+    let layers = match std::fs::read(&path) {
+        Ok(bytes) => Some(
+            serde_json::from_slice(&bytes)
                 .map_err(|e| ReadError::Json { path: path.clone(), message: e.to_string() })?,
         ),
         Err(e) if e.kind() == io::ErrorKind::NotFound => None,
@@ -67,7 +80,7 @@ pub fn read_run_dir(dir: &Path) -> Result<RunDir, ReadError> {
             },
         )?;
     packing.substrate_um = summary.substrate_um.unwrap_or(0.0);
-    Ok(RunDir { packing, summary, job })
+    Ok(RunDir { packing, summary, job, layers })
 }
 
 /// What went wrong on a line of the CSV.

@@ -17,6 +17,7 @@
 //! | `porosity-z` | porosity along z, the bulk slab, `H` and `H +- s_H` | - |
 //! | `surface` | top view of the bed's height, roughness in the title | - |
 //! | `segments` | the cube-segment porosity grid, one panel per layer of cubes | - |
+//! | `layers` | a spread run's `phi_n` and `h_n / t` against `n`, the gap's limit (spread runs only) | - |
 //!
 //! Files: `style` (canvas, font, colours), `chart` (frame, colour bar, pixel map),
 //! `impostor` (the z-buffer), `raster` (SVG to PNG), `caption` (the job line of every title),
@@ -25,6 +26,7 @@
 mod caption;
 mod chart;
 mod impostor;
+mod layers;
 mod porosity_x;
 mod porosity_z;
 mod psd;
@@ -37,11 +39,12 @@ mod view;
 
 pub use caption::caption;
 pub use impostor::{Camera, Viewport};
+pub use layers::{LayersLayout, layers_layout};
 pub use porosity_x::{PorosityXLayout, porosity_x_layout};
 pub use porosity_z::{PorosityZLayout, porosity_z_layout};
 pub use psd::{PSD_BINS, PsdLayout, PsdPanel, psd_layout};
 pub use raster::svg_to_png;
-pub use section::{Disc, SectionLayout, section_layout};
+pub use section::{Disc, Level, SectionLayout, section_layout};
 pub use segments::{SegmentsLayout, segments_layout};
 pub use style::{FONT, HEIGHT, WIDTH};
 /// The colour maps, for the page's 3D view (`server::assets` writes them as `palette.js`).
@@ -50,7 +53,7 @@ pub(crate) use style::{REST_COLORS, VIRIDIS};
 pub use surface::{SurfaceLayout, surface_layout};
 pub use view::{ViewLayout, view_layout};
 
-use crate::analysis::Analysis;
+use crate::analysis::{Analysis, LayerRow};
 use crate::packing::Packing;
 use crate::spec::JobSpec;
 
@@ -61,6 +64,9 @@ pub enum FigureError {
     Draw(String),
     #[error("rasterising failed: {0}")]
     Raster(String),
+    /// A figure of spread runs asked of a poured bed.
+    #[error("`{0}` is drawn for spread runs only (a run directory with layers.json)")]
+    SpreadOnly(&'static str),
 }
 
 /// Every figure, by name.
@@ -73,11 +79,12 @@ pub enum Figure {
     PorosityZ,
     Surface,
     Segments,
+    Layers,
 }
 
 impl Figure {
     /// Every figure, in the order the docs list them.
-    pub const ALL: [Figure; 7] = [
+    pub const ALL: [Figure; 8] = [
         Figure::Psd,
         Figure::View,
         Figure::Section,
@@ -85,7 +92,19 @@ impl Figure {
         Figure::PorosityZ,
         Figure::Surface,
         Figure::Segments,
+        Figure::Layers,
     ];
+
+    /// Whether the figure is drawn for spread runs only.
+    pub fn spread_only(self) -> bool {
+        self == Figure::Layers
+    }
+
+    /// The figures of a bed, in [`Figure::ALL`] order: all of them for a spread run, all but
+    /// the spread ones for a poured bed.
+    pub fn of_bed(spread: bool) -> Vec<Figure> {
+        Figure::ALL.into_iter().filter(|f| spread || !f.spread_only()).collect()
+    }
 
     /// The name in `--only`, file names and URLs.
     pub fn name(self) -> &'static str {
@@ -97,6 +116,7 @@ impl Figure {
             Figure::PorosityZ => "porosity-z",
             Figure::Surface => "surface",
             Figure::Segments => "segments",
+            Figure::Layers => "layers",
         }
     }
 
@@ -119,6 +139,7 @@ impl Figure {
             Figure::PorosityZ => "porosity profile along z",
             Figure::Surface => "height of the bed's surface",
             Figure::Segments => "cube-segment porosity, layer by layer",
+            Figure::Layers => "a spread run's layer density and gap, layer by layer",
         }
     }
 
@@ -247,6 +268,10 @@ pub struct Input<'a> {
     /// The job, when known (a run directory without `job.json` has none): the `psd` figure's
     /// requested distribution and every title's description of the distribution.
     pub job: Option<&'a JobSpec>,
+    /// A spread run's layers (`layers.json`), one row each; `None` for a poured bed. The
+    /// `layers` figure draws them; `section` draws their blades, `surface` names the struck
+    /// layer.
+    pub layers: Option<&'a [LayerRow]>,
 }
 
 /// A drawn figure.
@@ -277,6 +302,10 @@ pub fn render_svg(
         Figure::PorosityZ => porosity_z::draw(&porosity_z_layout(input.analysis, &sub)),
         Figure::Surface => surface::draw(&surface_layout(input, &sub), input.packing),
         Figure::Segments => segments::draw(&segments_layout(input.analysis, &sub)),
+        Figure::Layers => match input.layers {
+            Some(rows) => layers::draw(&layers_layout(input, rows, &sub)),
+            None => Err(FigureError::SpreadOnly(figure.name())),
+        },
     }
 }
 

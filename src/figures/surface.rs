@@ -1,6 +1,7 @@
 //! `surface`: the bed seen from straight above, coloured by the height of its surface (the
 //! top of the highest sphere over each pixel), with the mean height `H` and the roughness
-//! `s_H` of the column surface (docs/model.md 5) in the title.
+//! `s_H` of the column surface (docs/model.md 5) in the title. For a spread bed this is the
+//! struck layer's surface, heights from its substrate (the bed's frame).
 
 use super::caption::short;
 use super::chart::{self, COLORBAR, Doc, LEFT_LABELS, MARGIN, PixelMap};
@@ -30,9 +31,13 @@ pub fn surface_layout(input: &Input<'_>, subtitle: &str) -> SurfaceLayout {
     let p = input.packing;
     let s = &input.analysis.surface;
     let max_w = WIDTH - 2 * MARGIN - LEFT_LABELS - COLORBAR;
+    let what = match input.layers.and_then(<[_]>::last) {
+        Some(r) => format!("Struck layer {} from above, height from its substrate", r.layer),
+        None => "Surface height from above".to_string(),
+    };
     SurfaceLayout {
         title: format!(
-            "Surface height from above: H = {} um, roughness s_H = {} um ({} x {} columns)",
+            "{what}: H = {} um, roughness s_H = {} um ({} x {} columns)",
             short(s.height_mean_um),
             short(s.roughness_um),
             s.columns_x,

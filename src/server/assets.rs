@@ -37,9 +37,11 @@ const FILES: &[(&str, &[u8])] = &[
     ("form.js", include_bytes!("../../web/form.js")),
     ("job.js", include_bytes!("../../web/job.js")),
     ("jobs.js", include_bytes!("../../web/jobs.js")),
+    ("layers.js", include_bytes!("../../web/layers.js")),
     ("preview.js", include_bytes!("../../web/preview.js")),
     ("psd.js", include_bytes!("../../web/psd.js")),
     ("rows.js", include_bytes!("../../web/rows.js")),
+    ("spread.js", include_bytes!("../../web/spread.js")),
     ("viewer.js", include_bytes!("../../web/viewer.js")),
     ("style.css", include_bytes!("../../web/style.css")),
     ("vendor/three/three.module.js", include_bytes!("../../web/vendor/three/three.module.js")),
@@ -68,6 +70,16 @@ const PRESETS: &[(&str, &str, &str)] = &[
         "paper-Co212F-fig6-35000",
         "Co212-F, 16-31 um: the paper's figure 6 (35,000 particles, about 1.3 mm deep)",
         include_str!("../../configs/jobs/paper-Co212F-fig6-35000.json"),
+    ),
+    (
+        "spread-904L-30um",
+        "904L steel, spread: 10 layers of 30 um",
+        include_str!("../../configs/jobs/spread-904L-30um.json"),
+    ),
+    (
+        "spread-Co212-F-30um",
+        "Co212-F, spread: 10 layers of 30 um",
+        include_str!("../../configs/jobs/spread-Co212-F-30um.json"),
     ),
 ];
 

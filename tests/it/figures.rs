@@ -69,8 +69,9 @@ fn check_image(what: &str, img: &figures::Image, expect: &[&str]) {
 fn every_figure_draws_as_svg_and_png_with_axes_units_and_the_job() {
     let spec = job();
     let out = crate::support::run(&spec, 3);
-    let input = Input { packing: &out.packing, analysis: &out.analysis, job: Some(&spec) };
-    for fig in Figure::ALL {
+    let input =
+        Input { packing: &out.packing, analysis: &out.analysis, job: Some(&spec), layers: None };
+    for fig in Figure::of_bed(false) {
         let img = figures::render(fig, &input, &Options::default()).unwrap();
         let expect: &[&str] = match fig {
             Figure::Psd => &["diameter (um)", "requested", "drawn diameters", "volume basis"],
@@ -82,6 +83,7 @@ fn every_figure_draws_as_svg_and_png_with_axes_units_and_the_job() {
             }
             Figure::Surface => &["x (um)", "y (um)", "roughness", "surface height (um)", "image"],
             Figure::Segments => &["layer 0", "cube porosity", "x (um)"],
+            Figure::Layers => unreachable!("a poured bed has no layers figure"),
         };
         check_image(fig.name(), &img, expect);
         // Deterministic: the same bytes again.
@@ -107,8 +109,8 @@ fn empty_and_one_sphere_beds_draw_every_figure() {
     ] {
         let p = Packing::new(20.0, 10.0, boundary, spheres);
         let a = analyse(&p, &AnalysisParams::default());
-        let input = Input { packing: &p, analysis: &a, job: None };
-        for fig in Figure::ALL {
+        let input = Input { packing: &p, analysis: &a, job: None, layers: None };
+        for fig in Figure::of_bed(false) {
             let img = figures::render(fig, &input, &Options::default())
                 .unwrap_or_else(|e| panic!("{what} {}: {e}", fig.name()));
             roxmltree::Document::parse(&img.svg).unwrap();
@@ -139,7 +141,7 @@ fn hand_made() -> (Packing, Analysis) {
 #[test]
 fn section_of_a_hand_made_bed_has_the_expected_discs() {
     let (p, a) = hand_made();
-    let input = Input { packing: &p, analysis: &a, job: None };
+    let input = Input { packing: &p, analysis: &a, job: None, layers: None };
     let l = figures::section_layout(&input, &Options::default(), "");
     assert_eq!(l.y_um, 5.0, "default plane Ly / 2");
     let by_id = |id: usize| l.discs.iter().filter(|d| d.id == id).copied().collect::<Vec<_>>();
@@ -193,7 +195,8 @@ fn section_of_a_hand_made_bed_has_the_expected_discs() {
 fn psd_layout_compares_the_requested_distribution_with_the_drawn_one() {
     let spec = job();
     let out = crate::support::run(&spec, 3);
-    let input = Input { packing: &out.packing, analysis: &out.analysis, job: Some(&spec) };
+    let input =
+        Input { packing: &out.packing, analysis: &out.analysis, job: Some(&spec), layers: None };
     let l = figures::psd_layout(&input, "");
     assert_eq!(l.edges.len(), figures::PSD_BINS + 1);
     for panel in &l.panels {
@@ -279,7 +282,7 @@ fn figures_and_export_of_a_run_directory_equal_what_run_wrote() {
         .unwrap();
     assert!(st.success());
     let read = |p: &std::path::Path| std::fs::read(p).unwrap();
-    let first: Vec<(String, Vec<u8>)> = Figure::ALL
+    let first: Vec<(String, Vec<u8>)> = Figure::of_bed(false)
         .iter()
         .flat_map(|f| ["svg", "png"].map(|e| format!("figures/{}.{e}", f.name())))
         .chain(["packing.vtp", "packing.dump", "packing.xyz"].map(String::from))

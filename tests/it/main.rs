@@ -15,6 +15,8 @@
 //! - `formats`: VTK, LAMMPS dump and extended XYZ read back by independent readers;
 //! - `figures`: every figure as SVG and PNG, the section's geometry, `figures`/`export` of a
 //!   run directory;
+//! - `figures_spread`: the `layers` figure, the section's blades, the struck layer's surface,
+//!   `powderbed figures` of spread and poured run directories;
 //! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input;
 //! - `budget`: jobs over the memory budget exit 2 naming their field; the estimate against
 //!   the measured peak of real runs.
@@ -25,6 +27,7 @@ mod degenerate;
 mod determinism;
 mod digest;
 mod figures;
+mod figures_spread;
 mod formats;
 mod fuzz;
 mod memory;

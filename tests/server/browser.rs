@@ -132,6 +132,87 @@ async fn the_904l_preset_runs_from_the_form_to_its_figures_and_3d_view() {
     app.shutdown().await;
 }
 
+/// The spread 904L preset, made small (80 x 80 um, 2 layers): the form's spread fieldset
+/// from the schema, the bed's layer height hidden, the job submitted with its `spread` and
+/// run; the job page's layer table (one row a layer) and the `layers` figure.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_spread_preset_runs_to_its_layer_table_and_layers_figure() {
+    let Some(b) = Browser::start().await else { return };
+    let app = spawn_app().await;
+    b.goto(&app.url("/")).await;
+    b.until(
+        "the form",
+        "return document.getElementById('pv-valid')?.textContent === 'Ready to run.'",
+    )
+    .await;
+    // Off by default: no spread fields, the layer height shown.
+    let off = b.eval("return [document.getElementById('spread-on').checked, document.getElementById('spread-fields').hidden, document.getElementById('f-box-z_um').closest('.field').hidden]").await;
+    assert_eq!(off, serde_json::json!([false, true, false]));
+    // The fields and their bounds come from the served schema.
+    let fields = b.eval("return [...document.querySelectorAll('#spread-fields input[type=number]')].map(i => [i.id, i.min, i.max])").await;
+    let ids: Vec<&str> =
+        fields.as_array().unwrap().iter().map(|f| f[0].as_str().unwrap()).collect();
+    for f in ["layer_um", "layers", "first_gap_um", "solid_fraction", "overfill_um"] {
+        assert!(ids.contains(&format!("f-spread-{f}").as_str()), "{f}: {fields}");
+    }
+    let layers = fields.as_array().unwrap().iter().find(|f| f[0] == "f-spread-layers").unwrap();
+    assert_eq!((layers[1].as_str(), layers[2].as_str()), (Some("1"), Some("10000")), "{layers}");
+    let strike = b
+        .eval("return [...document.querySelectorAll('#f-spread-strike option')].map(o => o.value)")
+        .await;
+    assert_eq!(strike, serde_json::json!(["top", "centre"]));
+
+    b.click("[data-preset='spread-904L-30um']").await;
+    let on = b.eval("return [document.getElementById('spread-on').checked, document.getElementById('spread-fields').hidden, document.getElementById('f-box-z_um').closest('.field').hidden, document.getElementById('f-box-z_um').value, document.getElementById('f-spread-layer_um').value, document.getElementById('f-spread-melt').checked]").await;
+    assert_eq!(on, serde_json::json!([true, false, true, "", "30", true]));
+    b.type_into("#f-box-x_um", "80").await;
+    b.type_into("#f-box-y_um", "80").await;
+    b.type_into("#f-spread-layers", "2").await;
+    b.until(
+        "the preview",
+        "return document.getElementById('pv-valid')?.textContent === 'Ready to run.'",
+    )
+    .await;
+    b.click("#submit").await;
+    let path = b
+        .until(
+            "the job page",
+            "return /^\\/jobs\\/[0-9a-f-]{36}$/.test(location.pathname) && location.pathname",
+        )
+        .await;
+    let id = path.as_str().unwrap().trim_start_matches("/jobs/").to_string();
+    b.until(
+        "successful",
+        "return document.querySelector('#job-status [data-status=successful]') !== null",
+    )
+    .await;
+    // The job ran as a spread job, without a layer height.
+    let ran: Value = app.get(&format!("/jobs/{id}/results/job")).await.json().await.unwrap();
+    assert_eq!(ran["spread"]["layer_um"], 30.0, "{ran}");
+    assert_eq!(ran["spread"]["layers"], 2, "{ran}");
+    assert!(ran["box"].get("z_um").is_none(), "{ran}");
+
+    // The layer table: one row a layer, when the service serves it (GET .../results/layers).
+    let served = app.get(&format!("/jobs/{id}/results/layers")).await.status() == 200;
+    if served {
+        let rows = b.until("the layer table", "const r = document.querySelectorAll('#layers-table tbody tr'); return r.length > 0 && r.length").await;
+        assert_eq!(rows, 2);
+        let first = b.eval("return [...document.querySelectorAll('#layers-table tbody tr:first-child td')].map(td => td.textContent)").await;
+        assert_eq!(first[0], "1", "{first}");
+    } else {
+        eprintln!(
+            "the service has no GET /jobs/{{id}}/results/layers: the table's absence is checked instead"
+        );
+        b.until("the note", "return document.getElementById('layers-missing') !== null").await;
+    }
+    assert!(b.text("#spread-facts").await.contains("Effective layer thickness"));
+    // Eight figures, the layers figure among them, each loaded.
+    b.until("eight figures, each loaded", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 8 && im.every(i => i.complete && i.naturalWidth > 0) && im.some(i => i.dataset.figure === 'layers')").await;
+    b.assert_no_console_errors(if served { &[] } else { &[404] }).await;
+    drop(b);
+    app.shutdown().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cancel_turns_a_running_job_dismissed() {
     let Some(b) = Browser::start().await else { return };

@@ -39,12 +39,18 @@ async fn formats_and_figures_equal_the_command_line_and_survive_a_restart() {
     for f in ["vtp", "lammps", "xyz"] {
         assert!(hrefs.contains(&format!("/jobs/{id}/results/packing?f={f}").as_str()), "{f}");
     }
-    for fig in powderbed::figures::Figure::ALL {
+    for fig in powderbed::figures::Figure::of_bed(false) {
         for ext in ["svg", "png"] {
             let href = format!("/jobs/{id}/results/figures/{}.{ext}", fig.name());
             assert!(hrefs.contains(&href.as_str()), "{href}");
         }
     }
+    // A poured job has no `layers` figure: not linked, and asked for, a 404 that says why.
+    assert!(!hrefs.iter().any(|h| h.contains("/figures/layers.")), "{hrefs:?}");
+    let r = app.get(&format!("/jobs/{id}/results/figures/layers.svg")).await;
+    let doc = assert_problem(r, 404, "no-such-figure").await;
+    assert!(doc["detail"].as_str().unwrap().contains("spread jobs only"), "{doc}");
+    assert!(!app.data_dir.join(format!("jobs/{id}/figures/layers.svg")).exists());
 
     for (f, name, ty) in [
         ("vtp", "packing.vtp", "application/xml"),
@@ -91,7 +97,7 @@ async fn formats_and_figures_equal_the_command_line_and_survive_a_restart() {
 
     // Every figure, both formats: the bytes `powderbed figures DIR` writes.
     let mut tags = Vec::new();
-    for fig in powderbed::figures::Figure::ALL {
+    for fig in powderbed::figures::Figure::of_bed(false) {
         for (ext, ty) in [("svg", "image/svg+xml"), ("png", "image/png")] {
             let r = app.get(&format!("/jobs/{id}/results/figures/{}.{ext}", fig.name())).await;
             assert_eq!(r.status(), 200, "{} {ext}", fig.name());
@@ -113,7 +119,7 @@ async fn formats_and_figures_equal_the_command_line_and_survive_a_restart() {
     app.shutdown().await;
     let app = spawn_in(settings, None).await;
     let mut k = 0;
-    for fig in powderbed::figures::Figure::ALL {
+    for fig in powderbed::figures::Figure::of_bed(false) {
         for ext in ["svg", "png"] {
             let r = app.get(&format!("/jobs/{id}/results/figures/{}.{ext}", fig.name())).await;
             assert_eq!(r.headers()["etag"].to_str().unwrap(), tags[k], "{}.{ext}", fig.name());
@@ -143,6 +149,41 @@ async fn unknown_names_bad_options_and_unfinished_jobs_are_problems() {
     for q in ["color=blue", "elevation=100", "azimuth=east"] {
         let r = app.get(&format!("/jobs/{slow}/results/figures/view.svg?{q}")).await;
         assert_problem(r, 400, "bad-request").await;
+    }
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_spread_job_has_the_layers_figure_as_the_command_line_draws_it() {
+    let app = spawn_app_with(|_| {}, None).await;
+    let spec = serde_json::json!({"psd": {"kind": "uniform", "min_um": 8, "max_um": 12},
+        "box": {"x_um": 60, "y_um": 60}, "seed": 3, "spread": {"layer_um": 20, "layers": 2}});
+    let id = app.submit(&spec).await;
+    assert_eq!(app.wait_finished(&id).await["status"], "successful");
+    let reference = reference_run(&spec, 3);
+    let dir = reference.path().to_str().unwrap().to_string();
+    powderbed(&["figures", &dir, "--only", "layers,section"]);
+
+    let list: Value = app.get(&format!("/jobs/{id}/results/figures")).await.json().await.unwrap();
+    assert_valid("FigureList", &list);
+    let names: Vec<&str> =
+        list["figures"].as_array().unwrap().iter().map(|f| f["name"].as_str().unwrap()).collect();
+    assert_eq!(names.len(), 8);
+    assert_eq!(names.last(), Some(&"layers"));
+    let doc: Value = app.get(&format!("/jobs/{id}/results")).await.json().await.unwrap();
+    let linked = doc["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|l| l["href"].as_str() == Some(&format!("/jobs/{id}/results/figures/layers.png")));
+    assert!(linked, "the results link the layers figure");
+    for name in ["layers", "section"] {
+        for ext in ["svg", "png"] {
+            let r = app.get(&format!("/jobs/{id}/results/figures/{name}.{ext}")).await;
+            assert_eq!(r.status(), 200, "{name}.{ext}");
+            let want = std::fs::read(reference.path().join(format!("figures/{name}.{ext}")));
+            assert!(r.bytes().await.unwrap() == want.unwrap(), "{name}.{ext} differs");
+        }
     }
     app.shutdown().await;
 }

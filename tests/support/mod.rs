@@ -271,6 +271,7 @@ pub fn reference_run(job: &Value, seed: u64) -> tempfile::TempDir {
         &out.packing,
         &out.analysis,
         &out.summary,
+        out.layers.as_deref(),
     )
     .unwrap();
     dir

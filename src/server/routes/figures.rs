@@ -1,6 +1,7 @@
 //! `/jobs/{id}/results/figures[/NAME.svg|png]`: the list of figures, and one figure drawn on
 //! first request (a child `powderbed figures DIR --only NAME [options]`, see `render`),
-//! stored in the job's `figures/` directory and then served like every result file.
+//! stored in the job's `figures/` directory and then served like every result file. A spread
+//! job (its results hold `layers.json`) has every figure; a poured job all but `layers`.
 
 use super::results::{Served, missing, ready, serve_path, worker_exe};
 use crate::figures::{Figure, Options, ViewColor};
@@ -14,9 +15,15 @@ use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 use serde_json::{Value, json};
 
-/// The SVG and PNG links of every figure under `base` (`/jobs/{id}/results`).
-pub(super) fn figure_links(base: &str) -> Vec<Value> {
-    Figure::ALL
+/// Whether job `id`'s results are a spread run's (they hold `layers.json`).
+pub(super) async fn is_spread(st: &AppState, id: uuid::Uuid) -> bool {
+    tokio::fs::try_exists(st.data.file(id, ResultFile::LayersJson)).await.unwrap_or(false)
+}
+
+/// The SVG and PNG links of every figure of a spread (`spread`) or poured bed under `base`
+/// (`/jobs/{id}/results`).
+pub(super) fn figure_links(base: &str, spread: bool) -> Vec<Value> {
+    Figure::of_bed(spread)
         .iter()
         .flat_map(|f| {
             [("svg", "image/svg+xml"), ("png", "image/png")].map(|(ext, ty)| {
@@ -34,11 +41,12 @@ pub async fn list(
 ) -> Result<Response, ApiError> {
     let id = parse_id(&id)?;
     ready(&st, id).await?;
+    let spread = is_spread(&st, id).await;
     let base = format!("/jobs/{id}/results");
-    let list: Vec<Value> = Figure::ALL
+    let list: Vec<Value> = Figure::of_bed(spread)
         .iter()
         .map(|f| {
-            let links: Vec<Value> = figure_links(&base)
+            let links: Vec<Value> = figure_links(&base, spread)
                 .into_iter()
                 .filter(|l| {
                     l["href"].as_str().is_some_and(|h| {
@@ -126,6 +134,13 @@ pub async fn get(
         f64::INFINITY
     };
     opts.validate(ly).map_err(ApiError::BadRequest)?;
+    if fig.spread_only() && !is_spread(&st, id).await {
+        return Err(ApiError::NoSuchFigure(format!(
+            "`{}` is drawn for spread jobs only, and job {id} was poured; its figures: {}",
+            fig.name(),
+            Figure::of_bed(false).iter().map(|f| f.name()).collect::<Vec<_>>().join(", ")
+        )));
+    }
     let dir = st.data.job_dir(id);
     let stem = opts.file_stem(fig);
     let key = dir.join("figures").join(&stem);

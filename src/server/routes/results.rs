@@ -125,7 +125,8 @@ pub async fn index(
         link(format!("{base}/figures"), "application/json", "figures (list)"),
         link(format!("{base}/job"), "application/json", "the job as it ran, with its seed"),
     ];
-    links.extend(super::figures::figure_links(&base));
+    let spread = super::figures::is_spread(&st, id).await;
+    links.extend(super::figures::figure_links(&base, spread));
     Ok(axum::Json(json!({"jobID": id.to_string(), "summary": summary, "links": links}))
         .into_response())
 }
