@@ -171,7 +171,7 @@ pub fn draw(l: &SectionLayout) -> Result<String, FigureError> {
                 "<line class=\"level\" x1=\"{x}\" y1=\"{py:.2}\" x2=\"{:.2}\" y2=\"{py:.2}\" \
                  stroke=\"{colour}\" stroke-width=\"2\" stroke-dasharray=\"10 6\"/>\n\
                  <text x=\"{:.2}\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"{TICK_PX}\" \
-                 fill=\"{colour}\" text-anchor=\"end\">{}</text>\n",
+                 fill=\"{colour}\" stroke=\"#ffffff\" stroke-width=\"4\" paint-order=\"stroke\" text-anchor=\"end\">{}</text>\n",
                 x + w,
                 x + w - 6.0,
                 py - 5.0,

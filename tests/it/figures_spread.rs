@@ -90,8 +90,11 @@ fn layers_figure_has_a_point_a_layer_and_the_limit_at_gap_limit_over_t() {
     assert!(e.to_string().contains("spread runs only"), "{e}");
 }
 
+/// A plot's rectangle in the SVG: x, y, width, height (pixels).
+type Rect = (f64, f64, f64, f64);
+
 /// The `(y, label)` of each level line in a section's SVG, and the plot's rectangle.
-fn level_lines(svg: &str) -> (Vec<(f64, String)>, (f64, f64, f64, f64)) {
+fn level_lines(svg: &str) -> (Vec<(f64, String)>, Rect) {
     let doc = roxmltree::Document::parse(svg).unwrap();
     let f = |n: roxmltree::Node, k: &str| n.attribute(k).unwrap().parse::<f64>().unwrap();
     let clip = doc.descendants().find(|n| n.has_tag_name("clipPath")).unwrap();
