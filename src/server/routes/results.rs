@@ -135,7 +135,8 @@ pub async fn index(
         links.push(link(format!("{base}/layers"), "application/json", "layers (JSON)"));
         links.push(link(format!("{base}/layers?f=csv"), "text/csv", "layers (CSV)"));
     }
-    links.extend(super::figures::figure_links(&base));
+    let spread = super::figures::is_spread(&st, id).await;
+    links.extend(super::figures::figure_links(&base, spread));
     Ok(axum::Json(json!({"jobID": id.to_string(), "summary": summary, "links": links}))
         .into_response())
 }
