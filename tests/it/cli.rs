@@ -215,6 +215,7 @@ fn validate_admits_the_sparse_bed_of_fine_powder() {
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("{stdout}"));
     assert!(mb < 200.0, "{stdout}");
+}
 
 /// `powderbed run` of `job` into `dir/name` with `--threads threads` and every packing
 /// format: the run directory's files (name, bytes), `summary.json` less its timings, and
