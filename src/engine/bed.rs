@@ -58,6 +58,14 @@ pub(super) struct Records {
 }
 
 impl Records {
+    /// Empty records with room for `room` spheres (more grow as they come).
+    pub(super) fn with_room(room: usize) -> Result<Self, EngineError> {
+        let mut records = Records::default();
+        memory::reserve_exact(&mut records.spheres, room, SPHERES)?;
+        memory::reserve_exact(&mut records.contacts, room, SPHERES)?;
+        Ok(records)
+    }
+
     /// Records the next sphere (radius `r`) where its descent `settled` ended, touching
     /// `touching` (earlier spheres, whose counts go up by one).
     #[inline]

@@ -2,14 +2,14 @@
 //! ([`deposit_on`] with one thread) or on many threads (`parallel`), and hands back the
 //! packing and the run's statistics.
 
-use super::bed::{Bed, Records, SPHERES, touching};
+use super::bed::{Bed, Records, touching};
 use super::descent::Rules;
 use super::drops::{DropSource, Placing};
 use super::grid::HGrid;
 use super::surface::SurfaceTracker;
 #[cfg(any(debug_assertions, test))]
 use super::validate::validate_packing;
-use super::{EngineError, Observer, RunStats, memory, parallel};
+use super::{EngineError, Observer, RunStats, parallel};
 use crate::adhesion::BondModel;
 use crate::packing::Boundary;
 use crate::packing::{Packing, Sphere};
@@ -85,11 +85,8 @@ pub fn deposit_on(
     let expected = drops.map_or(estimate, |ds| ds.len() as u64);
     let mut grid = HGrid::new(lx, ly, d_min, d_max, periodic, expected);
     let room = limit.min(estimate.saturating_mul(2)).min(1 << 26) as usize;
-    let mut records = Records::default();
-    memory::reserve_exact(&mut records.spheres, room, SPHERES)?;
-    memory::reserve_exact(&mut records.contacts, room, SPHERES)?;
     let mut bed = Bed {
-        records,
+        records: Records::with_room(room)?,
         surface: SurfaceTracker::new(lx, ly, d_max, expected)?,
         stats: RunStats::default(),
         placed: 0,

@@ -104,6 +104,20 @@ pub(super) struct Falling {
 }
 
 impl Falling {
+    /// A sphere of radius `r` at `f`, touching nothing yet, before its first step.
+    #[inline]
+    fn at(r: Real, f: Vec3) -> Self {
+        Falling {
+            r,
+            f,
+            contacts: Few::new(),
+            released: Few::new(),
+            rejected: Few::new(),
+            slide_dir: None,
+            events: 0,
+        }
+    }
+
     /// Clears what holds only at the current point; called when the sphere has moved.
     pub fn moved(&mut self) {
         self.released.clear();
@@ -238,15 +252,7 @@ impl World<'_> {
     /// Drops a sphere of radius `r` at `(x0, y0)` and follows it to rest. Unstable balances
     /// draw from `ties`, this drop's tie-break generator (docs/model.md 2).
     pub fn descend(&self, r: Real, x0: Real, y0: Real, ties: &mut TieBreakRng) -> Settled {
-        let mut s = Falling {
-            r,
-            f: Vec3::new(x0, y0, Real::INFINITY),
-            contacts: Few::new(),
-            released: Few::new(),
-            rejected: Few::new(),
-            slide_dir: None,
-            events: 0,
-        };
+        let mut s = Falling::at(r, Vec3::new(x0, y0, Real::INFINITY));
         if self.boundary == Boundary::Walls {
             let probe = Vec3::new(x0, y0, 0.0);
             s.contacts.extend(self.walls(r).into_iter().filter(|w| w.touches(&probe, r)));
@@ -259,15 +265,7 @@ impl World<'_> {
     /// the grid, which must not hold it, the floor and the walls), and it moves as a drop
     /// does from there on. Unstable balances draw from `ties`.
     pub fn descend_from(&self, r: Real, at: Vec3, ties: &mut TieBreakRng) -> Settled {
-        let mut s = Falling {
-            r,
-            f: at,
-            contacts: Few::new(),
-            released: Few::new(),
-            rejected: Few::new(),
-            slide_dir: None,
-            events: 0,
-        };
+        let mut s = Falling::at(r, at);
         if self.boundary == Boundary::Walls {
             s.contacts.extend(self.walls(r).into_iter().filter(|w| w.touches(&at, r)));
         }

@@ -122,12 +122,9 @@ pub fn spread_on(
     let (total, _) = spec.planned_total(None);
     let cap = spec.particles.unwrap_or(u64::MAX);
     let mut source = DropSource::new(None, seed, Placing { spec, periodic });
-    let mut records = Records::default();
     let room = total.min(1 << 26) as usize;
-    memory::reserve_exact(&mut records.spheres, room, SPHERES)?;
-    memory::reserve_exact(&mut records.contacts, room, SPHERES)?;
     let mut bed = Bed {
-        records,
+        records: Records::with_room(room)?,
         surface: SurfaceTracker::new(lx, ly, d_max, per_layer)?,
         stats: RunStats::default(),
         placed: 0,
@@ -291,6 +288,16 @@ impl Releases<'_> {
             let mut ties = TieBreakRng::for_release(self.rules.seed, i, st.releases);
             let settled: Settled =
                 self.rules.world(self.grid, None).descend_from(old.radius, old.center, &mut ties);
+            // A release only moves a sphere down (docs/model.md 8): what the loop's end and
+            // the blade's rule rest on, checked by every test and debug build.
+            #[cfg(any(debug_assertions, test))]
+            assert!(
+                settled.center.z <= old.center.z + 1e-9 * old.radius,
+                "release {} of drop {i} rose from {:?} to {:?}",
+                self.state[i as usize].releases,
+                old.center,
+                settled.center
+            );
             bed.stats.events += u64::from(settled.events);
             bed.stats.anomalies += u64::from(settled.anomaly);
             bed.stats.tie_breaks += u64::from(ties.draws());
