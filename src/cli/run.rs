@@ -58,13 +58,7 @@ pub fn threads_or_all(requested: Option<std::num::NonZeroUsize>) -> usize {
 impl RunArgs {
     /// The limits this run admits its job against.
     pub fn limits(&self) -> Limits {
-        let d = Limits::default();
-        Limits {
-            max_particles: self.max_particles,
-            max_memory_bytes: self.max_memory_mb.map_or(d.max_memory_bytes, |mb| mb * 1_000_000),
-            memory_setting: "--max-memory-mb",
-            figures: self.figures,
-        }
+        Limits::from_flags(self.max_particles, self.max_memory_mb, self.figures)
     }
 }
 

@@ -32,13 +32,7 @@ pub struct ValidateArgs {
 impl ValidateArgs {
     /// The limits the job is checked against: the service's, with these flags.
     pub fn limits(&self) -> Limits {
-        let d = Limits::default();
-        Limits {
-            max_particles: self.max_particles,
-            max_memory_bytes: self.max_memory_mb.map_or(d.max_memory_bytes, |mb| mb * 1_000_000),
-            memory_setting: "--max-memory-mb",
-            figures: true,
-        }
+        Limits::from_flags(self.max_particles, self.max_memory_mb, true)
     }
 }
 

@@ -10,7 +10,6 @@ use super::surface::SurfaceTracker;
 #[cfg(any(debug_assertions, test))]
 use super::validate::validate_packing;
 use super::{EngineError, Observer, RunStats, parallel};
-use crate::adhesion::BondModel;
 use crate::packing::Boundary;
 use crate::packing::{Packing, Sphere};
 use crate::rng::TieBreakRng;
@@ -72,13 +71,7 @@ pub fn deposit_on(
     // The job's total, decided in one place: the same from submission to the end, even
     // when the spheres placed pass an estimate.
     let (progress_total, total_is_estimate) = spec.planned_total(drops);
-    let rules = Rules {
-        lx,
-        ly,
-        boundary: spec.boundary,
-        adhesion: spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold)),
-        seed,
-    };
+    let rules = Rules::of(spec, seed);
     let placing = Placing { spec, periodic };
     let mut source = DropSource::new(drops, seed, placing);
     // The memory of the grid and the surface follows the spheres the job will place.

@@ -17,6 +17,7 @@ use crate::math::{CONTACT_PREFILTER_REL, REST_SPEED, Real, SLACK_LADDER, Vec3, m
 use crate::packing::Boundary;
 use crate::packing::{NO_SUPPORT, RestKind};
 use crate::rng::TieBreakRng;
+use crate::spec::JobSpec;
 use smallvec::SmallVec;
 use std::ops::ControlFlow;
 
@@ -55,6 +56,17 @@ pub(super) struct Rules {
 }
 
 impl Rules {
+    /// The rules of `spec` run with `seed`.
+    pub(super) fn of(spec: &JobSpec, seed: u64) -> Self {
+        Rules {
+            lx: spec.lx_um,
+            ly: spec.ly_um,
+            boundary: spec.boundary,
+            adhesion: spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold)),
+            seed,
+        }
+    }
+
     /// The bed as `grid` holds it, for one descent; `sweep` records its queries.
     #[inline]
     pub(super) fn world<'a>(&self, grid: &'a HGrid, sweep: Option<&'a Sweep>) -> World<'a> {

@@ -21,7 +21,6 @@ use super::grid::HGrid;
 use super::memory;
 use super::surface::SurfaceTracker;
 use super::{EngineError, Observer, RunStats};
-use crate::adhesion::BondModel;
 use crate::math::{COORDINATION_GAP_REL, Real, Vec3, min_image};
 use crate::packing::{Boundary, Packing, RestKind, SUPPORT_WALL0, Sphere};
 use crate::rng::TieBreakRng;
@@ -111,13 +110,7 @@ pub fn spread_on(
     let (lx, ly) = (spec.lx_um, spec.ly_um);
     let (d_min, d_max) = (spec.psd.d_min(), spec.psd.d_max());
     let periodic = spec.boundary == Boundary::Periodic;
-    let rules = Rules {
-        lx,
-        ly,
-        boundary: spec.boundary,
-        adhesion: spec.adhesion.map(|a| (BondModel::new(&a), a.bond_threshold)),
-        seed,
-    };
+    let rules = Rules::of(spec, seed);
     let per_layer = spec.spread_layer_drops();
     let (total, _) = spec.planned_total(None);
     let cap = spec.particles.unwrap_or(u64::MAX);
@@ -416,6 +409,7 @@ fn final_bed(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::adhesion::BondModel;
     use crate::engine::NoObserver;
     use crate::packing::{NO_SUPPORT, SUPPORT_FLOOR};
     use crate::spec::{Adhesion, Limits};

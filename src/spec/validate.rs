@@ -44,6 +44,21 @@ pub struct Limits {
 /// The default of [`Limits::max_particles`].
 pub const DEFAULT_MAX_PARTICLES: u64 = 5_000_000;
 
+impl Limits {
+    /// The limits of a command-line run: `max_particles`, and `max_memory_mb` megabytes
+    /// (10^6 bytes; `None`: the default), named `--max-memory-mb` in a refusal; `figures`
+    /// when the run renders them.
+    pub fn from_flags(max_particles: u64, max_memory_mb: Option<u64>, figures: bool) -> Self {
+        let d = Limits::default();
+        Limits {
+            max_particles,
+            max_memory_bytes: max_memory_mb.map_or(d.max_memory_bytes, |mb| mb * 1_000_000),
+            memory_setting: "--max-memory-mb",
+            figures,
+        }
+    }
+}
+
 impl Default for Limits {
     fn default() -> Self {
         Self {
