@@ -923,7 +923,7 @@ components:
               pointer: {type: string}
               detail: {type: string}
 
-    # BEGIN generated: spec::job_json_schema() (tests/server/openapi.rs checks it;
+    # BEGIN generated: jobspec::job_json_schema() (tests/server/openapi.rs checks it;
     # POWDERBED_BLESS=1 cargo test --test api openapi rewrites it)
     Job:
       additionalProperties: false

@@ -27,7 +27,7 @@
 use powderbed::analysis::{Analysis, analyse};
 use powderbed::engine::NoObserver;
 use powderbed::job::run_job;
-use powderbed::spec::{Adhesion, DEFAULT_BOND_THRESHOLD, DEFAULT_HAMAKER_J, JobSpec, Limits};
+use powderbed::jobspec::{Adhesion, DEFAULT_BOND_THRESHOLD, DEFAULT_HAMAKER_J, JobSpec, Limits};
 use std::time::Instant;
 
 struct Preset {

@@ -4,8 +4,8 @@
 
 use powderbed::engine::{NoObserver, validate_packing};
 use powderbed::job::run_job;
+use powderbed::jobspec::{JobSpec, Limits};
 use powderbed::packing::RestKind;
-use powderbed::spec::{JobSpec, Limits};
 
 fn stats(xs: &[f64]) -> (f64, f64) {
     let n = xs.len() as f64;

@@ -15,7 +15,7 @@
 use powderbed::analysis::LayerRow;
 use powderbed::engine::NoObserver;
 use powderbed::job::{JobOutput, run_job};
-use powderbed::spec::{JobSpec, Limits};
+use powderbed::jobspec::{JobSpec, Limits};
 use serde_json::{Value, json};
 use std::time::Instant;
 

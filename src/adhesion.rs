@@ -1,8 +1,8 @@
 //! Van der Waals adhesion between two spheres and the Bond number of a contact
 //! (docs/model.md 3.3; the paper's section 1 after its refs 7, 10).
 
+use crate::jobspec::Adhesion;
 use crate::math::{GRAVITY, Real, UM};
-use crate::spec::Adhesion;
 
 /// Attractive force between spheres of radii `ri`, `rj` (metres) at surface gap `h` (metres),
 /// in newtons:

@@ -33,8 +33,8 @@
 
 use crate::analysis::{self, AnalysisFootprint};
 use crate::engine::{self, EngineFootprint};
+use crate::jobspec::{Drop, FieldError, JobSpec, Limits, ValidationErrors};
 use crate::packing::{BedGeometry, Sphere};
-use crate::spec::{Drop, FieldError, JobSpec, Limits, ValidationErrors};
 
 /// Resident memory of the process before any job structure: the binary, the allocator, the
 /// standard library's buffers, measured on a one-sphere job (`tests/it/budget.rs`), rounded up.

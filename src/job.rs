@@ -5,9 +5,9 @@ use crate::analysis::{Analysis, LayerRow, measure_layers, summarise_layers, try_
 use crate::budget::Footprint;
 use crate::engine::{EngineError, Observer, RunStats, deposit_on, spread_on};
 use crate::export::Summary;
+use crate::jobspec::{Drop, JobRequest, JobSpec, Limits, SpecError};
 use crate::machine::OutOfMemory;
 use crate::packing::Packing;
-use crate::spec::{Drop, JobRequest, JobSpec, Limits, SpecError};
 use std::time::Instant;
 
 /// Everything a finished job produces.
@@ -91,7 +91,7 @@ pub fn run_job_on(
 /// the final bed from its substrate.
 fn run_spread(
     spec: &JobSpec,
-    sp: &crate::spec::Spread,
+    sp: &crate::jobspec::Spread,
     seed: u64,
     threads: usize,
     observer: &mut dyn Observer,

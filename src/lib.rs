@@ -7,7 +7,7 @@
 //! meets until it rests on three of them or on the floor, or sticks. The result is every
 //! sphere's centre and radius and the bed's porosity.
 //!
-//! Data flows one way: [`spec`] (wire format and validation) -> [`engine`] (deposition)
+//! Data flows one way: [`jobspec`] (wire format and validation) -> [`engine`] (deposition)
 //! -> [`packing`] -> [`analysis`] -> [`export`]. [`job`] strings them together for the
 //! command line ([`cli`]) and the HTTP service (`server`, behind the default `server`
 //! feature; `--no-default-features` builds the engine alone, with no async, HTTP or database
@@ -17,7 +17,7 @@
 //! - [`math`]: scalar and vector types, the named tolerances, deterministic `libm` functions;
 //! - [`rng`]: the job's portable random generator (PCG-64) and its draw order;
 //! - [`psd`]: particle size distributions, sampled by number with one uniform draw;
-//! - [`spec`]: the job's JSON, validated into a [`spec::JobSpec`] (every problem at once);
+//! - [`jobspec`]: the job's JSON, validated into a [`jobspec::JobSpec`] (every problem at once);
 //! - [`adhesion`]: the van der Waals force law and Bond numbers;
 //! - [`engine`]: the deposition itself, its neighbour grid and its invariant checker;
 //! - [`packing`]: the finished bed;
@@ -44,6 +44,7 @@ pub mod engine;
 pub mod export;
 pub mod figures;
 pub mod job;
+pub mod jobspec;
 pub mod machine;
 pub mod math;
 pub mod packing;
@@ -52,9 +53,8 @@ pub mod psd;
 pub mod rng;
 #[cfg(feature = "server")]
 pub mod server;
-pub mod spec;
 
 pub use engine::{EngineError, Observer, Progress, deposit, validate_packing};
 pub use job::{JobOutput, run_job};
+pub use jobspec::{Drop, JobSpec, Limits, SpecError};
 pub use packing::{Boundary, Packing, RestKind, Sphere};
-pub use spec::{Drop, JobSpec, Limits, SpecError};

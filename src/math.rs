@@ -82,7 +82,7 @@ pub const ENTRY_COS_EPS: Real = 1e-9;
 pub const UM: Real = 1e-6;
 
 /// `acos`, `atan2`, `sin`, `cos` from `libm`: identical bits on every platform.
-pub mod det {
+pub mod portable {
     use super::Real;
     #[inline]
     pub fn sin(x: Real) -> Real {

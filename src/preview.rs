@@ -9,8 +9,8 @@
 //! show while other fields are still wrong, and in the job), the footprint's closed forms.
 
 use crate::budget::Footprint;
+use crate::jobspec::{FieldError, JobSpec, Limits, PsdRequest, SpecError};
 use crate::psd::SizeDistribution;
-use crate::spec::{FieldError, JobSpec, Limits, PsdRequest, SpecError};
 use serde::Serialize;
 
 /// Spheres per second of a whole job (deposition, analysis and files) on one worker, used to

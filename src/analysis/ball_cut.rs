@@ -17,7 +17,7 @@
 //! `pi (2 - 3b + b^3) / 3`. The case `b < 0` follows by mirroring `z`.
 
 use super::slab_volume::{ball_volume, sphere_slab_volume};
-use crate::math::det;
+use crate::math::portable;
 use std::f64::consts::PI;
 
 /// `F(x)` above (unit ball, cap above `z = b`, `0 <= b < 1`), clamped to `|x| <= c`.
@@ -33,12 +33,12 @@ fn segment_antiderivative(x: f64, b: f64) -> f64 {
     }
     let rho = (1.0 - x * x).sqrt();
     let w = (c2 - x * x).sqrt();
-    let asin = det::atan2(x, w); // asin(x / c), stable near |x| = c
+    let asin = portable::atan2(x, w); // asin(x / c), stable near |x| = c
     let i0 = asin;
     let i2 = c2 / 2.0 * asin - x / 2.0 * w;
-    (x - x * x * x / 3.0) * det::acos(b / rho)
+    (x - x * x * x / 3.0) * portable::acos(b / rho)
         + b / 3.0 * (i2 - 2.0 * i0)
-        + 2.0 / 3.0 * det::atan2(b * x, w)
+        + 2.0 / 3.0 * portable::atan2(b * x, w)
         - b / 2.0 * (x * w + c2 * asin)
 }
 

@@ -13,8 +13,8 @@
 //! - the x profile and the segments' row exist only when the bed (the grid) is not empty.
 
 use super::{DEFAULT_BIN_PER_DMAX, DEFAULT_SEGMENT_PER_DMAX};
+use crate::jobspec::AnalysisParams;
 use crate::packing::{BedGeometry, surface_columns};
-use crate::spec::AnalysisParams;
 
 /// Peak heap bytes of the analysis's arrays, and its work.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

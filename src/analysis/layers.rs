@@ -5,9 +5,9 @@
 
 use super::surface::SurfaceColumns;
 use crate::engine::LayerRaw;
+use crate::jobspec::Spread;
 use crate::machine::OutOfMemory;
 use crate::packing::{Boundary, Packing, Sphere, surface_columns};
-use crate::spec::Spread;
 use serde::{Deserialize, Serialize};
 
 /// One layer's row of `layers.csv` and `layers.json`, lengths in micrometres. The columns,
@@ -221,7 +221,7 @@ mod tests {
             layer_um: 30.0,
             layers: 5,
             first_gap_um: 30.0,
-            strike: crate::spec::Strike::Top,
+            strike: crate::jobspec::Strike::Top,
             melt: true,
             solid_fraction: 1.0,
             overfill_um: 10.0,

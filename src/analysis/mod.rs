@@ -39,10 +39,10 @@ pub use sizes::Sizes;
 pub use slab_volume::{ball_volume, cap_volume, sphere_slab_volume};
 pub use surface::Surface;
 
+use crate::jobspec::AnalysisParams;
 use crate::machine::OutOfMemory;
 use crate::math::Real;
 use crate::packing::{Boundary, Packing, RestKind};
-use crate::spec::AnalysisParams;
 use serde::{Deserialize, Serialize};
 
 /// A profile's last bin is dropped when it is narrower than this fraction of the bin width:

@@ -20,8 +20,8 @@
 //! on a machine whose speed moves between rounds, the median is the steadier figure.
 
 use crate::engine::{NoObserver, deposit_on};
+use crate::jobspec::{AnalysisParams, Boundary, JobSpec, Limits};
 use crate::psd::SizeDistribution;
-use crate::spec::{AnalysisParams, Boundary, JobSpec, Limits};
 use std::process::{Command, ExitCode};
 use std::time::Instant;
 

@@ -5,10 +5,10 @@ use crate::engine::{Observer, Progress};
 use crate::export::{ResultFile, write_packing_file, write_run_dir};
 use crate::figures::Figure;
 use crate::job::{admit_job, run_job_on};
-use crate::rng::fresh_seed;
-use crate::spec::{
+use crate::jobspec::{
     FieldError, Limits, ValidationErrors, job_for_drops, parse_json, read_drops_csv,
 };
+use crate::rng::fresh_seed;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -103,7 +103,7 @@ pub fn run(a: RunArgs) -> ExitCode {
     let admitted = match &a.drops {
         None => admit_job(&bytes, &limits),
         Some(_) => parse_json(&bytes)
-            .and_then(|v| job_for_drops(&v, &limits).map_err(crate::spec::SpecError::Invalid)),
+            .and_then(|v| job_for_drops(&v, &limits).map_err(crate::jobspec::SpecError::Invalid)),
     };
     let spec = match admitted {
         Ok(s) => s,

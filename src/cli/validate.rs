@@ -10,8 +10,8 @@
 
 use crate::budget::{Footprint, human_bytes};
 use crate::job::admit_job;
+use crate::jobspec::Limits;
 use crate::preview::REFERENCE_SPHERES_PER_S;
-use crate::spec::Limits;
 use std::path::PathBuf;
 use std::process::ExitCode;
 

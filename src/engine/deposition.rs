@@ -10,10 +10,10 @@ use super::surface::SurfaceTracker;
 #[cfg(any(debug_assertions, test))]
 use super::validate::validate_packing;
 use super::{EngineError, Observer, RunStats, parallel};
+use crate::jobspec::{Drop, JobSpec};
 use crate::packing::Boundary;
 use crate::packing::{Packing, Sphere};
 use crate::rng::TieBreakRng;
-use crate::spec::{Drop, JobSpec};
 
 /// Layer-height jobs stop after this many times their estimated count at the latest, so a
 /// bed that never reaches its height (say, every sphere sticking) still ends.

@@ -13,11 +13,11 @@ use super::contact::{Choice, Contact, Obstacle, SetKeys, Shape, choose_motion};
 use super::grid::{Entry, HGrid};
 use super::query_record::{Query, Sweep};
 use crate::adhesion::BondModel;
+use crate::jobspec::JobSpec;
 use crate::math::{CONTACT_PREFILTER_REL, REST_SPEED, Real, SLACK_LADDER, Vec3, min_image, wrap};
 use crate::packing::Boundary;
 use crate::packing::{NO_SUPPORT, RestKind};
 use crate::rng::TieBreakRng;
-use crate::spec::JobSpec;
 use smallvec::SmallVec;
 use std::ops::ControlFlow;
 

@@ -2,9 +2,9 @@
 //! each from the drop generator, turned into a radius and a position by [`Placing`] (a pure
 //! function of the draws and the job, so that the threads of `parallel` can apply it).
 
+use crate::jobspec::{Drop, JobSpec};
 use crate::math::Real;
 use crate::rng::DropRng;
-use crate::spec::{Drop, JobSpec};
 
 /// The drops in order: the explicit list, or three draws each from the drop generator.
 pub(super) struct DropSource<'a> {

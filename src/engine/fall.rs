@@ -7,7 +7,7 @@ use super::grid::Entry;
 use super::path::fall_hit_height;
 use super::query_record::Query;
 use crate::math::{
-    CONTACT_PREFILTER_REL, CONTACT_REL, DEAD_ON_TOP_REL, Real, Vec3, det, max2, min_image,
+    CONTACT_PREFILTER_REL, CONTACT_REL, DEAD_ON_TOP_REL, Real, Vec3, max2, min_image, portable,
 };
 use crate::rng::TieBreakRng;
 
@@ -29,7 +29,7 @@ impl World<'_> {
             let off = (ox * ox + oy * oy).sqrt();
             if off < DEAD_ON_TOP_REL * reach {
                 let phi = std::f64::consts::TAU * ties.uniform();
-                s.slide_dir = Some(Vec3::new(det::cos(phi), det::sin(phi), 0.0));
+                s.slide_dir = Some(Vec3::new(portable::cos(phi), portable::sin(phi), 0.0));
             }
         }
         for c in hits {

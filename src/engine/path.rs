@@ -7,7 +7,9 @@
 //! centre plane. Every event along it (a gap closing, the floor, a wall, a support's
 //! reaction reaching `-Bo`) is a root of `g(t) = a cos t + b sin t + c`, solved exactly.
 
-use crate::math::{EVENT_ANGLE_EPS, LEVEL_START_EPS, MISS_MARGIN, Real, Vec3, det, wrap_angle};
+use crate::math::{
+    EVENT_ANGLE_EPS, LEVEL_START_EPS, MISS_MARGIN, Real, Vec3, portable, wrap_angle,
+};
 use std::f64::consts::PI;
 #[cfg(test)]
 use std::f64::consts::TAU;
@@ -24,7 +26,7 @@ impl Trig {
     /// `g(t)`.
     #[cfg(test)]
     pub fn at(&self, t: Real) -> Real {
-        self.a * det::cos(t) + self.b * det::sin(t) + self.c
+        self.a * portable::cos(t) + self.b * portable::sin(t) + self.c
     }
 
     /// First `t` in `(EVENT_ANGLE_EPS, t_max]` where `g` crosses zero going down (from
@@ -53,8 +55,8 @@ impl Trig {
             return None;
         }
         // g = r cos(t - phi) + c; it decreases through zero at t - phi = acos(x) in (0, pi).
-        let phi = det::atan2(self.b, self.a);
-        let t = wrap_angle(phi + det::acos(x));
+        let phi = portable::atan2(self.b, self.a);
+        let t = wrap_angle(phi + portable::acos(x));
         if !(t > EVENT_ANGLE_EPS && t <= t_max) {
             return None;
         }
@@ -139,7 +141,7 @@ impl Arc {
             return None;
         }
         // z(t) = p.z + rho (e1.z cos t + e2.z sin t) is lowest at t = atan2(e2.z, e1.z) + pi.
-        let t_low = det::atan2(e2.z, e1.z) + PI;
+        let t_low = portable::atan2(e2.z, e1.z) + PI;
         let h = (e1.z * e1.z + e2.z * e2.z).sqrt();
         let cs_low = if h > 0.0 { (-e1.z / h, -e2.z / h) } else { (-1.0, 0.0) };
         Some(Arc { p, rho, e1, e2, t_low, cs_low })
@@ -170,7 +172,7 @@ impl Arc {
     /// The centre at parameter `t`.
     #[inline]
     pub fn point(&self, t: Real) -> Vec3 {
-        self.p + (self.e1 * det::cos(t) + self.e2 * det::sin(t)) * self.rho
+        self.p + (self.e1 * portable::cos(t) + self.e2 * portable::sin(t)) * self.rho
     }
 
     /// `|F(t) - c|^2 - reach^2`: zero when the falling sphere touches a sphere of centre `c`.
@@ -205,7 +207,7 @@ impl Arc {
     /// Axis-aligned bounds of the arc over `t in [0, t_end]`.
     #[cfg(test)]
     pub fn bounds(&self, t_end: Real) -> (Vec3, Vec3) {
-        self.bounds_with(t_end, det::cos(t_end), det::sin(t_end))
+        self.bounds_with(t_end, portable::cos(t_end), portable::sin(t_end))
     }
 
     /// [`Self::bounds`] given `c1 = cos t_end` and `s1 = sin t_end`.
@@ -334,10 +336,10 @@ mod tests {
     fn angle_test_agrees_with_atan2() {
         for k in 0..720 {
             let ang = k as f64 * TAU / 720.0 + 0.001;
-            let (ca, sa) = (det::cos(ang), det::sin(ang));
+            let (ca, sa) = (portable::cos(ang), portable::sin(ang));
             for t in [0.3, 1.0, PI / 2.0, 3.0, PI, 3.5, 5.0, 6.2] {
-                let want = wrap_angle(det::atan2(sa, ca)) <= t;
-                assert_eq!(angle_within(ca, sa, t, det::cos(t)), want, "angle {ang}, t {t}");
+                let want = wrap_angle(portable::atan2(sa, ca)) <= t;
+                assert_eq!(angle_within(ca, sa, t, portable::cos(t)), want, "angle {ang}, t {t}");
             }
         }
     }

@@ -21,10 +21,10 @@ use super::grid::HGrid;
 use super::memory;
 use super::surface::SurfaceTracker;
 use super::{EngineError, Observer, RunStats};
+use crate::jobspec::{JobSpec, Strike};
 use crate::math::{COORDINATION_GAP_REL, Real, Vec3, min_image};
 use crate::packing::{Boundary, Packing, RestKind, SUPPORT_WALL0, Sphere};
 use crate::rng::TieBreakRng;
-use crate::spec::{JobSpec, Strike};
 use std::collections::BTreeSet;
 use std::time::Instant;
 
@@ -411,8 +411,8 @@ mod tests {
     use super::*;
     use crate::adhesion::BondModel;
     use crate::engine::NoObserver;
+    use crate::jobspec::{Adhesion, Limits};
     use crate::packing::{NO_SUPPORT, SUPPORT_FLOOR};
-    use crate::spec::{Adhesion, Limits};
 
     fn job(json: &str) -> JobSpec {
         JobSpec::from_json(json.as_bytes(), &Limits::default()).unwrap_or_else(|e| panic!("{e}"))

@@ -10,10 +10,10 @@
 
 use super::grid::HGrid;
 use crate::adhesion::BondModel;
+use crate::jobspec::Adhesion;
 use crate::math::{OVERLAP_REL, Real, SUPPORT_TOUCH_REL, Vec3, min_image};
 use crate::packing::Boundary;
 use crate::packing::{NO_SUPPORT, Packing, RestKind, SUPPORT_FLOOR, SUPPORT_WALL0};
-use crate::spec::Adhesion;
 
 /// Slack on reactions for the checker: looser than the engine's own, since the checker
 /// recomputes normals from the stored (rounded) centres.

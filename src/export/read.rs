@@ -8,9 +8,9 @@
 
 use super::{ResultFile, Summary, packing_csv_header};
 use crate::analysis::LayerRow;
+use crate::jobspec::{JobSpec, Limits};
 use crate::math::Vec3;
 use crate::packing::{NO_SUPPORT, Packing, RestKind, Sphere};
-use crate::spec::{JobSpec, Limits};
 use std::io::{self, BufRead};
 use std::path::{Path, PathBuf};
 

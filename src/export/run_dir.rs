@@ -7,8 +7,8 @@ use super::{
     write_xyz,
 };
 use crate::analysis::{Analysis, LayerRow};
+use crate::jobspec::JobRequest;
 use crate::packing::Packing;
-use crate::spec::JobRequest;
 use std::io::{self, Write};
 use std::path::Path;
 

@@ -2,9 +2,9 @@
 
 use super::*;
 use crate::analysis::analyse;
+use crate::jobspec::{AnalysisParams, Boundary};
 use crate::math::Vec3;
 use crate::packing::{NO_SUPPORT, Packing, RestKind, SUPPORT_FLOOR, Sphere};
-use crate::spec::{AnalysisParams, Boundary};
 use std::io::Write;
 
 /// A bed whose coordinates are awkward decimals: thirds, sums that are not what they look
@@ -237,12 +237,13 @@ fn run_dir_holds_every_file_and_no_temp_file() {
 }
 
 /// The wire form of a small job with every kind of field set, run with `seed`.
-fn job_request(seed: u64) -> crate::spec::JobRequest {
+fn job_request(seed: u64) -> crate::jobspec::JobRequest {
     let json = r#"{"psd":{"kind":"lognormal","median_um":16,"sigma":0.4,"basis":"volume"},
         "box":{"x_um":100,"y_um":100,"z_um":40},"boundary":"walls","adhesion":true,
         "analysis":{"bin_um":2.5}}"#;
     let spec =
-        crate::spec::JobSpec::from_json(json.as_bytes(), &crate::spec::Limits::default()).unwrap();
+        crate::jobspec::JobSpec::from_json(json.as_bytes(), &crate::jobspec::Limits::default())
+            .unwrap();
     spec.to_request(seed)
 }
 
@@ -251,14 +252,15 @@ fn a_job_recorded_by_to_request_reads_back_to_the_same_spec() {
     let req = job_request(11);
     let text = serde_json::to_string_pretty(&req).unwrap();
     let spec =
-        crate::spec::JobSpec::from_json(text.as_bytes(), &crate::spec::Limits::default()).unwrap();
+        crate::jobspec::JobSpec::from_json(text.as_bytes(), &crate::jobspec::Limits::default())
+            .unwrap();
     assert_eq!(spec.seed, Some(11));
     assert_eq!(spec.to_request(11), req);
     // The distribution is the stated one, not a reconstruction: its CDF agrees bit for bit.
-    let orig = crate::spec::JobSpec::from_json(
+    let orig = crate::jobspec::JobSpec::from_json(
         br#"{"psd":{"kind":"lognormal","median_um":16,"sigma":0.4,"basis":"volume"},
         "box":{"x_um":100,"y_um":100,"z_um":40},"boundary":"walls","adhesion":true}"#,
-        &crate::spec::Limits::default(),
+        &crate::jobspec::Limits::default(),
     )
     .unwrap();
     assert_eq!(spec.psd, orig.psd);

@@ -9,7 +9,7 @@
 //! (anti-aliasing). The camera's sines and cosines come from `libm`, so a figure is the same
 //! bytes on every machine.
 
-use crate::math::det;
+use crate::math::portable;
 
 /// Bytes of one sample: depth (`f32`), sphere id (`u32`), shade (`u8`).
 pub const BYTES_PER_SAMPLE: u64 = 9;
@@ -40,7 +40,8 @@ impl Camera {
     /// round toward `-x` (clockwise as seen from above).
     pub fn oblique(azimuth_deg: f64, elevation_deg: f64) -> Camera {
         let (az, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
-        let (sa, ca, se, ce) = (det::sin(az), det::cos(az), det::sin(el), det::cos(el));
+        let (sa, ca, se, ce) =
+            (portable::sin(az), portable::cos(az), portable::sin(el), portable::cos(el));
         let toward = [-sa * ce, -ca * ce, se];
         let right = [ca, -sa, 0.0];
         // up = toward x right

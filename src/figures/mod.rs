@@ -54,8 +54,8 @@ pub use surface::{SurfaceLayout, surface_layout};
 pub use view::{ViewLayout, view_layout};
 
 use crate::analysis::{Analysis, LayerRow};
+use crate::jobspec::JobSpec;
 use crate::packing::Packing;
-use crate::spec::JobSpec;
 
 /// A figure could not be drawn.
 #[derive(Debug, thiserror::Error)]

@@ -15,7 +15,7 @@
 //! started from the first fit; every operation is deterministic.
 
 use super::normal::{phi, phi_inv};
-use crate::math::det;
+use crate::math::portable;
 
 /// Probabilities of the three certificate percentiles.
 const P: [f64; 3] = [0.1, 0.5, 0.9];
@@ -63,7 +63,7 @@ pub fn fit_percentiles(
     min_um: Option<f64>,
     max_um: Option<f64>,
 ) -> Option<PercentileFit> {
-    let y = [det::ln(d[0]), det::ln(d[1]), det::ln(d[2])];
+    let y = [portable::ln(d[0]), portable::ln(d[1]), portable::ln(d[2])];
     // Closed form with the bounds at +-k sigma: the standardised truncated quantiles are
     // fixed numbers, symmetric about 0, so least squares gives mu = mean(y) and
     // sigma = (y90 - y10) / (2 z90).
@@ -71,17 +71,17 @@ pub fn fit_percentiles(
     let z90 = truncated_ln_quantile(0.0, 1.0, -k, k, P[2]);
     let mut mu = (y[0] + y[1] + y[2]) / 3.0;
     let mut sigma = (y[2] - y[0]) / (2.0 * z90);
-    let ln_lo = min_um.map_or(mu - k * sigma, det::ln);
-    let ln_hi = max_um.map_or(mu + k * sigma, det::ln);
+    let ln_lo = min_um.map_or(mu - k * sigma, portable::ln);
+    let ln_hi = max_um.map_or(mu + k * sigma, portable::ln);
     if min_um.is_some() || max_um.is_some() {
         (mu, sigma) = levenberg_marquardt(mu, sigma, ln_lo, ln_hi, &y);
     }
     let r = residuals(mu, sigma, ln_lo, ln_hi, &y);
     let fit = PercentileFit {
-        median_um: det::exp(mu),
+        median_um: portable::exp(mu),
         sigma,
-        min_um: det::exp(ln_lo),
-        max_um: det::exp(ln_hi),
+        min_um: portable::exp(ln_lo),
+        max_um: portable::exp(ln_hi),
         residual_ln: (sum_sq(&r) / 3.0).sqrt(),
     };
     let ok = fit.median_um > 0.0
@@ -95,7 +95,7 @@ pub fn fit_percentiles(
 /// Minimises the squared residuals over `(mu, ln sigma)` with the bounds fixed.
 fn levenberg_marquardt(mu0: f64, sigma0: f64, ln_lo: f64, ln_hi: f64, y: &[f64; 3]) -> (f64, f64) {
     const STEP: f64 = 1e-7;
-    let (mut mu, mut ls) = (mu0, det::ln(sigma0));
+    let (mut mu, mut ls) = (mu0, portable::ln(sigma0));
     let mut r = residuals(mu, sigma0, ln_lo, ln_hi, y);
     let mut s = sum_sq(&r);
     let mut lambda = 1e-3;
@@ -104,7 +104,7 @@ fn levenberg_marquardt(mu0: f64, sigma0: f64, ln_lo: f64, ln_hi: f64, y: &[f64; 
             break;
         }
         // Jacobian columns by central differences.
-        let rm = |m: f64, l: f64| residuals(m, det::exp(l), ln_lo, ln_hi, y);
+        let rm = |m: f64, l: f64| residuals(m, portable::exp(l), ln_lo, ln_hi, y);
         let (a, b) = (rm(mu + STEP, ls), rm(mu - STEP, ls));
         let (c, e) = (rm(mu, ls + STEP), rm(mu, ls - STEP));
         let mut j = [[0.0; 2]; 3];
@@ -145,5 +145,5 @@ fn levenberg_marquardt(mu0: f64, sigma0: f64, ln_lo: f64, ln_hi: f64, y: &[f64; 
             break;
         }
     }
-    (mu, det::exp(ls))
+    (mu, portable::exp(ls))
 }

@@ -1,5 +1,5 @@
 //! One checked constructor per analytic kind of distribution (the tabular kinds are in
-//! `tabular.rs`), and the checks they share. Each returns every problem with its
+//! `table_kinds.rs`), and the checks they share. Each returns every problem with its
 //! parameters at once, as `ParamError`s whose `field` is a JSON pointer relative to the
 //! distribution's object (`"min_um"`, `"bins/2/fraction"`, `""` for the whole).
 
@@ -7,7 +7,7 @@ use super::SizeDistribution;
 use super::fit::{DEFAULT_BOUND_SIGMAS, fit_percentiles};
 use super::shape::{Basis, Shape};
 use crate::math::Brief;
-use crate::math::det;
+use crate::math::portable;
 
 /// The fractions of a table (and the 100 % of a cumulative curve, as a fraction) must sum
 /// to 1 within this; the table is then normalised exactly.
@@ -146,9 +146,9 @@ impl SizeDistribution {
         if !(errs.is_empty() && lo_ok && hi_ok) {
             return Err(errs);
         }
-        let mu = det::ln(median_um);
-        let lo = min_um.unwrap_or_else(|| det::exp(mu - DEFAULT_BOUND_SIGMAS * sigma));
-        let hi = max_um.unwrap_or_else(|| det::exp(mu + DEFAULT_BOUND_SIGMAS * sigma));
+        let mu = portable::ln(median_um);
+        let lo = min_um.unwrap_or_else(|| portable::exp(mu - DEFAULT_BOUND_SIGMAS * sigma));
+        let hi = max_um.unwrap_or_else(|| portable::exp(mu + DEFAULT_BOUND_SIGMAS * sigma));
         if (min_um.is_none() || max_um.is_none())
             && !(lo > 0.0 && hi.is_finite() && hi / lo <= MAX_SIZE_RATIO)
         {
@@ -209,7 +209,7 @@ impl SizeDistribution {
         };
         bounds(&mut errs, fit.min_um, fit.max_um, "min_um", "max_um");
         let shape = Shape::LogNormal {
-            mu: det::ln(fit.median_um),
+            mu: portable::ln(fit.median_um),
             sigma: fit.sigma,
             lo: fit.min_um,
             hi: fit.max_um,

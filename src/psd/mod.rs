@@ -2,10 +2,10 @@
 //!
 //! A `SizeDistribution` is built by one constructor per kind of the job's `psd`
 //! (`monodisperse`, `uniform`, `normal`, `lognormal`, `percentiles`, `table`, `cumulative`,
-//! in `kinds.rs` and `tabular.rs`), each with the `Basis` its fractions or percentiles are stated on. Sampling
+//! in `kinds.rs` and `table_kinds.rs`), each with the `Basis` its fractions or percentiles are stated on. Sampling
 //! is always by number: a volume-basis density `q3(d)` becomes `q0(d) ~ q3(d) / d^3`.
 //!
-//! Representation (`table.rs`): a monodisperse distribution is its diameter, returned
+//! Representation (`number_cdf.rs`): a monodisperse distribution is its diameter, returned
 //! exactly. Every other kind is a number CDF tabulated on about 8,000 nodes (a grid uniform in
 //! `d` merged with one uniform in `ln d`, plus every bin edge), with the mass of each
 //! interval integrated by Gauss-Legendre, and `sample` inverts it exactly for a density
@@ -14,7 +14,7 @@
 //! Normal and lognormal tails are cut at `TAIL_SIGMAS` (mass beyond `1e-30`), so `d_min`
 //! and `d_max` are the bounds a draw can actually reach.
 //!
-//! Everything transcendental goes through `crate::math::det` (libm): a distribution built
+//! Everything transcendental goes through `crate::math::portable` (libm): a distribution built
 //! from the same parameters samples the same bits on every machine.
 //!
 //! Exports: `SizeDistribution`, `Basis`, `Bin`, `CurvePoint`, `ParamError`,
@@ -24,20 +24,20 @@
 mod fit;
 mod kinds;
 pub mod normal;
+mod number_cdf;
 mod shape;
-mod table;
-mod tabular;
+mod table_kinds;
 #[cfg(test)]
 mod tests;
 
 pub use fit::{DEFAULT_BOUND_SIGMAS, PercentileFit};
 pub use kinds::{FRACTION_SUM_TOL, MAX_SIZE_RATIO, MIN_REL_WIDTH, ParamError};
 pub use shape::{Basis, TAIL_SIGMAS};
-pub use tabular::{Bin, CurvePoint, MAX_TABLE_ROWS};
+pub use table_kinds::{Bin, CurvePoint, MAX_TABLE_ROWS};
 
+use number_cdf::Table;
 use shape::Shape;
 use std::sync::Arc;
-use table::Table;
 
 /// A size distribution sampled by number with one uniform draw (docs/model.md 2).
 /// Cheap to clone: the table is shared.

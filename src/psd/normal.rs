@@ -1,7 +1,7 @@
-//! The standard normal CDF `Phi` and its inverse, built on `libm` through `crate::math::det`
+//! The standard normal CDF `Phi` and its inverse, built on `libm` through `crate::math::portable`
 //! so that every machine gets the same bits (the percentile fit and the tests use them).
 
-use crate::math::det;
+use crate::math::portable;
 
 const SQRT_2: f64 = std::f64::consts::SQRT_2;
 /// `sqrt(2 pi)`.
@@ -9,7 +9,7 @@ const SQRT_2PI: f64 = 2.506_628_274_631_000_5;
 
 /// `Phi(z) = P(Z <= z)` for a standard normal `Z`; accurate in both tails (via `erfc`).
 pub fn phi(z: f64) -> f64 {
-    0.5 * det::erfc(-z / SQRT_2)
+    0.5 * portable::erfc(-z / SQRT_2)
 }
 
 /// `Phi^-1(p)` for `p` in `(0, 1)`: Acklam's rational approximation (relative error
@@ -64,7 +64,7 @@ fn phi_inv_lower(p: f64) -> f64 {
         3.754_408_661_907_416,
     ];
     let mut x = if p < 0.02425 {
-        let q = (-2.0 * det::ln(p)).sqrt();
+        let q = (-2.0 * portable::ln(p)).sqrt();
         (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
             / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
     } else {
@@ -75,7 +75,7 @@ fn phi_inv_lower(p: f64) -> f64 {
     };
     for _ in 0..2 {
         let e = phi(x) - p;
-        let u = e * SQRT_2PI * det::exp(0.5 * x * x);
+        let u = e * SQRT_2PI * portable::exp(0.5 * x * x);
         x -= u / (1.0 + 0.5 * x * u);
     }
     x

@@ -2,7 +2,7 @@
 //! number density that sampling needs (`q0(d) ~ q3(d) / d^3`, docs/model.md 2), and the part
 //! of the stated bounds where that density holds any representable mass.
 
-use crate::math::det;
+use crate::math::portable;
 use serde::{Deserialize, Serialize};
 
 /// What a distribution's fractions, densities and percentiles count.
@@ -65,8 +65,8 @@ impl Shape {
                 // Number and volume medians differ by exp(3 sigma^2) (Hatch-Choate); `mu` is
                 // one of them, cut generously around both.
                 let shift = 3.0 * sigma * sigma;
-                let low = det::exp(mu - shift - TAIL_SIGMAS * sigma);
-                let high = det::exp(mu + shift + TAIL_SIGMAS * sigma);
+                let low = portable::exp(mu - shift - TAIL_SIGMAS * sigma);
+                let high = portable::exp(mu + shift + TAIL_SIGMAS * sigma);
                 (lo.max(low), hi.min(high))
             }
             Shape::Bins { ref bins } => (bins[0].0, bins[bins.len() - 1].1),
@@ -82,12 +82,12 @@ impl Shape {
             Shape::Normal { mean, std, lo, hi } => {
                 let z = (d - mean) / std;
                 let z0 = (mean.clamp(lo, hi) - mean) / std;
-                det::exp(-0.5 * (z - z0) * (z + z0))
+                portable::exp(-0.5 * (z - z0) * (z + z0))
             }
             Shape::LogNormal { mu, sigma, lo, hi } => {
-                let z = (det::ln(d) - mu) / sigma;
-                let z0 = (mu.clamp(det::ln(lo), det::ln(hi)) - mu) / sigma;
-                det::exp(-0.5 * (z - z0) * (z + z0)) / d
+                let z = (portable::ln(d) - mu) / sigma;
+                let z0 = (mu.clamp(portable::ln(lo), portable::ln(hi)) - mu) / sigma;
+                portable::exp(-0.5 * (z - z0) * (z + z0)) / d
             }
             Shape::Bins { ref bins } => bins[piece].2,
         }

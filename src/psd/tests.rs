@@ -2,7 +2,7 @@
 
 use super::normal::{phi, phi_inv};
 use super::*;
-use crate::math::det;
+use crate::math::portable;
 use std::f64::consts::PI;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -31,36 +31,37 @@ fn monodisperse_is_exact() {
 fn lognormal_number_basis_median_and_quantiles() {
     let (m, s) = (8.0, 0.5);
     let d = SizeDistribution::lognormal(m, s, Some(2.0), Some(20.0), Basis::Number).unwrap();
-    let (a, b) = (det::ln(2.0), det::ln(20.0));
+    let (a, b) = (portable::ln(2.0), portable::ln(20.0));
     for p in PS {
-        let exact = det::exp(fit::truncated_ln_quantile(det::ln(m), s, a, b, p));
+        let exact = portable::exp(fit::truncated_ln_quantile(portable::ln(m), s, a, b, p));
         assert!(rel(d.sample(p), exact) < 1e-9, "p {p}: {} vs {exact}", d.sample(p));
     }
     // Default bounds are symmetric in ln d, so the median stays the median.
     let d = SizeDistribution::lognormal(m, s, None, None, Basis::Number).unwrap();
     assert!(rel(d.sample(0.5), m) < 1e-9, "{}", d.sample(0.5));
     assert!((d.number_cdf(m) - 0.5).abs() < 1e-12);
-    assert!(rel(d.d_min(), m * det::exp(-4.0 * s)) < 1e-12);
-    assert!(rel(d.d_max(), m * det::exp(4.0 * s)) < 1e-12);
+    assert!(rel(d.d_min(), m * portable::exp(-4.0 * s)) < 1e-12);
+    assert!(rel(d.d_max(), m * portable::exp(4.0 * s)) < 1e-12);
 }
 
 #[test]
 fn volume_lognormal_number_median_is_hatch_choate() {
     let (m, s) = (8.0, 0.5);
     let d = SizeDistribution::lognormal(m, s, Some(0.05), Some(1000.0), Basis::Volume).unwrap();
-    let number_median = m * det::exp(-3.0 * s * s);
+    let number_median = m * portable::exp(-3.0 * s * s);
     assert!(rel(d.sample(0.5), number_median) < 1e-9, "{} vs {number_median}", d.sample(0.5));
     assert!((d.volume_cdf(m) - 0.5).abs() < 1e-9);
     // Every number quantile is that of the shifted lognormal, truncated to the same bounds.
     let d = SizeDistribution::lognormal(m, s, Some(1.0), Some(16.0), Basis::Volume).unwrap();
-    let (a, b) = (0.0, det::ln(16.0));
+    let (a, b) = (0.0, portable::ln(16.0));
     for p in PS {
-        let exact = det::exp(fit::truncated_ln_quantile(det::ln(number_median), s, a, b, p));
+        let exact =
+            portable::exp(fit::truncated_ln_quantile(portable::ln(number_median), s, a, b, p));
         assert!(rel(d.sample(p), exact) < 1e-9, "p {p}: {} vs {exact}", d.sample(p));
     }
     // E[d^3] of a number lognormal: median^3 exp(9 sigma^2 / 2) (wide bounds: untruncated).
     let d = SizeDistribution::lognormal(m, s, Some(0.05), Some(1000.0), Basis::Volume).unwrap();
-    let ev = PI / 6.0 * number_median.powi(3) * det::exp(4.5 * s * s);
+    let ev = PI / 6.0 * number_median.powi(3) * portable::exp(4.5 * s * s);
     assert!(rel(d.mean_volume_um3(), ev) < 1e-9);
 }
 
@@ -140,8 +141,8 @@ fn zero_fraction_ends_and_gaps_are_never_drawn() {
 #[test]
 fn percentile_fit_recovers_sigma() {
     let (m, s, lo, hi) = (20.0, 0.4, 5.0, 80.0);
-    let (a, b) = (det::ln(lo), det::ln(hi));
-    let q = |p: f64| det::exp(fit::truncated_ln_quantile(det::ln(m), s, a, b, p));
+    let (a, b) = (portable::ln(lo), portable::ln(hi));
+    let q = |p: f64| portable::exp(fit::truncated_ln_quantile(portable::ln(m), s, a, b, p));
     let d =
         SizeDistribution::percentiles(q(0.1), q(0.5), q(0.9), Some(lo), Some(hi), Basis::Volume)
             .unwrap();
@@ -150,13 +151,13 @@ fn percentile_fit_recovers_sigma() {
     assert!(rel(f.median_um, m) < 1e-8);
     assert!(f.residual_ln < 1e-10);
     // Without bounds: the bounds sit at +-4 sigma of the fit itself.
-    let (a, b) = (det::ln(m) - 4.0 * s, det::ln(m) + 4.0 * s);
-    let q = |p: f64| det::exp(fit::truncated_ln_quantile(det::ln(m), s, a, b, p));
+    let (a, b) = (portable::ln(m) - 4.0 * s, portable::ln(m) + 4.0 * s);
+    let q = |p: f64| portable::exp(fit::truncated_ln_quantile(portable::ln(m), s, a, b, p));
     let d =
         SizeDistribution::percentiles(q(0.1), q(0.5), q(0.9), None, None, Basis::Volume).unwrap();
     let f = d.percentile_fit().unwrap();
     assert!((f.sigma - s).abs() < 1e-12 && rel(f.median_um, m) < 1e-12, "{f:?}");
-    assert!(rel(f.min_um, m * det::exp(-1.6)) < 1e-12);
+    assert!(rel(f.min_um, m * portable::exp(-1.6)) < 1e-12);
     // A skewed certificate cannot be met exactly; the residual says by how much.
     let d = SizeDistribution::percentiles(5.0, 10.0, 30.0, None, None, Basis::Volume).unwrap();
     let f = d.percentile_fit().unwrap();
@@ -232,7 +233,7 @@ fn narrow_lognormal_is_resolved() {
     // sigma 0.01 inside bounds a 100 apart: the tail cut puts the whole grid on the peak.
     let d = SizeDistribution::lognormal(8.0, 0.01, Some(1.0), Some(100.0), Basis::Number).unwrap();
     for p in PS {
-        let exact = 8.0 * det::exp(0.01 * phi_inv(p));
+        let exact = 8.0 * portable::exp(0.01 * phi_inv(p));
         assert!(rel(d.sample(p), exact) < 1e-9, "p {p}");
     }
 }

@@ -216,8 +216,8 @@ mod tests {
         ours.sort();
         assert_eq!(ours, names);
         for (name, _, job) in PRESETS {
-            let limits = crate::spec::Limits::default();
-            assert!(crate::spec::JobSpec::from_json(job.as_bytes(), &limits).is_ok(), "{name}");
+            let limits = crate::jobspec::Limits::default();
+            assert!(crate::jobspec::JobSpec::from_json(job.as_bytes(), &limits).is_ok(), "{name}");
         }
     }
 

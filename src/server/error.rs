@@ -1,7 +1,7 @@
 //! Every error the API returns, mapped to its status and RFC 9457 problem document in one
 //! `match`. 5xx bodies are opaque; their cause is logged here.
 
-use crate::spec::FieldError;
+use crate::jobspec::FieldError;
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde_json::json;
@@ -76,11 +76,13 @@ pub enum ApiError {
     Internal(String),
 }
 
-impl From<crate::spec::SpecError> for ApiError {
-    fn from(e: crate::spec::SpecError) -> Self {
+impl From<crate::jobspec::SpecError> for ApiError {
+    fn from(e: crate::jobspec::SpecError) -> Self {
         match e {
-            e @ crate::spec::SpecError::Malformed { .. } => ApiError::MalformedJson(e.to_string()),
-            crate::spec::SpecError::Invalid(v) => ApiError::Invalid(v.0),
+            e @ crate::jobspec::SpecError::Malformed { .. } => {
+                ApiError::MalformedJson(e.to_string())
+            }
+            crate::jobspec::SpecError::Invalid(v) => ApiError::Invalid(v.0),
         }
     }
 }

@@ -9,7 +9,7 @@
 use crate::engine::Observer;
 use crate::export::{ResultFile, write_atomic, write_packing_json, write_run_dir};
 use crate::job::{JobError, JobOutput};
-use crate::spec::{JobSpec, Limits, SpecError};
+use crate::jobspec::{JobSpec, Limits, SpecError};
 use serde_json::Value;
 use std::path::Path;
 
@@ -40,7 +40,7 @@ pub fn preview(bytes: &[u8], limits: &Limits) -> Result<crate::preview::Preview,
 
 /// JSON Schema of a job, for `/processes/deposition`.
 pub fn job_schema() -> Value {
-    crate::spec::job_json_schema()
+    crate::jobspec::job_json_schema()
 }
 
 /// Runs the job to its results (deposition on `threads` threads, analysis, summary), with

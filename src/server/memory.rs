@@ -9,10 +9,10 @@
 //! job too large for it is refused with a 422 by the estimate, never started to fail with
 //! "Operation not permitted".
 
+use crate::jobspec::Limits;
 use crate::server::settings::{
     ADDRESS_SPACE_HEADROOM_BYTES, ADDRESS_SPACE_PER_THREAD_BYTES, Settings,
 };
-use crate::spec::Limits;
 
 /// The setting named in a refusal when the limit was lowered by the inherited one.
 const LOWERED_SETTING: &str = "max_job_memory_mb, lowered to fit the inherited address-space \

@@ -172,8 +172,8 @@ impl Settings {
     }
 
     /// The limits every job is validated against.
-    pub fn limits(&self) -> crate::spec::Limits {
-        crate::spec::Limits {
+    pub fn limits(&self) -> crate::jobspec::Limits {
+        crate::jobspec::Limits {
             max_particles: self.max_particles,
             max_memory_bytes: self.max_job_memory_bytes(),
             memory_setting: "max_job_memory_mb",

@@ -14,6 +14,7 @@
 use crate::engine::{Observer, Progress};
 use crate::job::JobError;
 use crate::job::JobOutput;
+use crate::jobspec::{JobSpec, Limits};
 use crate::server::child::protocol::Order;
 use crate::server::child::supervise::{Ended, Stop, Supervision, run_in_child};
 use crate::server::child::worker_main::panic_message;
@@ -25,7 +26,6 @@ use crate::server::model::{JobRecord, JobStatus, Snapshot, now};
 use crate::server::retention::{self, Policy};
 use crate::server::store::{Claim, JobStore};
 use crate::server::wakeup::Wakeup;
-use crate::spec::{JobSpec, Limits};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -166,7 +166,7 @@ fn work(ctx: &WorkerCtx) {
         match ctx.rt.block_on(ctx.store.claim_next(claim)) {
             Ok(Some(rec)) => {
                 ctx.busy.fetch_add(1, Ordering::SeqCst);
-                run_job(ctx, rec, token);
+                run_claimed(ctx, rec, token);
                 ctx.busy.fetch_sub(1, Ordering::SeqCst);
             }
             Ok(None) => {
@@ -181,7 +181,7 @@ fn work(ctx: &WorkerCtx) {
     }
 }
 
-fn run_job(ctx: &WorkerCtx, rec: JobRecord, token: Uuid) {
+fn run_claimed(ctx: &WorkerCtx, rec: JobRecord, token: Uuid) {
     let id = rec.id;
     metrics::counter!("powderbed_job_attempts_total").increment(1);
     let live = ctx.hub.start(Snapshot::of(rec.clone()), token);

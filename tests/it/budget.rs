@@ -156,7 +156,7 @@ fn the_estimate_bounds_the_measured_peak_within_its_factor() {
     };
     for (name, job, figures) in corpus() {
         let spec =
-            powderbed::spec::JobSpec::from_json(job.as_bytes(), &Default::default()).unwrap();
+            powderbed::jobspec::JobSpec::from_json(job.as_bytes(), &Default::default()).unwrap();
         let footprint = Footprint::of(&spec, None);
         let dir = tempfile::tempdir().unwrap();
         let (code, err) = run_in(dir.path(), &job, &[]);
@@ -204,7 +204,7 @@ fn the_disk_estimate_bounds_the_run_directory() {
     let mut failures = Vec::new();
     for (name, job, _) in corpus().into_iter().filter(|c| cases.contains(&c.0)) {
         let spec =
-            powderbed::spec::JobSpec::from_json(job.as_bytes(), &Default::default()).unwrap();
+            powderbed::jobspec::JobSpec::from_json(job.as_bytes(), &Default::default()).unwrap();
         let footprint = Footprint::of(&spec, None);
         let dir = tempfile::tempdir().unwrap();
         let (code, err) = run_in(dir.path(), &job, &[]);

@@ -5,7 +5,7 @@ use crate::support::{d, drop_all, spec};
 use approx::assert_abs_diff_eq;
 use powderbed::packing::{RestKind, SUPPORT_FLOOR};
 
-fn job(boundary: &str, l: f64, n: usize) -> powderbed::spec::JobSpec {
+fn job(boundary: &str, l: f64, n: usize) -> powderbed::jobspec::JobSpec {
     spec(&format!(
         r#"{{"psd":{{"kind":"monodisperse","diameter_um":2}},"box":{{"x_um":{l},"y_um":{l}}},
             "particles":{n},"boundary":"{boundary}","seed":1}}"#

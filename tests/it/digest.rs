@@ -14,8 +14,8 @@ use crate::support::spec;
 use powderbed::Drop;
 use powderbed::engine::{NoObserver, validate_packing};
 use powderbed::job::{JobOutput, run_job};
+use powderbed::jobspec::JobSpec;
 use powderbed::packing::Packing;
-use powderbed::spec::JobSpec;
 
 /// The digest of a packing (module doc).
 fn digest(p: &Packing) -> u64 {

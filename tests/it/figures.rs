@@ -6,9 +6,9 @@
 
 use powderbed::analysis::{Analysis, analyse};
 use powderbed::figures::{self, Figure, Input, Options, ViewColor};
+use powderbed::jobspec::{AnalysisParams, JobSpec};
 use powderbed::math::Vec3;
 use powderbed::packing::{Boundary, NO_SUPPORT, Packing, RestKind, Sphere};
-use powderbed::spec::{AnalysisParams, JobSpec};
 use std::process::Command;
 
 fn sphere(x: f64, y: f64, z: f64, r: f64) -> Sphere {

@@ -5,7 +5,7 @@
 
 use powderbed::figures::{self, Figure, Input, Options};
 use powderbed::job::JobOutput;
-use powderbed::spec::JobSpec;
+use powderbed::jobspec::JobSpec;
 use std::process::Command;
 
 /// A small spread job: 3 layers of 20 um of 8-12 um spheres on 60 x 60 um.

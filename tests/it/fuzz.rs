@@ -6,7 +6,7 @@
 
 use powderbed::engine::NoObserver;
 use powderbed::job::{admit_job, run_job};
-use powderbed::spec::{Limits, SpecError, check_shape, job_json_schema};
+use powderbed::jobspec::{Limits, SpecError, check_shape, job_json_schema};
 use serde_json::{Map, Value, json};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 

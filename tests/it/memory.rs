@@ -3,9 +3,9 @@
 
 use crate::support::spec;
 use powderbed::engine::{EngineError, NoObserver, deposit_with_stats, validate_packing};
+use powderbed::jobspec::{AnalysisParams, Boundary, JobSpec};
 use powderbed::packing::RestKind;
 use powderbed::psd::SizeDistribution;
-use powderbed::spec::{AnalysisParams, Boundary, JobSpec};
 
 /// The job ("No job can take the service down"): ten 1 um spheres on a periodic
 /// 10 cm x 10 cm bed. Before 0.2.0 the grid and the surface asked for `10^10` columns

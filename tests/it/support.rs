@@ -1,8 +1,8 @@
 use powderbed::Drop;
 use powderbed::engine::{NoObserver, validate_packing};
 use powderbed::job::{JobOutput, run_job};
+use powderbed::jobspec::{JobSpec, Limits};
 use powderbed::packing::Packing;
-use powderbed::spec::{JobSpec, Limits};
 
 /// A validated job from JSON text; panics with the validation messages on a bad job.
 pub fn spec(json: &str) -> JobSpec {

@@ -9,8 +9,8 @@
 use crate::support::{d, spec};
 use powderbed::Drop;
 use powderbed::engine::{EngineError, Observer, Progress, RunStats, deposit_on, validate_packing};
+use powderbed::jobspec::JobSpec;
 use powderbed::packing::Packing;
-use powderbed::spec::JobSpec;
 
 /// Progress as reported, and a cancellation once `placed` reaches `cancel_at`.
 #[derive(Default)]

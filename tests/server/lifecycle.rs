@@ -177,7 +177,7 @@ async fn ogc_discovery_and_execute() {
         assert_valid(schema, &doc);
     }
     let p: Value = app.get("/processes/deposition").await.json().await.unwrap();
-    assert_eq!(p["jobSchema"], powderbed::spec::job_json_schema());
+    assert_eq!(p["jobSchema"], powderbed::jobspec::job_json_schema());
     assert!(p["inputs"]["psd"]["schema"].is_object());
 
     let r = app

@@ -1,5 +1,5 @@
 //! `openapi.yaml` and the router agree, the document is served, its `Job` schema is the one
-//! the service enforces (`spec::job_json_schema()`), and the schema's examples are jobs the
+//! the service enforces (`jobspec::job_json_schema()`), and the schema's examples are jobs the
 //! service accepts.
 
 use crate::support::schema::{assert_valid, openapi};
@@ -47,12 +47,12 @@ async fn every_listed_route_is_served_and_the_spec_is_the_file() {
 
 /// The `Job` schema of `openapi.yaml`: the job's JSON Schema less its `$schema`.
 fn job_schema_for_openapi() -> Value {
-    let mut s = powderbed::spec::job_json_schema();
+    let mut s = powderbed::jobspec::job_json_schema();
     s.as_object_mut().unwrap().remove("$schema");
     s
 }
 
-/// `openapi.yaml`'s `Job` is `spec::job_json_schema()`, the schema the shape check
+/// `openapi.yaml`'s `Job` is `jobspec::job_json_schema()`, the schema the shape check
 /// interprets, so the two cannot drift. `POWDERBED_BLESS=1` rewrites the generated region.
 #[test]
 fn the_job_schema_of_openapi_yaml_is_the_one_enforced() {
@@ -63,7 +63,7 @@ fn the_job_schema_of_openapi_yaml_is_the_one_enforced() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml");
     let text = std::fs::read_to_string(path).unwrap();
     let begin =
-        text.find("    # BEGIN generated: spec::job_json_schema()").expect("the BEGIN marker");
+        text.find("    # BEGIN generated: jobspec::job_json_schema()").expect("the BEGIN marker");
     let end = text[begin..].find("    # END generated").expect("the END marker") + begin;
     let head_end = text[begin..].find("\n    Job:").expect("the Job key") + begin + 1;
     let yaml = serde_yaml_ng::to_string(&serde_json::json!({"Job": want})).unwrap();
@@ -74,7 +74,7 @@ fn the_job_schema_of_openapi_yaml_is_the_one_enforced() {
         return;
     }
     panic!(
-        "openapi.yaml's Job schema is not spec::job_json_schema(); run \
+        "openapi.yaml's Job schema is not jobspec::job_json_schema(); run \
          `POWDERBED_BLESS=1 cargo test --test api openapi` to regenerate it"
     );
 }
@@ -88,7 +88,7 @@ async fn every_example_of_the_job_schema_is_accepted() {
     assert!(examples.len() >= 8);
     let kinds: std::collections::BTreeSet<&str> =
         examples.iter().map(|e| e["psd"]["kind"].as_str().unwrap()).collect();
-    assert_eq!(kinds.len(), powderbed::spec::PsdRequest::KINDS.len(), "an example per kind");
+    assert_eq!(kinds.len(), powderbed::jobspec::PsdRequest::KINDS.len(), "an example per kind");
     let app = spawn_app().await;
     for ex in examples {
         assert_valid("Job", ex);

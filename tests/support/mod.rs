@@ -279,7 +279,8 @@ pub async fn assert_problem(r: Response, status: u16, type_suffix: &str) -> Valu
 pub fn reference_run(job: &Value, seed: u64) -> tempfile::TempDir {
     let bytes = serde_json::to_vec(job).unwrap();
     let spec =
-        powderbed::spec::JobSpec::from_json(&bytes, &powderbed::spec::Limits::default()).unwrap();
+        powderbed::jobspec::JobSpec::from_json(&bytes, &powderbed::jobspec::Limits::default())
+            .unwrap();
     let out = powderbed::job::run_job(&spec, seed, None, &mut powderbed::engine::NoObserver)
         .expect("reference run");
     let dir = tempfile::tempdir().unwrap();

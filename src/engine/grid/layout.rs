@@ -4,7 +4,7 @@
 
 use super::columns::{Columns, Dense, Entry, Sparse, capacity_hint};
 use crate::engine::EngineError;
-use crate::math::{Real, Vec3, det};
+use crate::math::{Real, Vec3, portable};
 
 /// A level is dense when it has at most this many columns per sphere the job will drop ...
 pub const DENSE_COLUMNS_PER_SPHERE: u128 = 4;
@@ -67,7 +67,7 @@ impl HGrid {
     /// correct, a close one is fastest).
     pub fn new(lx: Real, ly: Real, d_min: Real, d_max: Real, periodic: bool, spheres: u64) -> Self {
         let ratio = (d_max / d_min).max(1.0);
-        let n_levels = (det::log2(ratio).floor() as usize + 1).min(24);
+        let n_levels = (portable::log2(ratio).floor() as usize + 1).min(24);
         let levels = (0..n_levels)
             .map(|k| {
                 let s = d_max / (1u64 << k) as Real;
@@ -96,7 +96,7 @@ impl HGrid {
 
     fn level_of(&self, radius: Real) -> usize {
         let ratio = self.d_max / (2.0 * radius);
-        let k = if ratio <= 1.0 { 0 } else { det::log2(ratio).floor() as usize };
+        let k = if ratio <= 1.0 { 0 } else { portable::log2(ratio).floor() as usize };
         k.min(self.levels.len() - 1)
     }
 
@@ -208,7 +208,7 @@ pub const SPARSE_COLUMN_BYTES: f64 = 72.0;
 /// layers.
 pub fn footprint_bytes(lx: Real, ly: Real, d_min: Real, d_max: Real, spheres: u64) -> (f64, f64) {
     let ratio = (d_max / d_min).max(1.0);
-    let n_levels = (det::log2(ratio).floor() as usize + 1).min(24);
+    let n_levels = (portable::log2(ratio).floor() as usize + 1).min(24);
     let n = spheres as f64;
     let mut bytes = 0.0;
     let mut sparse = false;

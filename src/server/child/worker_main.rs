@@ -4,8 +4,8 @@
 use super::protocol::{CANCEL, EXIT_BAD_ORDER, EXIT_ORPHANED, Order, Report};
 use crate::engine::{Observer, Progress};
 use crate::job::{JobError, run_job_on};
+use crate::jobspec::{JobSpec, Limits};
 use crate::server::library;
-use crate::spec::{JobSpec, Limits};
 use std::io::{BufRead, Write};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::process::ExitCode;

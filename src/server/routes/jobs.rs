@@ -53,7 +53,7 @@ pub async fn execute(
     let v: Value =
         serde_json::from_slice(&body).map_err(|e| ApiError::MalformedJson(e.to_string()))?;
     let Some(inputs) = v.get("inputs") else {
-        return Err(ApiError::Invalid(vec![crate::spec::FieldError {
+        return Err(ApiError::Invalid(vec![crate::jobspec::FieldError {
             pointer: "/inputs".into(),
             detail: "an execute request carries the job as `inputs`".into(),
         }]));
@@ -63,7 +63,10 @@ pub async fn execute(
     submit(&st, &headers, job).await.map_err(|e| match e {
         ApiError::Invalid(errs) => ApiError::Invalid(
             errs.into_iter()
-                .map(|f| crate::spec::FieldError { pointer: format!("/inputs{}", f.pointer), ..f })
+                .map(|f| crate::jobspec::FieldError {
+                    pointer: format!("/inputs{}", f.pointer),
+                    ..f
+                })
                 .collect(),
         ),
         e => e,

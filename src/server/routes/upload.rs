@@ -3,13 +3,13 @@
 //! `curl -F job=@job.json -F drops=@drops.csv` sends them.
 //!
 //! The upload is read as the command line reads its two files: the job first, on its own
-//! (every problem at its pointer), then the CSV against it by `spec::read_drops_csv` (every
+//! (every problem at its pointer), then the CSV against it by `jobspec::read_drops_csv` (every
 //! bad row at `/drops/ROW/FIELD`). The drops then join the job as its `drops` array, and that
 //! JSON is what is stored and admitted like any other job, so a job's process only ever
 //! receives JSON and a job with uploaded drops is the same job as one that carried them.
 
+use crate::jobspec::{self, Limits, SpecError};
 use crate::server::error::ApiError;
-use crate::spec::{self, Limits, SpecError};
 use axum::body::Bytes;
 
 /// The job of a multipart body, with its drops: JSON bytes to submit.
@@ -19,18 +19,18 @@ pub async fn job_with_drops(
     limits: &Limits,
 ) -> Result<Vec<u8>, ApiError> {
     let (job, drops) = parts(body.clone(), boundary).await?;
-    let mut value = spec::parse_json(&job)?;
+    let mut value = jobspec::parse_json(&job)?;
     let Some(csv) = drops else {
         return serde_json::to_vec(&value).map_err(|e| ApiError::Internal(e.to_string()));
     };
     if value.get("drops").is_some() {
-        return Err(ApiError::Invalid(vec![spec::FieldError {
+        return Err(ApiError::Invalid(vec![jobspec::FieldError {
             pointer: "/drops".into(),
             detail: "given twice: in the job and as the `drops` part; send one".into(),
         }]));
     }
-    let spec = spec::job_for_drops(&value, limits).map_err(SpecError::Invalid)?;
-    let drops = spec::read_drops_csv(&csv[..], &spec, limits).map_err(SpecError::Invalid)?;
+    let spec = jobspec::job_for_drops(&value, limits).map_err(SpecError::Invalid)?;
+    let drops = jobspec::read_drops_csv(&csv[..], &spec, limits).map_err(SpecError::Invalid)?;
     // The job is an object (it was read as a job).
     value["drops"] = serde_json::to_value(drops).map_err(|e| ApiError::Internal(e.to_string()))?;
     serde_json::to_vec(&value).map_err(|e| ApiError::Internal(e.to_string()))

@@ -11,8 +11,8 @@ use super::{
     AdhesionParams, AdhesionRequest, AnalysisRequest, BoxRequest, JobRequest, JobSpec,
     SpreadRequest,
 };
+use crate::jobspec::PsdRequest;
 use crate::psd::{Basis, Bin, SizeDistribution};
-use crate::spec::PsdRequest;
 
 /// Bins of the table that stands for a distribution built in code (no stated `psd`).
 const FALLBACK_BINS: usize = 100;

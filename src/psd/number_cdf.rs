@@ -94,7 +94,7 @@ fn gauss5(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
 
 /// Nodes of piece `[a, b]` of a support `[lo, hi]`.
 fn piece_nodes(a: f64, b: f64, lo: f64, hi: f64) -> Vec<f64> {
-    use crate::math::det;
+    use crate::math::portable;
     // Intervals for a piece of `share = num / den` of the support. For sizes near f64::MAX
     // (a job of 1e307 um spheres) `GRID_INTERVALS * num` overflows to infinity, and an
     // infinite count would ask for `usize::MAX` nodes: then the share is taken first. (Not
@@ -106,12 +106,12 @@ fn piece_nodes(a: f64, b: f64, lo: f64, hi: f64) -> Vec<f64> {
         (n.ceil() as usize).clamp(1, GRID_INTERVALS)
     };
     let n_lin = count(b - a, hi - lo);
-    let log_span = det::ln(hi / lo);
-    let piece_log = det::ln(b / a);
+    let log_span = portable::ln(hi / lo);
+    let piece_log = portable::ln(b / a);
     let n_geo = count(piece_log, log_span);
     let mut x: Vec<f64> = Vec::with_capacity(n_lin + n_geo + 2);
     x.extend((1..n_lin).map(|k| a + (b - a) * (k as f64 / n_lin as f64)));
-    x.extend((1..n_geo).map(|k| a * det::exp(piece_log * (k as f64 / n_geo as f64))));
+    x.extend((1..n_geo).map(|k| a * portable::exp(piece_log * (k as f64 / n_geo as f64))));
     x.sort_by(f64::total_cmp);
     let mut out = Vec::with_capacity(x.len() + 2);
     out.push(a);

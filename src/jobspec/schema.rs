@@ -275,7 +275,7 @@ pub fn job_json_schema() -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::{JobRequest, JobSpec, Limits, PsdRequest};
+    use crate::jobspec::{JobRequest, JobSpec, Limits, PsdRequest};
     use std::collections::BTreeSet;
 
     /// One example of each kind, every optional field set.
@@ -303,7 +303,8 @@ mod tests {
 
     #[test]
     fn example_job_and_every_kind_deserialize_and_validate() {
-        let spec = JobSpec::from_json(crate::spec::tests::EXAMPLE.as_bytes(), &Limits::default());
+        let spec =
+            JobSpec::from_json(crate::jobspec::tests::EXAMPLE.as_bytes(), &Limits::default());
         assert!(spec.is_ok(), "{spec:?}");
         for psd in kind_examples() {
             let job = json!({"psd": psd, "box": {"x_um": 200.0, "y_um": 200.0}, "particles": 100});
@@ -374,7 +375,7 @@ mod tests {
     #[test]
     fn schema_objects_have_the_fields_of_their_types() {
         let schema = job_json_schema();
-        let full: Value = serde_json::from_str(crate::spec::tests::EXAMPLE).unwrap();
+        let full: Value = serde_json::from_str(crate::jobspec::tests::EXAMPLE).unwrap();
         // The example sets every optional field of every object.
         let req: JobRequest = serde_json::from_value(full.clone()).unwrap();
         let mut echoed = serde_json::to_value(&req).unwrap();
@@ -382,11 +383,11 @@ mod tests {
         echoed["drops"] = json!([{"diameter_um": 1.0, "x_um": 0.0, "y_um": 0.0}]);
         // A spread job has no z_um and no drops, so the example has no spread either: the
         // object with every field, as a spread job's record writes it.
-        let spread = crate::spec::SpreadRequest {
+        let spread = crate::jobspec::SpreadRequest {
             layer_um: 30.0,
             layers: Some(2),
             first_gap_um: Some(40.0),
-            strike: Some(crate::spec::Strike::Centre),
+            strike: Some(crate::jobspec::Strike::Centre),
             melt: Some(false),
             solid_fraction: Some(0.9),
             overfill_um: Some(5.0),
@@ -405,7 +406,7 @@ mod tests {
         assert_eq!(required, ["psd", "box"]);
         assert_eq!(
             schema["properties"]["adhesion"]["oneOf"][2]["properties"]["gap_nm"]["default"],
-            json!(crate::spec::DEFAULT_GAP_NM)
+            json!(crate::jobspec::DEFAULT_GAP_NM)
         );
     }
 }

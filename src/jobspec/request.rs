@@ -180,7 +180,7 @@ pub enum AdhesionRequest {
     Params(AdhesionParams),
 }
 
-/// Adhesion parameters; each absent one takes its default (`spec::DEFAULT_*`).
+/// Adhesion parameters; each absent one takes its default (`jobspec::DEFAULT_*`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AdhesionParams {

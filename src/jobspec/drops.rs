@@ -207,7 +207,7 @@ pub(crate) fn check_drop(row: usize, v: [Option<f64>; 3], bed: &DropBed, p: &mut
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::Limits;
+    use crate::jobspec::Limits;
 
     fn spec(boundary: &str) -> JobSpec {
         let job = format!(
