@@ -2,7 +2,7 @@
 //! they may take in all (`max_results_mb`).
 //!
 //! An expired job keeps its record, so its status document (status, figures, `expired`)
-//! still answers; its result URLs answer 410 (`routes::results::ready`). The store decides
+//! still answers; its result URLs answer 410 (`routes::stored_file::ready`). The store decides
 //! which jobs expire ([`JobStore::expire`]: one statement per rule, under an advisory lock
 //! on PostgreSQL, so replicas sweeping at once never both decide) and hands each one to a
 //! single caller, which removes its directory. The rules are enforced:

@@ -179,6 +179,59 @@ async fn framework_rejections_and_unacceptable_accepts_are_problem_documents() {
     app.shutdown().await;
 }
 
+/// One negotiation for every route (`accept::preferred`): the weights of `Accept` choose the
+/// representation, so the route and the `Accept` check never disagree. Regression: the
+/// packing took the first listed type whatever its weight, `text/csv;q=0, application/json`
+/// chose CSV and the check then refused it with a 406. And `?f=` is percent-decoded
+/// everywhere (the page's middleware read it undecoded).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn accept_weights_choose_the_representation_and_f_is_decoded() {
+    let app = spawn_app().await;
+    let id = app.submit(&job(20, 1)).await;
+    app.wait_status(&id, "successful").await;
+    let get = |path: String, accept: &'static str| {
+        app.client.get(app.url(&path)).header("accept", accept).send()
+    };
+    let packing = format!("/jobs/{id}/results/packing");
+    for (accept, ty) in [
+        ("text/csv;q=0, application/json", "application/json"),
+        ("text/csv;q=0.2, application/json;q=0.9", "application/json"),
+        ("application/json;q=0.5, text/csv", "text/csv; charset=utf-8"),
+        ("*/*;q=0.1, application/json", "application/json"),
+        ("*/*, text/csv;q=0", "application/json"),
+        ("text/*", "text/csv; charset=utf-8"),
+    ] {
+        let r = get(packing.clone(), accept).await.unwrap();
+        assert_eq!(r.status(), 200, "{accept}");
+        assert_eq!(r.headers()["content-type"], ty, "{accept}");
+    }
+    // Porosity and layers default to JSON; the weights still decide.
+    let r = get(format!("/jobs/{id}/results/porosity"), "application/json;q=0, text/csv")
+        .await
+        .unwrap();
+    assert_eq!(r.headers()["content-type"], "text/csv; charset=utf-8");
+    for accept in ["text/csv;q=0, application/json;q=0", "image/png, text/*;q=0"] {
+        let r = get(packing.clone(), accept).await.unwrap();
+        let p = assert_problem(r, 406, "not-acceptable").await;
+        assert!(p["detail"].as_str().unwrap().contains("text/csv, application/json"), "{p}");
+    }
+    // `f`, percent-encoded, on a result route and on a page path.
+    let r = get(format!("{packing}?f=js%6Fn"), "text/csv").await.unwrap();
+    assert_eq!(r.status(), 200);
+    assert_eq!(r.headers()["content-type"], "application/json");
+    let browser = "text/html,application/xhtml+xml,*/*;q=0.8";
+    let r = get(format!("/jobs/{id}?f=%6Ason"), browser).await.unwrap();
+    assert_eq!(r.headers()["content-type"], "application/json");
+    let doc: Value = r.json().await.unwrap();
+    assert_eq!(doc["jobID"], id.as_str(), "{doc}");
+    let r = get(format!("/jobs/{id}?%66=html"), "application/json").await.unwrap();
+    assert_eq!(r.headers()["content-type"], "text/html; charset=utf-8");
+    let r = get(format!("/jobs/{id}?f=x%6Dl"), browser).await.unwrap();
+    let p = assert_problem(r, 400, "bad-request").await;
+    assert!(p["detail"].as_str().unwrap().contains("`xml`"), "{p}");
+    app.shutdown().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn results_of_unfinished_jobs_are_not_ready_and_a_full_queue_is_503() {
     let gate = Gate::default();

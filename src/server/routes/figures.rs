@@ -1,13 +1,13 @@
 //! `/jobs/{id}/results/figures[/NAME.svg|png]`: the list of figures, and one figure drawn on
-//! first request (a child `powderbed figures DIR --only NAME [options]`, see `render`),
+//! first request (a child `powderbed figures DIR --only NAME [options]`, see `on_request`),
 //! stored in the job's `figures/` directory and then served like every result file. A spread
 //! job (its results hold `layers.json`) has every figure; a poured job all but `layers`.
 
-use super::results::{Served, missing, ready, serve_path, worker_exe};
+use super::on_request::made;
+use super::stored_file::{Served, missing, ready, serve};
 use crate::figures::{Figure, Options, ViewColor};
 use crate::server::error::ApiError;
 use crate::server::files::ResultFile;
-use crate::server::render;
 use crate::server::state::{AppState, parse_id};
 use axum::extract::{Path, Query, State};
 use axum::http::HeaderMap;
@@ -157,17 +157,12 @@ pub async fn get(
     if let Some(y) = opts.section_y_um {
         args.push(format!("--section-y={y}"));
     }
-    let had = tokio::fs::metadata(&target).await.is_ok();
-    render::ensure(&worker_exe(&st)?, &key, &target, &args).await?;
-    if !had {
-        crate::server::retention::grown(&st.workers, id).await;
-        ready(&st, id).await?; // the quota may have taken this very job
-    }
+    made(&st, id, &key, &target, &args).await?;
     let served = Served {
         tag_name: format!("figures/{stem}.{ext}"),
         media_type,
         disposition: format!("inline; filename=\"{id}-{stem}.{ext}\""),
         path: target,
     };
-    serve_path(id, served, &headers).await
+    serve(id, served, &headers).await
 }

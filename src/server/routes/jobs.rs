@@ -1,5 +1,6 @@
 //! `/jobs`: submit, poll, list, dismiss.
 
+use super::stored_file::none_match;
 use crate::server::error::ApiError;
 use crate::server::library;
 use crate::server::model::{JobRecord, JobStatus, Snapshot, now};
@@ -220,18 +221,6 @@ fn status_headers(h: &mut HeaderMap, snap: &Snapshot) {
         let secs = if snap.rec.status == JobStatus::Running { 1 } else { 2 };
         h.insert(header::RETRY_AFTER, HeaderValue::from(secs));
     }
-}
-
-/// `If-None-Match` matches `tag` (weak comparison, RFC 9110 13.1.2).
-pub fn none_match(headers: &HeaderMap, tag: &str) -> bool {
-    let strip = |t: &str| t.trim().trim_start_matches("W/").to_string();
-    let ours = strip(tag);
-    headers
-        .get_all(header::IF_NONE_MATCH)
-        .iter()
-        .filter_map(|v| v.to_str().ok())
-        .flat_map(|v| v.split(','))
-        .any(|t| t.trim() == "*" || strip(t) == ours)
 }
 
 /// `GET /jobs/{id}`.

@@ -1,14 +1,22 @@
 //! The router: every route, its middleware, and the table of routes that the OpenAPI test
 //! checks against `openapi.yaml`.
+//!
+//! The route files depend on each other one way only: `results` and `figures` (and
+//! `subset`, under `results`) serve through `stored_file` and make files through
+//! `on_request`; `results` lists `figures`' links; `jobs` and `page` take `stored_file`'s
+//! `If-None-Match` check. `stored_file` imports no route file, `on_request` only
+//! `stored_file`.
 
 mod events;
 mod figures;
-pub(crate) mod jobs;
+mod jobs;
 mod ogc;
+mod on_request;
 mod ops;
 mod page;
 mod preview;
 mod results;
+mod stored_file;
 mod subset;
 mod upload;
 

@@ -3,11 +3,11 @@
 //! whose ES modules then read the very JSON documents the API serves (with the user's token,
 //! if tokens are configured), so there is no second API.
 //!
-//! Negotiation (`negotiate`, a middleware on those three paths): `?f=html` or `?f=json`
-//! decide; any other `f` is a 400. Otherwise the page only when `Accept` names `text/html`
-//! (or `application/xhtml+xml`) with a higher quality than `application/json`: browsers list
-//! `text/html` first; `*/*` (curl, OWSLib, reqwest), `application/json`, no `Accept`, or a
-//! tie all get JSON exactly as before. Both representations carry `Vary: Accept`, and the
+//! Negotiation (`negotiate`, a middleware on those three paths, by `accept::preferred`):
+//! `?f=html` or `?f=json` decide; any other `f` is a 400. Otherwise the page only when
+//! `Accept` names `text/html` (or `application/xhtml+xml`) with a higher weight than it
+//! gives `application/json`: browsers list `text/html` first; `*/*` or `text/*` (curl,
+//! OWSLib, reqwest), `application/json`, no `Accept`, or a tie all get JSON. Both representations carry `Vary: Accept`, and the
 //! same status: the page of an unknown job is a 404, of a bad query a 400 (the shell, which
 //! then shows the problem).
 //!
@@ -16,11 +16,12 @@
 //! page must load before it can ask for one. Everything the page shows comes from the API,
 //! which keeps its bearer tokens.
 
+use crate::server::accept::{self, Offer, Refusal};
 use crate::server::assets::{self, THREE_VERSION};
 use crate::server::error::ApiError;
 use askama::Template;
 use axum::extract::{Path, Request};
-use axum::http::{HeaderMap, HeaderValue, Method, StatusCode, Uri, header};
+use axum::http::{HeaderMap, HeaderValue, Method, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use std::sync::OnceLock;
@@ -48,57 +49,22 @@ fn is_page(path: &str) -> bool {
         || path.strip_prefix("/jobs/").is_some_and(|id| !id.is_empty() && !id.contains('/'))
 }
 
-/// The quality an `Accept` header gives `types` (the highest over its ranges that name one
-/// of them exactly; 0 when none does).
-fn quality(accept: &str, types: &[&str]) -> f32 {
-    accept
-        .split(',')
-        .filter_map(|range| {
-            let mut parts = range.split(';');
-            let t = parts.next()?.trim().to_ascii_lowercase();
-            if !types.contains(&t.as_str()) {
-                return None;
-            }
-            let q = parts
-                .filter_map(|p| p.trim().strip_prefix("q=").and_then(|v| v.trim().parse().ok()))
-                .next()
-                .unwrap_or(1.0f32);
-            Some(q)
-        })
-        .fold(0.0, f32::max)
-}
+/// The page's representations: JSON first (a tie, `*/*` or no `Accept` is the API's),
+/// the shell only for an `Accept` that names it.
+const OFFERS: [Offer; 3] = [
+    Offer::new("json", "application/json"),
+    Offer::named("html", "text/html"),
+    Offer::named("html", "application/xhtml+xml"),
+];
 
-/// The representation asked for, by `?f=` then `Accept`.
+/// The representation asked for, by `?f=` then `Accept` (`query`: the raw query string).
+/// An `Accept` that admits neither is the API's to answer (with a 406).
 fn wants(query: Option<&str>, headers: &HeaderMap) -> Result<Want, ApiError> {
-    let f = query.into_iter().flat_map(|q| q.split('&')).find_map(|kv| kv.strip_prefix("f="));
-    match f {
-        Some("html") => return Ok(Want::Html),
-        Some("json") => return Ok(Want::Json),
-        Some(other) => {
-            return Err(ApiError::BadRequest(format!(
-                "f must be html or json here, not `{other}`"
-            )));
-        }
-        None => {}
+    match accept::preferred(headers, accept::format_param(query).as_deref(), &OFFERS) {
+        Ok(o) if o.name == "html" => Ok(Want::Html),
+        Ok(_) | Err(Refusal::NotAcceptable(_)) => Ok(Want::Json),
+        Err(e) => Err(e.into()),
     }
-    let accept = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()).unwrap_or("");
-    let html = quality(accept, &["text/html", "application/xhtml+xml"]);
-    let json = quality(accept, &["application/json"]);
-    Ok(if html > 0.0 && html > json { Want::Html } else { Want::Json })
-}
-
-/// The request without `f=json` in its query (the JSON handlers never knew `f`).
-fn without_f(uri: &Uri) -> Option<Uri> {
-    let q = uri.query()?;
-    let kept: Vec<&str> = q.split('&').filter(|kv| !kv.starts_with("f=")).collect();
-    let pq = if kept.is_empty() {
-        uri.path().to_string()
-    } else {
-        format!("{}?{}", uri.path(), kept.join("&"))
-    };
-    let mut parts = uri.clone().into_parts();
-    parts.path_and_query = pq.parse().ok();
-    Uri::from_parts(parts).ok()
 }
 
 /// Middleware: the page for a browser on a page path, else the API's JSON.
@@ -117,7 +83,7 @@ pub async fn negotiate(mut req: Request, next: Next) -> Response {
             let (mut parts, body) = req.into_parts();
             parts.headers.remove(header::IF_NONE_MATCH);
             parts.headers.insert(header::ACCEPT, HeaderValue::from_static("application/json"));
-            if let Some(uri) = without_f(&parts.uri) {
+            if let Some(uri) = accept::without_format_param(&parts.uri) {
                 parts.uri = uri;
             }
             let status = next.run(Request::from_parts(parts, body)).await.status();
@@ -128,7 +94,7 @@ pub async fn negotiate(mut req: Request, next: Next) -> Response {
             page
         }
         Ok(Want::Json) => {
-            if let Some(uri) = without_f(req.uri()) {
+            if let Some(uri) = accept::without_format_param(req.uri()) {
                 *req.uri_mut() = uri;
             }
             next.run(req).await
@@ -181,7 +147,7 @@ pub async fn asset(
         Some(g) if gzip_ok => (g, format!("{}-gz\"", file.etag.trim_end_matches('"')), true),
         _ => (&file.bytes, file.etag.clone(), false),
     };
-    let matched = crate::server::routes::jobs::none_match(&headers, &tag);
+    let matched = super::stored_file::none_match(&headers, &tag);
     let mut resp = if matched {
         StatusCode::NOT_MODIFIED.into_response()
     } else {
@@ -209,6 +175,7 @@ pub async fn asset(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use axum::http::Uri;
 
     fn accept(v: &str) -> HeaderMap {
         let mut h = HeaderMap::new();
@@ -245,8 +212,8 @@ mod tests {
             assert!(!is_page(p), "{p}");
         }
         let uri: Uri = "/jobs?f=json&status=running".parse().unwrap();
-        assert_eq!(without_f(&uri).unwrap(), "/jobs?status=running");
+        assert_eq!(accept::without_format_param(&uri).unwrap(), "/jobs?status=running");
         let uri: Uri = "/jobs/abc?f=json".parse().unwrap();
-        assert_eq!(without_f(&uri).unwrap(), "/jobs/abc");
+        assert_eq!(accept::without_format_param(&uri).unwrap(), "/jobs/abc");
     }
 }

@@ -1,37 +1,29 @@
-//! `/jobs/{id}/results...`: the stored files of a finished job, streamed from disk.
+//! `/jobs/{id}/results...`: the stored files of a finished job, streamed from disk
+//! (`stored_file`: tags, `If-None-Match`, headers), in the representation `?f=` or `Accept`
+//! asks for (`accept::preferred`; CSV or JSON, the packing's other formats by `f` only).
 //!
-//! Every body is a file of the job's results directory, so each has a `Content-Length` and a
-//! strong `ETag` (job id, file name, size, modification time: the files never change once
-//! published). When the client accepts gzip the body may be compressed on the fly, so the tag
-//! is sent weak: a strong tag must not label two different byte streams.
-//!
-//! The viewer formats of the packing (`?f=vtp|lammps|xyz`) and the figures (`figures.rs`)
-//! are made on first request by `render` (a child `powderbed export` or `powderbed
-//! figures`) and cached in the job's directory; from then on they are stored files like the
-//! others.
+//! The viewer formats of the packing (`?f=vtp|lammps|xyz|f32`) and the figures
+//! (`figures.rs`) are made on first request (`on_request`) and cached in the job's
+//! directory; from then on they are stored files like the others.
 
+use super::on_request::made;
+use super::stored_file::{Served, missing, ready, serve};
+use crate::export::PACKING_FORMATS;
+use crate::server::accept::{self, Offer};
 use crate::server::error::ApiError;
 use crate::server::files::ResultFile;
-use crate::server::model::JobStatus;
-use crate::server::render;
-use crate::server::routes::jobs::none_match;
 use crate::server::state::{AppState, parse_id};
-use axum::body::Body;
 use axum::extract::{Path, Query, State};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::http::HeaderMap;
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 use serde_json::{Value, json};
-use tokio_util::io::ReaderStream;
 use uuid::Uuid;
-
-/// Read size of a streamed file.
-const CHUNK: usize = 64 * 1024;
 
 /// Query of the result endpoints.
 #[derive(Debug, Default, Deserialize)]
 pub struct ResultQuery {
-    /// `csv` or `json` (packing also `vtp`, `lammps`, `xyz`); overrides `Accept`.
+    /// `csv` or `json` (packing also `vtp`, `lammps`, `xyz`, `f32`); overrides `Accept`.
     f: Option<String>,
     /// `z` or `x` (porosity CSV only).
     axis: Option<String>,
@@ -39,52 +31,26 @@ pub struct ResultQuery {
     max: Option<String>,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Format {
-    Csv,
-    Json,
+/// The file of the representation asked for (`accept::preferred`, by `?f=` then `Accept`)
+/// among `files`, each offered as its `Offer`; the first is the default.
+fn choose(
+    q: &ResultQuery,
+    headers: &HeaderMap,
+    files: &[(Offer, ResultFile)],
+) -> Result<ResultFile, ApiError> {
+    let offers: Vec<Offer> = files.iter().map(|(o, _)| *o).collect();
+    let chosen = accept::preferred(headers, q.f.as_deref(), &offers)?;
+    files
+        .iter()
+        .find(|(o, _)| *o == chosen)
+        .map(|(_, f)| *f)
+        .ok_or_else(|| ApiError::Internal("negotiation chose no offer".into()))
 }
 
-/// The job's results may be served, else the error that says why not.
-pub(super) async fn ready(st: &AppState, id: Uuid) -> Result<(), ApiError> {
-    let snap = st.snapshot(id).await?;
-    match snap.rec.status {
-        JobStatus::Successful => match snap.rec.expired {
-            Some(at) => Err(ApiError::ResultsExpired {
-                at: crate::server::model::rfc3339(at),
-                why: snap.rec.expired_reason.unwrap_or_else(|| "the retention policy".into()),
-            }),
-            None => Ok(()),
-        },
-        JobStatus::Failed => Err(ApiError::JobFailed(snap.rec.message.unwrap_or_default())),
-        JobStatus::Dismissed => Err(ApiError::JobDismissed),
-        JobStatus::Accepted | JobStatus::Running => Err(ApiError::ResultNotReady),
-    }
-}
-
-/// The format asked for: `?f=` first, then `Accept`, else `default`.
-fn negotiate(q: &ResultQuery, headers: &HeaderMap, default: Format) -> Result<Format, ApiError> {
-    if let Some(f) = &q.f {
-        return match f.as_str() {
-            "csv" => Ok(Format::Csv),
-            "json" => Ok(Format::Json),
-            _ => Err(ApiError::BadRequest(format!("f must be csv or json, not `{f}`"))),
-        };
-    }
-    let Some(accept) = headers.get(header::ACCEPT).and_then(|v| v.to_str().ok()) else {
-        return Ok(default);
-    };
-    // First listed type we serve, ignoring q-values (clients here list one type).
-    for t in accept.split(',') {
-        let t = t.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
-        match t.as_str() {
-            "text/csv" => return Ok(Format::Csv),
-            "application/json" => return Ok(Format::Json),
-            "*/*" | "text/*" | "application/*" | "" => return Ok(default),
-            _ => {}
-        }
-    }
-    Err(ApiError::NotAcceptable("text/csv, application/json".into()))
+/// A result file offered as CSV or JSON (by its media type).
+fn table(f: ResultFile) -> (Offer, ResultFile) {
+    let ty = media(f);
+    (Offer::new(if ty == "text/csv" { "csv" } else { "json" }, ty), f)
 }
 
 /// `GET /jobs/{id}/results`: the summary inline plus links to every result.
@@ -157,7 +123,8 @@ fn on_request(f: ResultFile) -> bool {
     )
 }
 
-/// `GET /jobs/{id}/results/packing` (CSV, JSON, VTK XML, LAMMPS dump or extended XYZ).
+/// `GET /jobs/{id}/results/packing` (CSV, JSON, VTK XML, LAMMPS dump, extended XYZ or
+/// float32 records; `Accept` chooses between CSV, the default, and JSON).
 pub async fn packing(
     State(st): State<AppState>,
     Path(id): Path<String>,
@@ -165,18 +132,12 @@ pub async fn packing(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let id = parse_id(&id)?;
-    let file = match q.f.as_deref() {
-        Some(f) => ResultFile::packing_format(f).ok_or_else(|| {
-            ApiError::BadRequest(format!(
-                "f must be one of {}, not `{f}`",
-                ResultFile::packing_format_names()
-            ))
-        })?,
-        None => match negotiate(&q, &headers, Format::Csv)? {
-            Format::Csv => ResultFile::PackingCsv,
-            Format::Json => ResultFile::PackingJson,
-        },
-    };
+    let formats = PACKING_FORMATS.map(|f| {
+        let name = f.format_name().unwrap_or_default();
+        let offer = if on_request(f) { Offer::format } else { Offer::new };
+        (offer(name, media(f)), f)
+    });
+    let file = choose(&q, &headers, &formats)?;
     let max = match (&q.max, file) {
         (None, _) => None,
         (Some(m), ResultFile::PackingF32) => {
@@ -196,12 +157,7 @@ pub async fn packing(
             "--format".to_string(),
             file.format_name().unwrap_or_default().to_string(),
         ];
-        let had = tokio::fs::metadata(&target).await.is_ok();
-        render::ensure(&worker_exe(&st)?, &target, &target, &args).await?;
-        if !had {
-            crate::server::retention::grown(&st.workers, id).await;
-            ready(&st, id).await?; // the quota may have taken this very job
-        }
+        made(&st, id, &target, &target, &args).await?;
     }
     if let Some(max) = max
         && let Some(resp) = super::subset::serve_f32_subset(&st, id, max, &headers).await?
@@ -209,12 +165,6 @@ pub async fn packing(
         return Ok(resp);
     }
     serve_file(&st, id, file, &headers).await
-}
-
-pub(super) fn worker_exe(st: &AppState) -> Result<std::path::PathBuf, ApiError> {
-    st.settings
-        .worker_exe()
-        .map_err(|e| ApiError::Internal(format!("no executable to render with: {e}")))
 }
 
 /// `GET /jobs/{id}/results/job`: the job as it ran, with its seed (`job.json`): posted back
@@ -237,19 +187,12 @@ pub async fn porosity(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let id = parse_id(&id)?;
-    if let Some(a) = q.axis.as_deref().filter(|a| !matches!(*a, "z" | "x")) {
-        return Err(ApiError::BadRequest(format!("axis must be z or x, not `{a}`")));
-    }
-    let file = match negotiate(&q, &headers, Format::Json)? {
-        Format::Json => ResultFile::PorosityJson,
-        Format::Csv => match q.axis.as_deref().unwrap_or("z") {
-            "z" => ResultFile::PorosityZ,
-            "x" => ResultFile::PorosityX,
-            a => {
-                return Err(ApiError::BadRequest(format!("axis must be z or x, not `{a}`")));
-            }
-        },
+    let csv = match q.axis.as_deref().unwrap_or("z") {
+        "z" => ResultFile::PorosityZ,
+        "x" => ResultFile::PorosityX,
+        a => return Err(ApiError::BadRequest(format!("axis must be z or x, not `{a}`"))),
     };
+    let file = choose(&q, &headers, &[table(ResultFile::PorosityJson), table(csv)])?;
     ready(&st, id).await?;
     serve_file(&st, id, file, &headers).await
 }
@@ -264,29 +207,13 @@ pub async fn layers(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let id = parse_id(&id)?;
-    let file = match negotiate(&q, &headers, Format::Json)? {
-        Format::Json => ResultFile::LayersJson,
-        Format::Csv => ResultFile::LayersCsv,
-    };
+    let offers = [table(ResultFile::LayersJson), table(ResultFile::LayersCsv)];
+    let file = choose(&q, &headers, &offers)?;
     ready(&st, id).await?;
     if !tokio::fs::try_exists(st.data.file(id, file)).await.map_err(|e| missing(id, e))? {
         return Err(ApiError::NoLayers);
     }
     serve_file(&st, id, file, &headers).await
-}
-
-pub(super) fn missing(id: Uuid, e: std::io::Error) -> ApiError {
-    // The store says successful but the file is gone: someone removed the data directory.
-    ApiError::Internal(format!("results of {id} unreadable: {e}"))
-}
-
-/// A stored file to serve: where it is, the name its tag hashes, its media type and
-/// `Content-Disposition`.
-pub(super) struct Served {
-    pub path: std::path::PathBuf,
-    pub tag_name: String,
-    pub media_type: &'static str,
-    pub disposition: String,
 }
 
 /// Streams one result file: the viewer formats as attachments named `<jobID>.<ext>`, the
@@ -308,63 +235,5 @@ async fn serve_file(
         media_type: file.media_type(),
         disposition,
     };
-    serve_path(id, served, headers).await
-}
-
-/// Streams one stored file with `Content-Length` and an `ETag`, answering `If-None-Match`.
-pub(super) async fn serve_path(
-    id: Uuid,
-    served: Served,
-    headers: &HeaderMap,
-) -> Result<Response, ApiError> {
-    let path = &served.path;
-    let f = tokio::fs::File::open(path).await.map_err(|e| missing(id, e))?;
-    let meta = f.metadata().await.map_err(|e| missing(id, e))?;
-    let tag = file_tag(id, &served.tag_name, &meta, &[], headers);
-    let mut resp = if none_match(headers, &tag) {
-        StatusCode::NOT_MODIFIED.into_response()
-    } else {
-        let body = Body::from_stream(ReaderStream::with_capacity(f, CHUNK));
-        let mut r = Response::new(body);
-        r.headers_mut().insert(header::CONTENT_LENGTH, HeaderValue::from(meta.len()));
-        r.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static(served.media_type));
-        r
-    };
-    let h = resp.headers_mut();
-    if let Ok(v) = HeaderValue::from_str(&tag) {
-        h.insert(header::ETAG, v);
-    }
-    if let Ok(v) = HeaderValue::from_str(&served.disposition) {
-        h.insert(header::CONTENT_DISPOSITION, v);
-    }
-    h.insert(header::VARY, HeaderValue::from_static("accept, accept-encoding"));
-    h.insert(header::CACHE_CONTROL, HeaderValue::from_static("private, max-age=0"));
-    Ok(resp)
-}
-
-/// The `ETag` of a stored file of job `id` named `name`: a hash of the job, the name, the
-/// file's size and modification time (nanoseconds) and `more` (whatever else selects the
-/// body). Weak when the body may be gzipped on the fly (`Accept-Encoding: gzip`).
-pub(super) fn file_tag(
-    id: Uuid,
-    name: &str,
-    meta: &std::fs::Metadata,
-    more: &[&[u8]],
-    headers: &HeaderMap,
-) -> String {
-    let mtime = meta
-        .modified()
-        .ok()
-        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
-        .map(|d| d.as_nanos())
-        .unwrap_or(0);
-    let (len, mtime) = (meta.len().to_le_bytes(), mtime.to_le_bytes());
-    let mut parts: Vec<&[u8]> = vec![id.as_bytes(), name.as_bytes(), &len, &mtime];
-    parts.extend_from_slice(more);
-    let hash = crate::digest::stable_hash(&parts);
-    let gzip_ok = headers
-        .get(header::ACCEPT_ENCODING)
-        .and_then(|v| v.to_str().ok())
-        .is_some_and(|v| v.contains("gzip"));
-    format!("{}\"{hash:016x}\"", if gzip_ok { "W/" } else { "" })
+    serve(id, served, headers).await
 }

@@ -8,14 +8,13 @@
 //! The records are read in blocks by `spawn_blocking` (positioned reads of the stored file,
 //! which never changes once written), never on the async runtime.
 
-use super::jobs::none_match;
-use super::results::{file_tag, missing};
+use super::stored_file::{file_tag, missing, respond};
 use crate::export::{F32_RECORD_BYTES, F32Header, ResultFile};
 use crate::server::error::ApiError;
 use crate::server::state::AppState;
 use axum::body::{Body, Bytes};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
-use axum::response::{IntoResponse, Response};
+use axum::http::HeaderMap;
+use axum::response::Response;
 use std::os::unix::fs::FileExt;
 use std::sync::Arc;
 use uuid::Uuid;
@@ -64,9 +63,9 @@ pub(super) async fn serve_f32_subset(
     let name = ResultFile::PackingF32.name();
     let tag = file_tag(id, name, &meta, &[&stride.to_le_bytes()], headers);
 
-    let mut resp = if none_match(headers, &tag) {
-        StatusCode::NOT_MODIFIED.into_response()
-    } else {
+    let disposition = format!("attachment; filename=\"{id}.f32\"");
+    let media_type = ResultFile::PackingF32.media_type();
+    Ok(Some(respond(headers, &tag, media_type, &disposition, || {
         let reader = Records { file: Arc::new(file), data_at: data_at as u64, stride, count };
         let first = futures_util::stream::once(async move { Ok(Bytes::from(head)) });
         let rest = futures_util::stream::unfold((reader, 0u64), |(r, next)| async move {
@@ -82,25 +81,8 @@ pub(super) async fn serve_f32_subset(
         });
         // Fused: the body may be polled once more after its end.
         let stream = futures_util::StreamExt::fuse(futures_util::StreamExt::chain(first, rest));
-        let body = Body::from_stream(stream);
-        let mut r = Response::new(body);
-        r.headers_mut().insert(header::CONTENT_LENGTH, HeaderValue::from(len));
-        r.headers_mut().insert(
-            header::CONTENT_TYPE,
-            HeaderValue::from_static(ResultFile::PackingF32.media_type()),
-        );
-        r
-    };
-    let h = resp.headers_mut();
-    if let Ok(v) = HeaderValue::from_str(&tag) {
-        h.insert(header::ETAG, v);
-    }
-    if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{id}.f32\"")) {
-        h.insert(header::CONTENT_DISPOSITION, v);
-    }
-    h.insert(header::VARY, HeaderValue::from_static("accept, accept-encoding"));
-    h.insert(header::CACHE_CONTROL, HeaderValue::from_static("private, max-age=0"));
-    Ok(Some(resp))
+        (Body::from_stream(stream), len)
+    })))
 }
 
 /// Every `stride`-th record of a stored file, from `data_at`.
