@@ -12,11 +12,13 @@
 //! - `lease`: renews the leases of the jobs running here (saving their progress for the
 //!   other replicas) and requeues the jobs of replicas whose leases expired.
 //! - `routes::events` streams the hub as Server-Sent Events (`follow` feeds it from the
-//!   store for jobs running elsewhere); the result routes stream the stored files, and
-//!   `render` makes the viewer formats and figures on first request.
+//!   store for jobs running elsewhere); the result routes stream the stored files
+//!   (`routes::stored_file`), and `render` makes the viewer formats and figures on first
+//!   request. Every route negotiates its representation with `accept` (`?f=`, then `Accept`).
 //! - [`Application`] wires it all and runs it until a shutdown signal.
 //!
-//! Errors are one enum, `error::ApiError`, rendered as RFC 9457 problem documents.
+//! Errors are one enum, `error::ApiError`, each variant one row of its problem table
+//! (`ApiError::problem`), rendered as RFC 9457 problem documents.
 
 mod accept;
 mod assets;
