@@ -10,6 +10,11 @@
 //! win. Expired leases are dead attempts ([`JobStore::reap_expired`]).
 //!
 //! The trait returns boxed futures so the service can hold an `Arc<dyn JobStore>`.
+//!
+//! What the two dialects share is written once: the schema's versions and their migrator
+//! (`migrate`), the decoding of a fetched row (`rows`) and the statements that store a
+//! record (`write`), over how each dialect reads and binds the service's types
+//! (`dialects`).
 
 /// The columns of a [`Snapshot`], as [`rows::snapshot`] reads them.
 macro_rules! cols {
@@ -23,10 +28,13 @@ macro_rules! sql {
     ($($part:expr),+ $(,)?) => { sqlx::query(sqlx::AssertSqlSafe(concat!($($part),+))) };
 }
 
+mod dialects;
+mod migrate;
 mod open;
 mod postgres;
 mod rows;
 mod sqlite;
+mod write;
 
 pub use open::{DatabaseUrl, open_store};
 pub use postgres::PgStore;

@@ -7,27 +7,23 @@
 //! - The queue bound (`max_queued`) holds across replicas: an insert counts the waiting
 //!   jobs and inserts under one transaction-scoped advisory lock (inserts are serialized;
 //!   claims and everything else are not).
-//! - The schema is versioned (`migrations/postgres/`, embedded); sqlx's migrator takes an
-//!   advisory lock, so replicas starting together migrate once.
+//! - The schema is versioned (`migrate`); sqlx's migrator takes an advisory lock, so
+//!   replicas starting together migrate once.
 
-use super::rows::{self, JobRow};
+use super::rows;
+use super::write;
 use super::{
     Claim, Expiry, Heartbeat, Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Reaped,
-    Recovered, StoreError, StoreResult, to_i64,
+    Recovered, StoreError, StoreResult, migrate, to_i64,
 };
 use crate::server::model::{JobRecord, JobStatus, Snapshot};
 use futures_util::future::BoxFuture;
-use sqlx::Row;
-use sqlx::postgres::{PgConnectOptions, PgPool, PgPoolOptions, PgRow};
+use sqlx::postgres::{PgConnectOptions, PgPool, PgPoolOptions};
+use sqlx::{Postgres, Row};
 use std::str::FromStr;
 use std::time::Duration;
 use time::OffsetDateTime;
 use uuid::Uuid;
-
-const MIGRATIONS: [(i64, &str, &str); 2] = [
-    (1, "jobs", include_str!("../../../migrations/postgres/0001_jobs.sql")),
-    (2, "retention", include_str!("../../../migrations/postgres/0002_retention.sql")),
-];
 
 /// The advisory lock that serializes inserts (the queue bound); "powder" in ASCII.
 const INSERT_LOCK: i64 = 0x706f_7764_6572;
@@ -65,43 +61,8 @@ impl PgStore {
             .acquire_timeout(ACQUIRE_TIMEOUT)
             .connect_with(opts)
             .await?;
-        super::sqlite::migrator(&MIGRATIONS)
-            .run(&pool)
-            .await
-            .map_err(|e| StoreError(format!("migrating the database: {e}")))?;
+        migrate::migrate(&migrate::POSTGRES, &pool).await?;
         Ok(Self { pool })
-    }
-}
-
-fn secs(d: Duration) -> f64 {
-    d.as_secs_f64()
-}
-
-/// PostgreSQL's native types: `UUID`, `TIMESTAMPTZ`, `BOOLEAN`.
-impl JobRow for PgRow {
-    fn text(&self, col: &str) -> StoreResult<Option<String>> {
-        Ok(self.try_get(col)?)
-    }
-    fn int(&self, col: &str) -> StoreResult<i64> {
-        Ok(self.try_get(col)?)
-    }
-    fn opt_int(&self, col: &str) -> StoreResult<Option<i64>> {
-        Ok(self.try_get(col)?)
-    }
-    fn attempts(&self) -> StoreResult<u32> {
-        Ok(self.try_get::<i32, _>("attempts")? as u32)
-    }
-    fn flag(&self, col: &str) -> StoreResult<bool> {
-        Ok(self.try_get(col)?)
-    }
-    fn real(&self, col: &str) -> StoreResult<Option<f64>> {
-        Ok(self.try_get(col)?)
-    }
-    fn uuid(&self, col: &str) -> StoreResult<Option<Uuid>> {
-        Ok(self.try_get(col)?)
-    }
-    fn time(&self, col: &str) -> StoreResult<Option<OffsetDateTime>> {
-        Ok(self.try_get(col)?)
     }
 }
 
@@ -144,24 +105,7 @@ impl PgStore {
         if waiting >= job.max_queued as i64 {
             return Ok(Inserted::QueueFull);
         }
-        let r = &job.rec;
-        sql!("INSERT INTO jobs (id, idempotency_key, spec, seed, status, message, placed, total, total_is_estimate, created, started, finished, updated, version) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13, $14)")
-            .bind(r.id)
-            .bind(job.idempotency_key.clone())
-            .bind(job.spec.clone())
-            .bind(to_i64(r.seed))
-            .bind(r.status.as_str())
-            .bind(r.message.clone())
-            .bind(to_i64(r.placed))
-            .bind(to_i64(r.total))
-            .bind(r.total_is_estimate)
-            .bind(r.created)
-            .bind(r.started)
-            .bind(r.finished)
-            .bind(r.updated)
-            .bind(to_i64(r.version))
-            .execute(&mut *tx)
-            .await?;
+        write::insert::<Postgres>(&job, None).build().execute(&mut *tx).await?;
         tx.commit().await?;
         Ok(Inserted::Created(job.rec))
     }
@@ -188,31 +132,12 @@ impl PgStore {
     }
 
     async fn claim_job(&self, c: Claim) -> StoreResult<Option<JobRecord>> {
-        let row = sql!("UPDATE jobs SET status = 'running', message = NULL, started = $1, updated = $1, version = version + 1, attempts = attempts + 1, replica = $2, lease_token = $3, lease_until = now() + make_interval(secs => $4), mean_height_um = NULL, spheres_per_s = NULL WHERE id = (SELECT id FROM jobs WHERE status = 'accepted' ORDER BY seq LIMIT 1 FOR UPDATE SKIP LOCKED) RETURNING ", cols!())
-            .bind(c.at)
-            .bind(&c.replica)
-            .bind(c.token)
-            .bind(secs(c.lease))
-            .fetch_optional(&self.pool)
-            .await?;
+        let row = write::claim::<Postgres>(&c).build().fetch_optional(&self.pool).await?;
         row.as_ref().map(rows::record).transpose()
     }
 
     async fn heartbeat_job(&self, b: Heartbeat) -> StoreResult<bool> {
-        let r = &b.snap.rec;
-        let res = sql!("UPDATE jobs SET placed = $1, total = $2, total_is_estimate = $3, updated = $4, version = GREATEST(version, $5), mean_height_um = $6, spheres_per_s = $7, lease_until = now() + make_interval(secs => $8) WHERE id = $9 AND lease_token = $10 AND status = 'running'")
-            .bind(to_i64(r.placed))
-            .bind(to_i64(r.total))
-            .bind(r.total_is_estimate)
-            .bind(r.updated)
-            .bind(to_i64(r.version))
-            .bind(b.snap.mean_height_um)
-            .bind(b.snap.spheres_per_s)
-            .bind(secs(b.lease))
-            .bind(r.id)
-            .bind(b.token)
-            .execute(&self.pool)
-            .await?;
+        let res = write::heartbeat::<Postgres>(&b).build().execute(&self.pool).await?;
         Ok(res.rows_affected() == 1)
     }
 
@@ -292,20 +217,8 @@ impl JobStore for PgStore {
 
     fn finish(&self, rec: JobRecord, token: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
-            let done = sql!("UPDATE jobs SET status = $1, message = $2, placed = $3, total = $4, total_is_estimate = $5, finished = $6, updated = $7, version = $8, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL, results_bytes = $11 WHERE id = $9 AND lease_token = $10 AND status = 'running'")
-                .bind(rec.status.as_str())
-                .bind(rec.message.clone())
-                .bind(to_i64(rec.placed))
-                .bind(to_i64(rec.total))
-                .bind(rec.total_is_estimate)
-                .bind(rec.finished)
-                .bind(rec.updated)
-                .bind(to_i64(rec.version))
-                .bind(rec.id)
-                .bind(token)
-                .bind(rec.results_bytes.map(to_i64))
-                .execute(&self.pool)
-                .await?;
+            let mut q = write::finish::<Postgres>(&rec, token);
+            let done = q.build().execute(&self.pool).await?;
             Ok(done.rows_affected() == 1)
         })
     }
@@ -317,25 +230,17 @@ impl JobStore for PgStore {
         seen: u64,
     ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
         Box::pin(async move {
-            let row = sql!("UPDATE jobs SET status = 'dismissed', message = 'dismissed by request', finished = $1, updated = $1, version = GREATEST(version, $2) + 1, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE id = $3 AND status IN ('accepted', 'running') RETURNING ", cols!())
-                .bind(at)
-                .bind(to_i64(seen))
-                .bind(id)
-                .fetch_optional(&self.pool)
-                .await?;
+            let mut q = write::dismiss::<Postgres>(id, at, seen);
+            let row = q.build().fetch_optional(&self.pool).await?;
             row.as_ref().map(rows::record).transpose()
         })
     }
 
     fn requeue(&self, id: Uuid, token: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
-            // Handed back, not ended by a crash: the attempt does not count.
-            let res = sql!("UPDATE jobs SET status = 'accepted', message = 'requeued: its replica shut down', started = NULL, placed = 0, version = version + $1, attempts = GREATEST(attempts - 1, 0), lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE status = 'running' AND id = $2 AND lease_token = $3")
-                .bind(to_i64(bump))
-                .bind(id)
-                .bind(token)
-                .execute(&self.pool)
-                .await?;
+            let mut q =
+                write::requeue::<Postgres>(id, token, bump, "requeued: its replica shut down");
+            let res = q.build().execute(&self.pool).await?;
             Ok(res.rows_affected() == 1)
         })
     }
@@ -432,13 +337,7 @@ impl JobStore for PgStore {
 
     fn set_results_bytes(&self, id: Uuid, bytes: u64) -> BoxFuture<'_, StoreResult<()>> {
         Box::pin(async move {
-            sqlx::query(
-                "UPDATE jobs SET results_bytes = $1 WHERE id = $2 AND status = 'successful'",
-            )
-            .bind(to_i64(bytes))
-            .bind(id)
-            .execute(&self.pool)
-            .await?;
+            write::results_bytes::<Postgres>(id, bytes).build().execute(&self.pool).await?;
             Ok(())
         })
     }
@@ -453,8 +352,7 @@ impl JobStore for PgStore {
 
     fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
-            let res =
-                sqlx::query("DELETE FROM jobs WHERE id = $1").bind(id).execute(&self.pool).await?;
+            let res = write::delete::<Postgres>(id).build().execute(&self.pool).await?;
             Ok(res.rows_affected() == 1)
         })
     }

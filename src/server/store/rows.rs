@@ -3,7 +3,8 @@
 //!
 //! The dialects store the same columns in different types (SQLite keeps ids and times as
 //! text and flags as integers; PostgreSQL has `UUID`, `TIMESTAMPTZ` and `BOOLEAN`), so each
-//! store implements [`JobRow`] for its row type and the mapping is written once here.
+//! dialect implements [`JobRow`] for its row type (in `dialects`) and the mapping is written
+//! once here. The write side is `write`.
 
 use super::{Reaped, Recovered, StoreError, StoreResult};
 use crate::server::model::{JobRecord, JobStatus, Snapshot};

@@ -8,50 +8,23 @@
 //! `INSERT ... SELECT ... WHERE (SELECT COUNT(*) ...) < ?`. Leases are kept in this
 //! process's clock (unix milliseconds).
 
+use super::dialects::millis;
 use super::rows::{self, JobRow, corrupt};
+use super::write;
 use super::{
     Claim, Expiry, Heartbeat, Inserted, JobStore, JobWithSpec, ListQuery, NewJob, Reaped,
-    Recovered, StoreError, StoreResult, to_i64,
+    Recovered, StoreError, StoreResult, migrate, to_i64,
 };
-use crate::server::model::{JobRecord, JobStatus, Snapshot, parse_rfc3339, rfc3339};
+use crate::server::model::{JobRecord, JobStatus, Snapshot, rfc3339};
 use futures_util::future::BoxFuture;
-use sqlx::migrate::{Migration, MigrationType, Migrator};
 use sqlx::sqlite::{
-    SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteRow,
-    SqliteSynchronous,
+    SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
 };
-use sqlx::{Row, SqlSafeStr};
+use sqlx::{Row, Sqlite};
 use std::path::Path;
 use std::time::Duration;
 use time::OffsetDateTime;
 use uuid::Uuid;
-
-/// The schema's versions, applied in order by sqlx's migrator (recorded in
-/// `_sqlx_migrations`); embedded, so the binary needs no files beside it.
-const MIGRATIONS: [(i64, &str, &str); 4] = [
-    (1, "jobs", include_str!("../../../migrations/sqlite/0001_jobs.sql")),
-    (2, "attempts", include_str!("../../../migrations/sqlite/0002_attempts.sql")),
-    (3, "leases", include_str!("../../../migrations/sqlite/0003_leases.sql")),
-    (4, "retention", include_str!("../../../migrations/sqlite/0004_retention.sql")),
-];
-
-/// The migrator of a list of embedded migrations (also used by the PostgreSQL store).
-pub(super) fn migrator(migrations: &[(i64, &'static str, &'static str)]) -> Migrator {
-    Migrator::with_migrations(
-        migrations
-            .iter()
-            .map(|(v, name, sql)| {
-                Migration::new(
-                    *v,
-                    (*name).into(),
-                    MigrationType::Simple,
-                    (*sql).into_sql_str(),
-                    false,
-                )
-            })
-            .collect(),
-    )
-}
 
 /// SQLite-backed [`JobStore`].
 #[derive(Clone)]
@@ -69,50 +42,8 @@ impl SqliteStore {
             .synchronous(SqliteSynchronous::Full)
             .busy_timeout(Duration::from_secs(5));
         let pool = SqlitePoolOptions::new().max_connections(4).connect_with(opts).await?;
-        migrator(&MIGRATIONS)
-            .run(&pool)
-            .await
-            .map_err(|e| StoreError(format!("migrating the database: {e}")))?;
+        migrate::migrate(&migrate::SQLITE, &pool).await?;
         Ok(Self { pool })
-    }
-}
-
-/// Unix milliseconds, the lease clock.
-fn millis(t: OffsetDateTime) -> i64 {
-    (t.unix_timestamp_nanos() / 1_000_000) as i64
-}
-
-fn lease_end(at: OffsetDateTime, lease: Duration) -> i64 {
-    millis(at) + lease.as_millis() as i64
-}
-
-/// SQLite's affinities: ids and times as text (RFC 3339), flags as integers.
-impl JobRow for SqliteRow {
-    fn text(&self, col: &str) -> StoreResult<Option<String>> {
-        Ok(self.try_get(col)?)
-    }
-    fn int(&self, col: &str) -> StoreResult<i64> {
-        Ok(self.try_get(col)?)
-    }
-    fn opt_int(&self, col: &str) -> StoreResult<Option<i64>> {
-        Ok(self.try_get(col)?)
-    }
-    fn attempts(&self) -> StoreResult<u32> {
-        Ok(self.try_get::<i64, _>("attempts")? as u32)
-    }
-    fn flag(&self, col: &str) -> StoreResult<bool> {
-        Ok(self.try_get::<i64, _>(col)? != 0)
-    }
-    fn real(&self, col: &str) -> StoreResult<Option<f64>> {
-        Ok(self.try_get(col)?)
-    }
-    fn uuid(&self, col: &str) -> StoreResult<Option<Uuid>> {
-        let s: Option<String> = self.try_get(col)?;
-        s.map(|s| Uuid::parse_str(&s).map_err(|_| corrupt(col))).transpose()
-    }
-    fn time(&self, col: &str) -> StoreResult<Option<OffsetDateTime>> {
-        let s: Option<String> = self.try_get(col)?;
-        s.map(|s| parse_rfc3339(&s).ok_or_else(|| corrupt(col))).transpose()
     }
 }
 
@@ -126,27 +57,10 @@ impl SqliteStore {
     }
 
     async fn insert_job(&self, job: NewJob) -> StoreResult<Inserted> {
-        let r = &job.rec;
         // One statement: SQLite runs it under its write lock, so the count and the insert
         // cannot interleave with another submission.
-        let res = sql!("INSERT INTO jobs (id, idempotency_key, spec, seed, status, message, placed, total, total_is_estimate, created, started, finished, updated, version) SELECT ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ? WHERE (SELECT COUNT(*) FROM jobs WHERE status = 'accepted') < ?")
-            .bind(r.id.to_string())
-            .bind(job.idempotency_key.clone())
-            .bind(job.spec.clone())
-            .bind(to_i64(r.seed))
-            .bind(r.status.as_str())
-            .bind(r.message.clone())
-            .bind(to_i64(r.placed))
-            .bind(to_i64(r.total))
-            .bind(r.total_is_estimate as i64)
-            .bind(rfc3339(r.created))
-            .bind(r.started.map(rfc3339))
-            .bind(r.finished.map(rfc3339))
-            .bind(rfc3339(r.updated))
-            .bind(to_i64(r.version))
-            .bind(job.max_queued as i64)
-            .execute(&self.pool)
-            .await;
+        let res =
+            write::insert::<Sqlite>(&job, Some(job.max_queued)).build().execute(&self.pool).await;
         let existing = |key: Option<String>| async move {
             match key {
                 Some(k) => self.by_key(k).await,
@@ -209,32 +123,12 @@ impl SqliteStore {
     }
 
     async fn claim_job(&self, c: Claim) -> StoreResult<Option<JobRecord>> {
-        let row = sql!("UPDATE jobs SET status = 'running', message = NULL, started = ?, updated = ?, version = version + 1, attempts = attempts + 1, replica = ?, lease_token = ?, lease_until = ?, mean_height_um = NULL, spheres_per_s = NULL WHERE seq = (SELECT seq FROM jobs WHERE status = 'accepted' ORDER BY seq LIMIT 1) AND status = 'accepted' RETURNING ", cols!())
-            .bind(rfc3339(c.at))
-            .bind(rfc3339(c.at))
-            .bind(&c.replica)
-            .bind(c.token.to_string())
-            .bind(lease_end(c.at, c.lease))
-            .fetch_optional(&self.pool)
-            .await?;
+        let row = write::claim::<Sqlite>(&c).build().fetch_optional(&self.pool).await?;
         row.as_ref().map(rows::record).transpose()
     }
 
     async fn heartbeat_job(&self, b: Heartbeat) -> StoreResult<bool> {
-        let r = &b.snap.rec;
-        let res = sql!("UPDATE jobs SET placed = ?, total = ?, total_is_estimate = ?, updated = ?, version = MAX(version, ?), mean_height_um = ?, spheres_per_s = ?, lease_until = ? WHERE id = ? AND lease_token = ? AND status = 'running'")
-            .bind(to_i64(r.placed))
-            .bind(to_i64(r.total))
-            .bind(r.total_is_estimate as i64)
-            .bind(rfc3339(r.updated))
-            .bind(to_i64(r.version))
-            .bind(b.snap.mean_height_um)
-            .bind(b.snap.spheres_per_s)
-            .bind(lease_end(OffsetDateTime::now_utc(), b.lease))
-            .bind(r.id.to_string())
-            .bind(b.token.to_string())
-            .execute(&self.pool)
-            .await?;
+        let res = write::heartbeat::<Sqlite>(&b).build().execute(&self.pool).await?;
         Ok(res.rows_affected() == 1)
     }
 
@@ -320,20 +214,8 @@ impl JobStore for SqliteStore {
 
     fn finish(&self, rec: JobRecord, token: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
-            let done = sql!("UPDATE jobs SET status = ?, message = ?, placed = ?, total = ?, total_is_estimate = ?, finished = ?, updated = ?, version = ?, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL, results_bytes = ? WHERE id = ? AND lease_token = ? AND status = 'running'")
-                .bind(rec.status.as_str())
-                .bind(rec.message.clone())
-                .bind(to_i64(rec.placed))
-                .bind(to_i64(rec.total))
-                .bind(rec.total_is_estimate as i64)
-                .bind(rec.finished.map(rfc3339))
-                .bind(rfc3339(rec.updated))
-                .bind(to_i64(rec.version))
-                .bind(rec.results_bytes.map(to_i64))
-                .bind(rec.id.to_string())
-                .bind(token.to_string())
-                .execute(&self.pool)
-                .await?;
+            let mut q = write::finish::<Sqlite>(&rec, token);
+            let done = q.build().execute(&self.pool).await?;
             Ok(done.rows_affected() == 1)
         })
     }
@@ -345,26 +227,16 @@ impl JobStore for SqliteStore {
         seen: u64,
     ) -> BoxFuture<'_, StoreResult<Option<JobRecord>>> {
         Box::pin(async move {
-            let row = sql!("UPDATE jobs SET status = 'dismissed', message = 'dismissed by request', finished = ?, updated = ?, version = MAX(version, ?) + 1, lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE id = ? AND status IN ('accepted', 'running') RETURNING ", cols!())
-                .bind(rfc3339(at))
-                .bind(rfc3339(at))
-                .bind(to_i64(seen))
-                .bind(id.to_string())
-                .fetch_optional(&self.pool)
-                .await?;
+            let mut q = write::dismiss::<Sqlite>(id, at, seen);
+            let row = q.build().fetch_optional(&self.pool).await?;
             row.as_ref().map(rows::record).transpose()
         })
     }
 
     fn requeue(&self, id: Uuid, token: Uuid, bump: u64) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
-            // Handed back, not ended by a crash: the attempt does not count.
-            let res = sql!("UPDATE jobs SET status = 'accepted', message = 'requeued at shutdown', started = NULL, placed = 0, version = version + ?, attempts = MAX(attempts - 1, 0), lease_until = NULL, mean_height_um = NULL, spheres_per_s = NULL WHERE status = 'running' AND id = ? AND lease_token = ?")
-                .bind(to_i64(bump))
-                .bind(id.to_string())
-                .bind(token.to_string())
-                .execute(&self.pool)
-                .await?;
+            let mut q = write::requeue::<Sqlite>(id, token, bump, "requeued at shutdown");
+            let res = q.build().execute(&self.pool).await?;
             Ok(res.rows_affected() == 1)
         })
     }
@@ -466,11 +338,7 @@ impl JobStore for SqliteStore {
 
     fn set_results_bytes(&self, id: Uuid, bytes: u64) -> BoxFuture<'_, StoreResult<()>> {
         Box::pin(async move {
-            sql!("UPDATE jobs SET results_bytes = ? WHERE id = ? AND status = 'successful'")
-                .bind(to_i64(bytes))
-                .bind(id.to_string())
-                .execute(&self.pool)
-                .await?;
+            write::results_bytes::<Sqlite>(id, bytes).build().execute(&self.pool).await?;
             Ok(())
         })
     }
@@ -486,10 +354,7 @@ impl JobStore for SqliteStore {
 
     fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
         Box::pin(async move {
-            let res = sql!("DELETE FROM jobs WHERE id = ?")
-                .bind(id.to_string())
-                .execute(&self.pool)
-                .await?;
+            let res = write::delete::<Sqlite>(id).build().execute(&self.pool).await?;
             Ok(res.rows_affected() == 1)
         })
     }
