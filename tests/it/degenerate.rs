@@ -129,7 +129,9 @@ fn wall_contact_guides_the_sphere_down() {
 /// tops. Regression: before 0.2.0 these beds overlapped (seed 1: sphere 146 passed 2.3 um
 /// into sphere 127; a contact grazed at an event point was never put into `C`) and ended
 /// descents without a valid motion (seeds 5 and 13 of the five-point drops: a support
-/// released at the point where a new sphere was hit). `drop_all` checks both.
+/// released at the point where a new sphere was hit). `drop_all` checks both. The lattice
+/// sites are a fixed hash of the drop's index, not the seeded `TestRng`: the regression of
+/// seed 1 was found with, and is pinned by, exactly this order of sites.
 #[test]
 fn lattice_drops_keep_every_invariant() {
     let j = spec(

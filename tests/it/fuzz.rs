@@ -4,33 +4,12 @@
 //! check agrees with an independent JSON Schema validator (the `jsonschema` crate) on every
 //! job: the schema the service publishes is exactly what it enforces.
 
+use crate::support::test_rng::TestRng;
 use powderbed::engine::NoObserver;
 use powderbed::job::{admit_job, run_job};
 use powderbed::jobspec::{Limits, SpecError, check_shape, job_json_schema};
 use serde_json::{Map, Value, json};
 use std::panic::{AssertUnwindSafe, catch_unwind};
-
-/// SplitMix64: a tiny, portable generator for the test's own choices.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn pick<'a, T>(&mut self, xs: &'a [T]) -> &'a T {
-        &xs[self.below(xs.len())]
-    }
-}
 
 const KINDS: [&str; 7] =
     ["monodisperse", "uniform", "normal", "lognormal", "percentiles", "table", "cumulative"];
@@ -51,7 +30,7 @@ fn seeds() -> Vec<Value> {
 }
 
 /// A number a careless or hostile client might send.
-fn nasty_number(rng: &mut Rng) -> Value {
+fn nasty_number(rng: &mut TestRng) -> Value {
     let specials = [
         json!(0),
         json!(-1),
@@ -76,7 +55,7 @@ fn nasty_number(rng: &mut Rng) -> Value {
     }
 }
 
-fn other_type(rng: &mut Rng) -> Value {
+fn other_type(rng: &mut TestRng) -> Value {
     rng.pick(&[json!("x"), json!(true), json!(null), json!([]), json!({}), json!([1, 2])]).clone()
 }
 
@@ -117,7 +96,7 @@ fn at<'a>(v: &'a mut Value, path: &[PathStep]) -> Option<&'a mut Value> {
 }
 
 /// One mutation of `job` at a random place.
-fn mutate(rng: &mut Rng, job: &mut Value) {
+fn mutate(rng: &mut TestRng, job: &mut Value) {
     let mut all = Vec::new();
     paths(job, &mut Vec::new(), &mut all);
     let path = rng.pick(&all).clone();
@@ -173,7 +152,7 @@ fn mutate(rng: &mut Rng, job: &mut Value) {
 }
 
 /// A job built from nothing: random kind, random fields.
-fn random_job(rng: &mut Rng) -> Value {
+fn random_job(rng: &mut TestRng) -> Value {
     let mut psd = Map::new();
     psd.insert("kind".into(), json!(rng.pick(&KINDS)));
     for f in [
@@ -217,7 +196,7 @@ fn thousands_of_random_and_mutated_jobs_never_panic_and_every_rejection_names_a_
         memory_setting: "max_job_memory_mb",
         figures: false,
     };
-    let mut rng = Rng(0x005E_ED0F_F022);
+    let mut rng = TestRng::new(0x005E_ED0F_F022);
     let bases = seeds();
     let schema = jsonschema::validator_for(&job_json_schema()).expect("the job schema compiles");
     let (mut admitted, mut shape, mut values) = (0, 0, 0);

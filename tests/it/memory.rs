@@ -1,7 +1,8 @@
 //! Memory that follows the spheres, not the box: a sparse bed over a huge box deposits in a
 //! few kilobytes, and a job past any address space ends with `OutOfMemory`, not an abort.
 
-use crate::support::spec;
+use crate::support::test_rng::TestRng;
+use crate::support::{d, spec};
 use powderbed::engine::{EngineError, NoObserver, deposit_with_stats, validate_packing};
 use powderbed::jobspec::{AnalysisParams, Boundary, JobSpec};
 use powderbed::packing::RestKind;
@@ -31,14 +32,9 @@ fn a_pile_in_a_huge_sparse_box_keeps_its_invariants() {
         r#"{"psd":{"kind":"monodisperse","diameter_um":2},"box":{"x_um":2000,"y_um":2000},
             "particles":1000}"#,
     );
-    let mut st = 3u64;
-    let mut u = || {
-        st = st.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (st >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let drops: Vec<_> = (0..1000)
-        .map(|_| powderbed::Drop { diameter_um: 2.0, x_um: 30.0 * u(), y_um: 30.0 * u() })
-        .collect();
+    let mut rng = TestRng::new(3);
+    let drops: Vec<_> =
+        (0..1000).map(|_| d(2.0, rng.between(0.0, 30.0), rng.between(0.0, 30.0))).collect();
     let (p, stats) = deposit_with_stats(&job, 1, Some(&drops), &mut NoObserver).unwrap();
     assert_eq!(stats.anomalies, 0);
     validate_packing(&p, None).unwrap();

@@ -1,3 +1,9 @@
+//! Helpers of the engine's tests: jobs from JSON, runs checked against the invariants, the
+//! seeded generator of test points (`test_rng`, shared with the service's tests).
+
+#[path = "../support/test_rng.rs"]
+pub mod test_rng;
+
 use powderbed::Drop;
 use powderbed::engine::{NoObserver, validate_packing};
 use powderbed::job::{JobOutput, run_job};

@@ -6,6 +6,7 @@
 //! conflicts are frequent and a wider one where most speculative descents are kept; the
 //! test also asserts that both paths ran (descents recomputed, and descents kept).
 
+use crate::support::test_rng::TestRng;
 use crate::support::{d, spec};
 use powderbed::Drop;
 use powderbed::engine::{EngineError, Observer, Progress, RunStats, deposit_on, validate_packing};
@@ -202,13 +203,12 @@ fn explicit_drops_are_the_same_on_every_thread_count() {
     let (one, _) = outcome(&box80, 0, Some(&stacked), 1, None);
     assert!(one.result.as_ref().unwrap().1.tie_breaks > 0);
     // Scattered drops of two sizes, one of them outside the job's distribution.
-    let mut st = 12345u64;
-    let mut u = || {
-        st = st.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (st >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = TestRng::new(12345);
     let scattered: Vec<Drop> = (0..1500)
-        .map(|i| d(if i % 7 == 0 { 16.0 } else { 10.0 }, 100.0 * u(), 100.0 * u()))
+        .map(|i| {
+            let diameter = if i % 7 == 0 { 16.0 } else { 10.0 };
+            d(diameter, rng.between(0.0, 100.0), rng.between(0.0, 100.0))
+        })
         .collect();
     let box100 = spec(
         r#"{"psd":{"kind":"monodisperse","diameter_um":10},"box":{"x_um":100,"y_um":100},

@@ -1,5 +1,6 @@
 //! Bearer tokens: every endpoint but /health needs one when tokens are configured.
 
+use crate::support::Service;
 use crate::support::{assert_problem, job, spawn_app_with};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

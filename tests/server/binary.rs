@@ -1,5 +1,6 @@
 //! The built binary, started as a user would: `powderbed serve --bind 127.0.0.1:0 ...`.
 
+use crate::support::Service;
 use crate::support::server_process::ServerProcess;
 use crate::support::{assert_no_partials, cli_run, job, reference_run};
 use std::path::Path;

@@ -4,9 +4,10 @@
 //! the Debian packages chromium and chromium-driver, each says SKIPPED on stderr and passes
 //! (fails, under `POWDERBED_REQUIRE_FIXTURES=1`).
 //!
-//! `page_screenshots_for_the_docs` (ignored) regenerates docs/img/page-job.png and
-//! page-viewer.png: `cargo test --test api page_screenshots -- --ignored`.
+//! The docs' screenshots and the viewer's frame rate with 10^6 spheres are examples, not
+//! tests (they assert nothing): `examples/page_screenshots.rs`, `examples/viewer_frame_rate.rs`.
 
+use crate::support::Service;
 use crate::support::browser::{Browser, distinct_colours};
 use crate::support::{job, runners::Gate, spawn_app, spawn_app_with};
 use serde_json::Value;
@@ -413,30 +414,6 @@ async fn with_tokens_the_page_shows_the_401_and_works_once_given_one() {
     app.shutdown().await;
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-#[ignore = "writes docs/img/page-job.png and page-viewer.png: run with --ignored"]
-async fn page_screenshots_for_the_docs() {
-    let Some(mut b) = Browser::start().await else { return };
-    let app = spawn_app().await;
-    let preset: Value =
-        serde_json::from_str(include_str!("../../configs/jobs/paper-904L-16um.json")).unwrap();
-    let id = app.submit(&preset).await;
-    app.wait_status(&id, "successful").await;
-    b.goto(&app.url(&format!("/jobs/{id}"))).await;
-    b.until("the figures", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 7 && im.every(i => i.complete && i.naturalWidth > 0)").await;
-    b.until("the viewer", "return window.powderbedViewer && powderbedViewer.frames > 0").await;
-    let docs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/img");
-    b.resize(1280, 1000).await;
-    b.eval("window.scrollTo(0, 0)").await;
-    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
-    std::fs::write(docs.join("page-job.png"), b.client.screenshot().await.unwrap()).unwrap();
-    b.eval("document.getElementById('viewer-clip').click(); document.getElementById('viewer').scrollIntoView()").await;
-    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
-    std::fs::write(docs.join("page-viewer.png"), b.screenshot("#viewer").await).unwrap();
-    drop(b);
-    app.shutdown().await;
-}
-
 fn fmt_int(n: u64) -> String {
     let s = n.to_string();
     let mut out = String::new();
@@ -447,35 +424,4 @@ fn fmt_int(n: u64) -> String {
         out.push(c);
     }
     out
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-#[ignore = "a measurement (minutes on 2 cores): run with --ignored --nocapture"]
-async fn viewer_frame_rate_with_a_million_spheres() {
-    let Some(b) = Browser::start().await else { return };
-    let app = spawn_app().await;
-    let big = serde_json::json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
-        "box": {"x_um": 1600, "y_um": 1600}, "particles": 1_000_000, "seed": 1});
-    let id = app.submit(&big).await;
-    app.wait_status(&id, "successful").await;
-    let timeouts = fantoccini::wd::TimeoutConfiguration::new(
-        Some(std::time::Duration::from_secs(600)),
-        Some(std::time::Duration::from_secs(60)),
-        Some(std::time::Duration::from_secs(0)),
-    );
-    b.client.update_timeouts(timeouts).await.unwrap();
-    let t = Instant::now();
-    b.goto(&app.url(&format!("/jobs/{id}"))).await;
-    b.until("the viewer", "return window.powderbedViewer && powderbedViewer.frames > 0").await;
-    let shown = t.elapsed();
-    let fps = b.eval_async("powderbedViewer.fps(5).then(done)").await;
-    let n = b.eval("return powderbedViewer.data.n").await;
-    let bytes = b.eval("return performance.getEntriesByType('resource').filter(e => e.name.includes('f=f32')).map(e => e.transferSize)").await;
-    println!(
-        "viewer: {n} spheres drawn {:.1} s after the page opened; {:.2} frames/s in headless Chromium (SwiftShader on the CPU); packing {bytes} bytes",
-        shown.as_secs_f64(),
-        fps.as_f64().unwrap_or(0.0)
-    );
-    drop(b);
-    app.shutdown().await;
 }

@@ -1,5 +1,6 @@
 //! Idempotent POST, conditional GETs, gzip.
 
+use crate::support::Service;
 use crate::support::{assert_problem, job, spawn_app};
 use serde_json::Value;
 use std::io::Read;

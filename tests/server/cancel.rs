@@ -1,5 +1,6 @@
 //! DELETE: a queued job is dismissed at once, a running one stops, a finished one goes away.
 
+use crate::support::Service;
 use crate::support::runners::Gate;
 use crate::support::sse::Reader;
 use crate::support::{PATIENCE, assert_problem, job, spawn_app, spawn_app_with};

@@ -2,6 +2,8 @@
 //! `drops` array) or as a CSV file uploaded with it (`multipart/form-data`), validated as the
 //! command line validates its drops file, and run to the same bytes.
 
+use crate::support::Service;
+use crate::support::test_rng::TestRng;
 use crate::support::{assert_problem, spawn_app};
 use serde_json::{Value, json};
 use std::process::{Command, Stdio};
@@ -15,14 +17,10 @@ fn job() -> Value {
 /// 400 drops on a deterministic scatter, every centre a radius from the walls, as CSV.
 fn drops_csv() -> String {
     let mut csv = String::from("diameter_um,x_um,y_um\n");
-    let mut u: u64 = 12345;
-    let mut next = || {
-        u = u.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (u >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = TestRng::new(12345);
     for _ in 0..400 {
-        let d = 4.0 + 6.0 * next();
-        let (x, y) = (d / 2.0 + (120.0 - d) * next(), d / 2.0 + (90.0 - d) * next());
+        let d = rng.between(4.0, 10.0);
+        let (x, y) = (rng.between(d / 2.0, 120.0 - d / 2.0), rng.between(d / 2.0, 90.0 - d / 2.0));
         csv.push_str(&format!("{d},{x},{y}\n"));
     }
     csv

@@ -1,5 +1,6 @@
 //! Every error the API gives, each as an RFC 9457 problem document.
 
+use crate::support::Service;
 use crate::support::runners::{Gate, panics_on_666};
 use crate::support::{assert_problem, job, spawn_app, spawn_app_with};
 use serde_json::Value;

@@ -1,5 +1,6 @@
 //! The event stream: status first, progress, the terminal event, then the end.
 
+use crate::support::Service;
 use crate::support::runners::{Gate, slow};
 use crate::support::schema::assert_valid;
 use crate::support::sse::Reader;

@@ -3,6 +3,7 @@
 //! in the job's directory (a restart keeps them), with ETag, gzip, the problem documents for
 //! unknown names and bad options, and result-not-ready for an unfinished job.
 
+use crate::support::Service;
 use crate::support::{assert_problem, job, reference_run, runners, schema::assert_valid};
 use crate::support::{spawn_app_with, spawn_in, test_settings};
 use serde_json::Value;

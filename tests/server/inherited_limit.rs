@@ -3,6 +3,7 @@
 //! --as=BYTES` (util-linux). Every job used to fail with `could not limit the job's memory:
 //! Operation not permitted`, its process asking for more than the inherited hard limit.
 
+use crate::support::Service;
 use crate::support::job;
 use crate::support::server_process::ServerProcess;
 use serde_json::json;

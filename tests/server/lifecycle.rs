@@ -1,5 +1,6 @@
 //! A job from POST to results, and the results equal the library's own run directory.
 
+use crate::support::Service;
 use crate::support::{self, job, reference_run, schema::assert_valid, spawn_app};
 use serde_json::{Value, json};
 use std::sync::Arc;

@@ -2,6 +2,7 @@
 //! 422 naming the field before they run; a job that runs out of memory, runs too long or
 //! is dismissed in its own process ends alone, and the service keeps serving.
 
+use crate::support::Service;
 use crate::support::{assert_problem, job, partials, spawn_app_with};
 use serde_json::{Value, json};
 

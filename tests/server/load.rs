@@ -2,6 +2,7 @@
 //! for, no client seeing a job go backwards, no job lost. Prints latency figures (`cargo
 //! test --test api load -- --nocapture`).
 
+use crate::support::Service;
 use crate::support::{job, spawn_app_with};
 use serde_json::Value;
 use std::time::{Duration, Instant};

@@ -2,6 +2,7 @@
 //! the service enforces (`jobspec::job_json_schema()`), and the schema's examples are jobs the
 //! service accepts.
 
+use crate::support::Service;
 use crate::support::schema::{assert_valid, openapi};
 use crate::support::spawn_app;
 use serde_json::Value;

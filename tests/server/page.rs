@@ -3,6 +3,7 @@
 //! preview endpoint, the binary packing and its subsets, the job as run, and what is open
 //! when tokens are configured. The page itself in a real browser is in `browser.rs`.
 
+use crate::support::Service;
 use crate::support::{
     assert_problem, job, reference_run, schema::assert_valid, spawn_app, spawn_app_with,
 };

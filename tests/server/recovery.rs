@@ -1,6 +1,7 @@
 //! Shutdown and restart in-process: a job stopped by shutdown is requeued and reruns to the
 //! same result; event streams close; an unwritable data directory is an error, not a loss.
 
+use crate::support::Service;
 use crate::support::runners::Gate;
 use crate::support::sse::Reader;
 use crate::support::{PATIENCE, job, reference_run, spawn_in, test_settings};

@@ -4,6 +4,7 @@
 //! (fails instead under `POWDERBED_REQUIRE_FIXTURES=1`).
 //! Replicas run one worker each with a 2 s lease.
 
+use crate::support::Service;
 use crate::support::postgres::TestPostgres;
 use crate::support::replica::Replica;
 use crate::support::sse::Reader;

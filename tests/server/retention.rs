@@ -4,6 +4,7 @@
 //! answer 410. On SQLite in this process, and on PostgreSQL with two replicas of the binary
 //! sharing one data directory (skipped, loudly, without the Debian package).
 
+use crate::support::Service;
 use crate::support::postgres::TestPostgres;
 use crate::support::replica::Replica;
 use crate::support::{TestApp, assert_problem, job, spawn_in, test_settings};

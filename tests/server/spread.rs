@@ -2,6 +2,7 @@
 //! summary's `spread`, a poured job's `results/layers` refused, a spread job with a height
 //! refused at its pointer.
 
+use crate::support::Service;
 use crate::support::{assert_problem, cli_run, job, schema::assert_valid, spawn_app};
 use serde_json::{Value, json};
 

@@ -3,6 +3,7 @@
 //! disk that fills during a run fails that job alone, without partial files, the store
 //! intact.
 
+use crate::support::Service;
 use crate::support::{assert_no_partials, assert_problem, job, spawn_app_with};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};

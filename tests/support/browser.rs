@@ -54,10 +54,6 @@ impl WebDriverCompatibleCommand for BrowserLog {
     }
 }
 
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
-
 impl Browser {
     /// Starts chromedriver and one Chromium session, or says loudly why not.
     pub async fn start() -> Option<Browser> {
@@ -66,7 +62,7 @@ impl Browser {
             super::missing_fixture(SKIPPED);
             return None;
         }
-        let port = free_port();
+        let port = super::free_port();
         let driver = Command::new(CHROMEDRIVER)
             .arg(format!("--port={port}"))
             .arg("--allowed-ips=127.0.0.1")

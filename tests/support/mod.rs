@@ -9,7 +9,11 @@ pub mod replica;
 pub mod runners;
 pub mod schema;
 pub mod server_process;
+pub mod service;
 pub mod sse;
+pub mod test_rng;
+
+pub use service::Service;
 
 use powderbed::server::{Application, Runner, Settings};
 use reqwest::{Client, Response};
@@ -35,6 +39,29 @@ pub fn missing_fixture(skipped: &str) {
     }
     use std::io::Write;
     let _ = writeln!(std::io::stderr(), "\n{skipped}");
+}
+
+/// The built `powderbed` binary: the path Cargo gives a test; an example, which Cargo gives
+/// none, runs the binary of its own profile (`target/release/examples/NAME` runs
+/// `target/release/powderbed`) and panics, saying how to build it, if there is none.
+pub fn powderbed_exe() -> PathBuf {
+    if let Some(bin) = option_env!("CARGO_BIN_EXE_powderbed") {
+        return PathBuf::from(bin);
+    }
+    let exe = std::env::current_exe().expect("the running executable's path");
+    let bin = exe.parent().and_then(Path::parent).map(|profile| profile.join("powderbed"));
+    match bin {
+        Some(bin) if bin.is_file() => bin,
+        _ => panic!(
+            "no powderbed binary beside {}: build it first (`cargo build --release`)",
+            exe.display()
+        ),
+    }
+}
+
+/// A loopback port free a moment ago (a server bound to it later may still lose a race).
+pub fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
 /// Whether a job's status document says it has ended, whichever way.
@@ -92,7 +119,7 @@ pub fn test_settings(dir: &Path) -> Settings {
     // The default floor (1 GB) would refuse every job on a small CI disk.
     s.min_free_disk_mb = 16;
     // Child processes run the built binary, not this test harness.
-    s.worker_exe = PathBuf::from(env!("CARGO_BIN_EXE_powderbed"));
+    s.worker_exe = powderbed_exe();
     s
 }
 
@@ -155,63 +182,19 @@ fn start(app: Application) -> TestApp {
     }
 }
 
+impl Service for TestApp {
+    fn base(&self) -> &str {
+        &self.base
+    }
+    fn client(&self) -> &Client {
+        &self.client
+    }
+    fn name(&self) -> &str {
+        "the in-process service"
+    }
+}
+
 impl TestApp {
-    pub fn url(&self, path: &str) -> String {
-        format!("{}{path}", self.base)
-    }
-
-    pub async fn get(&self, path: &str) -> Response {
-        self.client.get(self.url(path)).send().await.expect("GET")
-    }
-
-    /// POSTs a job to `/jobs`.
-    pub async fn post_job(&self, job: &Value) -> Response {
-        self.client.post(self.url("/jobs")).json(job).send().await.expect("POST /jobs")
-    }
-
-    /// POSTs `body` as JSON to `path` with the bearer `token`.
-    pub async fn post_as(&self, path: &str, token: &str, body: &Value) -> Response {
-        let r = self.client.post(self.url(path)).bearer_auth(token).json(body).send().await;
-        r.expect("POST")
-    }
-
-    /// POSTs a job and returns its id, asserting 201.
-    pub async fn submit(&self, job: &Value) -> String {
-        let r = self.post_job(job).await;
-        assert_eq!(r.status(), 201, "POST /jobs: {}", r.text().await.unwrap_or_default());
-        let doc: Value = r.json().await.unwrap();
-        schema::assert_valid("StatusInfo", &doc);
-        doc["jobID"].as_str().unwrap().to_string()
-    }
-
-    pub async fn status(&self, id: &str) -> Value {
-        let r = self.get(&format!("/jobs/{id}")).await;
-        assert_eq!(r.status(), 200);
-        r.json().await.unwrap()
-    }
-
-    /// Polls the job until `done(doc)` holds; panics after [`PATIENCE`].
-    pub async fn wait_for(&self, id: &str, what: &str, done: impl Fn(&Value) -> bool) -> Value {
-        let every = Duration::from_millis(20);
-        poll_until(
-            || self.status(id),
-            every,
-            done,
-            |doc| format!("job {id} never became {what}; last: {doc}"),
-        )
-        .await
-    }
-
-    /// Polls until the job is in `status`.
-    pub async fn wait_status(&self, id: &str, status: &str) -> Value {
-        self.wait_for(id, status, |d| d["status"] == status).await
-    }
-
-    /// Polls until the job has ended, whichever way.
-    pub async fn wait_finished(&self, id: &str) -> Value {
-        self.wait_for(id, "finished", has_ended).await
-    }
-
     /// Stops the service (as on SIGTERM) and waits for it.
     pub async fn shutdown(mut self) {
         if let Some(tx) = self.stop.take() {
@@ -229,7 +212,7 @@ pub fn cli_run(job: &Value) -> tempfile::TempDir {
     let file = dir.path().join("job.json");
     std::fs::write(&file, serde_json::to_vec(job).unwrap()).unwrap();
     let out = dir.path().join("out");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_powderbed"))
+    let status = std::process::Command::new(powderbed_exe())
         .arg("run")
         .arg(&file)
         .arg("--out")

@@ -61,10 +61,6 @@ fn ids_of(user: &str) -> Option<(u32, u32)> {
     })
 }
 
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
-
 impl TestPostgres {
     /// Starts a cluster, or prints [`SKIPPED`] and returns `None` if the package is missing
     /// (panics instead under `POWDERBED_REQUIRE_FIXTURES=1`: `super::missing_fixture`).
@@ -100,7 +96,7 @@ impl TestPostgres {
         assert!(out.status.success(), "initdb failed: {}", String::from_utf8_lossy(&out.stderr));
         // A free port can be taken between our probe and the server's bind: try a few.
         for _ in 0..5 {
-            pg.port = free_port();
+            pg.port = super::free_port();
             if pg.pg_ctl_start() {
                 pg.running = true;
                 break;

@@ -1,7 +1,7 @@
 //! The built binary as a server child process (`powderbed serve`) on a free loopback port,
 //! its stderr collected. [`Drop`] kills it, so a failing test never leaves one running.
 
-use crate::support::{PATIENCE, has_ended, poll_until};
+use crate::support::{PATIENCE, Service, powderbed_exe};
 use serde_json::Value;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -36,7 +36,7 @@ impl ServerProcess {
         args: &[&str],
         env: &[(&str, &str)],
     ) -> Command {
-        let bin = env!("CARGO_BIN_EXE_powderbed");
+        let bin = powderbed_exe();
         let mut cmd = match under.split_first() {
             None => Command::new(bin),
             Some((program, rest)) => {
@@ -102,50 +102,6 @@ impl ServerProcess {
         self.base.rsplit(':').next().unwrap().parse().unwrap()
     }
 
-    pub fn url(&self, path: &str) -> String {
-        format!("{}{path}", self.base)
-    }
-
-    pub async fn get(&self, path: &str) -> reqwest::Response {
-        self.client.get(self.url(path)).send().await.expect("GET")
-    }
-
-    pub async fn get_json(&self, path: &str) -> Value {
-        let r = self.get(path).await;
-        assert_eq!(r.status(), 200, "GET {path} on {}", self.name);
-        r.json().await.unwrap()
-    }
-
-    /// POSTs a job and returns its id, asserting 201.
-    pub async fn submit(&self, job: &Value) -> String {
-        let r = self.client.post(self.url("/jobs")).json(job).send().await.unwrap();
-        assert_eq!(r.status(), 201, "POST /jobs on {}", self.name);
-        let doc: Value = r.json().await.unwrap();
-        doc["jobID"].as_str().unwrap().to_string()
-    }
-
-    /// Polls the job's status here until `done` holds.
-    pub async fn wait_for(&self, id: &str, what: &str, done: impl Fn(&Value) -> bool) -> Value {
-        let path = format!("/jobs/{id}");
-        poll_until(
-            || self.get_json(&path),
-            Duration::from_millis(50),
-            done,
-            |doc| format!("job {id} never became {what} on {}; last: {doc}", self.name),
-        )
-        .await
-    }
-
-    /// Polls until the job is in `status`.
-    pub async fn wait_status(&self, id: &str, status: &str) -> Value {
-        self.wait_for(id, status, |d| d["status"] == status).await
-    }
-
-    /// Polls until the job has ended, whichever way.
-    pub async fn wait_finished(&self, id: &str) -> Value {
-        self.wait_for(id, "finished", has_ended).await
-    }
-
     /// The result files served for job `id` equal those `powderbed run` wrote into `out`
     /// (the summary up to its timing fields).
     pub async fn assert_serves_run(&self, id: &str, out: &Path) {
@@ -209,6 +165,21 @@ impl ServerProcess {
             .filter_map(|l| serde_json::from_str::<Value>(l).ok())
             .filter(|v| v["fields"]["message"] == msg)
             .collect()
+    }
+}
+
+impl Service for ServerProcess {
+    fn base(&self) -> &str {
+        &self.base
+    }
+    fn client(&self) -> &reqwest::Client {
+        &self.client
+    }
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn poll_every(&self) -> Duration {
+        Duration::from_millis(50)
     }
 }
 
