@@ -29,8 +29,8 @@ async fn main() {
     let id = app.submit(&preset).await;
     app.wait_status(&id, "successful").await;
     b.goto(&app.url(&format!("/jobs/{id}"))).await;
-    b.until("the figures", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 7 && im.every(i => i.complete && i.naturalWidth > 0)").await;
-    b.until("the viewer", "return window.powderbedViewer && powderbedViewer.frames > 0").await;
+    b.until_figures("the figures", 7).await;
+    b.until_viewer("the viewer").await;
     let docs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/img");
     b.resize(1280, 1000).await;
     b.eval("window.scrollTo(0, 0)").await;

@@ -37,7 +37,7 @@ async fn main() {
     b.client.update_timeouts(timeouts).await.unwrap();
     let t = Instant::now();
     b.goto(&app.url(&format!("/jobs/{id}"))).await;
-    b.until("the viewer", "return window.powderbedViewer && powderbedViewer.frames > 0").await;
+    b.until_viewer("the viewer").await;
     let shown = t.elapsed();
     let fps = b.eval_async("powderbedViewer.fps(5).then(done)").await;
     let n = b.eval("return powderbedViewer.data.n").await;

@@ -96,7 +96,7 @@ async fn the_904l_preset_runs_from_the_form_to_its_figures_and_3d_view() {
     // The summary, then every figure loaded (each image has a natural width).
     let porosity = b.text("#sum-porosity-bulk").await;
     assert!(porosity.ends_with(" %"), "{porosity}");
-    b.until("seven figures, each loaded", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 7 && im.every(i => i.complete && i.naturalWidth > 0)").await;
+    b.until_figures("seven figures, each loaded", 7).await;
     let downloads = b.eval("return [...document.querySelectorAll('#downloads a')].map(a => a.getAttribute('href'))").await;
     for f in ["csv", "json", "vtp", "lammps", "xyz", "f32"] {
         let href = format!("/jobs/{id}/results/packing?f={f}");
@@ -355,7 +355,7 @@ async fn a_refused_delete_is_shown_and_the_page_stays() {
     let id = app.submit(&job(50, 1)).await;
     app.wait_status(&id, "successful").await;
     b.goto(&app.url(&format!("/jobs/{id}"))).await;
-    b.until("seven figures, each loaded", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 7 && im.every(i => i.complete && i.naturalWidth > 0)").await;
+    b.until_figures("seven figures, each loaded", 7).await;
     // Removed meanwhile (another tab, a script): the page's DELETE answers 404.
     let r = app.client.delete(app.url(&format!("/jobs/{id}"))).send().await.unwrap();
     assert_eq!(r.status(), 200);
@@ -392,8 +392,8 @@ async fn with_tokens_the_page_shows_the_401_and_works_once_given_one() {
     b.click("#token-submit").await;
     // With it: the job page, its event stream (a streaming fetch with the token) to the end.
     b.until("successful, through the event stream", "return document.querySelector('#job-status [data-status=successful]') !== null && document.getElementById('job-progress').value === 100").await;
-    b.until("the figures, fetched with the token", "const im = [...document.querySelectorAll('#figures img')]; return im.length === 7 && im.every(i => i.complete && i.naturalWidth > 0)").await;
-    b.until("the 3D view", "return window.powderbedViewer && powderbedViewer.frames > 0").await;
+    b.until_figures("the figures, fetched with the token", 7).await;
+    b.until_viewer("the 3D view").await;
     b.assert_no_console_errors(&[401]).await;
     // The figures' object URLs are revoked once drawn: the images stay, the bytes are freed.
     let urls = b

@@ -170,6 +170,21 @@ impl Browser {
         }
     }
 
+    /// Waits until the job page shows `n` figures, each loaded (an image with a natural
+    /// width); panics after [`PATIENCE`] naming `what`.
+    pub async fn until_figures(&self, what: &str, n: usize) -> Value {
+        let script = format!(
+            "const im = [...document.querySelectorAll('#figures img')]; \
+             return im.length === {n} && im.every(i => i.complete && i.naturalWidth > 0)"
+        );
+        self.until(what, &script).await
+    }
+
+    /// Waits until the 3D view has drawn a frame; panics after [`PATIENCE`] naming `what`.
+    pub async fn until_viewer(&self, what: &str) -> Value {
+        self.until(what, "return window.powderbedViewer && powderbedViewer.frames > 0").await
+    }
+
     /// The element `css`, waiting for it.
     pub async fn find(&self, css: &str) -> fantoccini::elements::Element {
         self.client
