@@ -42,7 +42,7 @@ pub use impostor::{Camera, Viewport};
 pub use layers::{LayersLayout, layers_layout};
 pub use porosity_x::{PorosityXLayout, porosity_x_layout};
 pub use porosity_z::{PorosityZLayout, porosity_z_layout};
-pub use psd::{PSD_BINS, PsdLayout, PsdPanel, psd_layout};
+pub use psd::{PSD_BINS, PsdComponent, PsdLayout, PsdPanel, psd_layout};
 pub use raster::svg_to_png;
 pub use section::{Disc, Level, SectionLayout, section_layout};
 pub use segments::{SegmentsLayout, segments_layout};

@@ -1,11 +1,14 @@
 //! `psd`: the paper's figure 3. The requested size distribution on the number and the volume
 //! basis (each bin's share from the distribution's exact CDFs, shown as a density per
-//! micrometre), with the histogram of the diameters actually drawn over it.
+//! micrometre), with the histogram of the diameters actually drawn over it. For a mixture,
+//! each component with a positive fraction too, weighted by its number or volume fraction,
+//! so that on each basis the components add up to the requested curve (their sum).
 
 use super::caption::short;
 use super::chart::{self, Doc, MARGIN};
 use super::style::{self, HEIGHT, REST_COLORS, WIDTH};
 use super::{FigureError, Input};
+use crate::psd::{Basis, SizeDistribution};
 use plotters::prelude::*;
 
 /// Histogram bins over the diameter range.
@@ -20,6 +23,60 @@ pub struct PsdPanel {
     pub drawn: Vec<f64>,
     /// The requested distribution's share of each bin over its width; `None` without the job.
     pub requested: Option<Vec<f64>>,
+    /// A mixture's components with a positive fraction, in the order stated, each weighted
+    /// by its share of the spheres (number basis) or of the volume: they sum to `requested`.
+    /// Empty for every other kind.
+    pub components: Vec<PsdComponent>,
+}
+
+/// One component of a mixture on one basis of the `psd` figure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PsdComponent {
+    /// `1: lognormal, 30 % by volume`: its place in the mixture, its kind, its stated fraction.
+    pub label: String,
+    /// Its weighted share of each bin over the bin's width.
+    pub shares: Vec<f64>,
+}
+
+/// Each bin's share of `d` (by number or volume) over its width, from its exact CDF.
+fn shares(d: &SizeDistribution, edges: &[f64], volume: bool) -> Vec<f64> {
+    let cdf = |x: f64| if volume { d.volume_cdf(x) } else { d.number_cdf(x) };
+    (0..edges.len() - 1)
+        .map(|k| {
+            // The first bin takes everything at or below its lower edge (a point mass).
+            let below = if k == 0 { 0.0 } else { cdf(edges[k]) };
+            (cdf(edges[k + 1]) - below) / (edges[k + 1] - edges[k])
+        })
+        .collect()
+}
+
+/// The weighted components of a mixture (none for another kind).
+fn components(d: &SizeDistribution, edges: &[f64], volume: bool) -> Vec<PsdComponent> {
+    let (Some(parts), Some(basis)) = (d.mixture_parts(), d.mixture_basis()) else {
+        return Vec::new();
+    };
+    let basis = match basis {
+        Basis::Volume => "volume",
+        Basis::Number => "number",
+    };
+    parts
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.fraction > 0.0)
+        .map(|(k, p)| {
+            let w = if volume { p.volume_fraction } else { p.number_fraction };
+            let kind = p.psd.stated().and_then(|v| v.get("kind")).and_then(|v| v.as_str());
+            PsdComponent {
+                label: format!(
+                    "{}: {}, {} % by {basis}",
+                    k + 1,
+                    kind.unwrap_or("component"),
+                    short(100.0 * p.fraction)
+                ),
+                shares: shares(&p.psd, edges, volume).into_iter().map(|s| w * s).collect(),
+            }
+        })
+        .collect()
 }
 
 /// What `psd` draws.
@@ -66,24 +123,24 @@ pub fn psd_layout(input: &Input<'_>, subtitle: &str) -> PsdLayout {
             .map(|(k, x)| if total > 0.0 { x / total / (edges[k + 1] - edges[k]) } else { 0.0 })
             .collect::<Vec<f64>>()
     };
-    let requested = |volume: bool| {
-        dist.map(|d| {
-            let cdf = |x: f64| if volume { d.volume_cdf(x) } else { d.number_cdf(x) };
-            (0..PSD_BINS)
-                .map(|k| {
-                    // The first bin takes everything at or below its lower edge (a point mass).
-                    let below = if k == 0 { 0.0 } else { cdf(edges[k]) };
-                    (cdf(edges[k + 1]) - below) / (edges[k + 1] - edges[k])
-                })
-                .collect()
-        })
-    };
+    let requested = |volume: bool| dist.map(|d| shares(d, &edges, volume));
+    let parts = |volume: bool| dist.map_or_else(Vec::new, |d| components(d, &edges, volume));
     PsdLayout {
         title: format!("Size distribution: requested and drawn ({} spheres)", p.spheres.len()),
         subtitle: subtitle.to_string(),
         panels: [
-            PsdPanel { basis: "number", drawn: density(count), requested: requested(false) },
-            PsdPanel { basis: "volume", drawn: density(vol), requested: requested(true) },
+            PsdPanel {
+                basis: "number",
+                drawn: density(count),
+                requested: requested(false),
+                components: parts(false),
+            },
+            PsdPanel {
+                basis: "volume",
+                drawn: density(vol),
+                requested: requested(true),
+                components: parts(true),
+            },
         ],
         edges,
     }
@@ -119,14 +176,25 @@ pub fn draw(l: &PsdLayout) -> Result<String, FigureError> {
             }))?
             .label("drawn diameters")
             .legend(chart::box_key(bar.filled()));
-            if let Some(req) = &panel.requested {
-                let mut steps = Vec::with_capacity(2 * req.len());
-                for (k, v) in req.iter().enumerate() {
-                    steps.push((l.edges[k], *v));
-                    steps.push((l.edges[k + 1], *v));
+            let steps = |v: &[f64]| {
+                let mut s = Vec::with_capacity(2 * v.len());
+                for (k, y) in v.iter().enumerate() {
+                    s.push((l.edges[k], *y));
+                    s.push((l.edges[k + 1], *y));
                 }
-                c.draw_series(LineSeries::new(steps, BLACK.stroke_width(2)))?
-                    .label("requested")
+                s
+            };
+            for (k, part) in panel.components.iter().enumerate() {
+                let line = style::rgb(REST_COLORS[(k + 1) % REST_COLORS.len()]).stroke_width(2);
+                c.draw_series(LineSeries::new(steps(&part.shares), line))?
+                    .label(part.label.as_str())
+                    .legend(chart::line_key(line));
+            }
+            if let Some(req) = &panel.requested {
+                let name =
+                    if panel.components.is_empty() { "requested" } else { "requested (sum)" };
+                c.draw_series(LineSeries::new(steps(req), BLACK.stroke_width(2)))?
+                    .label(name)
                     .legend(chart::line_key(BLACK.stroke_width(2)));
             }
             chart::legend(&mut c, SeriesLabelPosition::UpperRight)?;
@@ -134,4 +202,44 @@ pub fn draw(l: &PsdLayout) -> Result<String, FigureError> {
         let _ = short(lo);
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_mixture_s_weighted_components_add_up_to_it_on_both_bases() {
+        let fine = SizeDistribution::lognormal(8.0, 0.4, None, None, Basis::Volume).unwrap();
+        let coarse = SizeDistribution::monodisperse(40.0);
+        let zero = SizeDistribution::uniform(1.0, 2.0, Basis::Volume).unwrap();
+        let d =
+            SizeDistribution::mixture(vec![(0.3, fine), (0.0, zero), (0.7, coarse)], Basis::Volume)
+                .unwrap();
+        let (lo, hi) = (d.d_min(), d.d_max());
+        let edges: Vec<f64> =
+            (0..=PSD_BINS).map(|k| lo + (hi - lo) * k as f64 / PSD_BINS as f64).collect();
+        for volume in [false, true] {
+            let sum = shares(&d, &edges, volume);
+            let parts = components(&d, &edges, volume);
+            // The zero component is left out; the others keep their place in the mixture.
+            let labels: Vec<&str> = parts.iter().map(|p| p.label.as_str()).collect();
+            assert_eq!(labels, ["1: component, 30 % by volume", "3: component, 70 % by volume"]);
+            let total: f64 = sum.iter().zip(edges.windows(2)).map(|(s, w)| s * (w[1] - w[0])).sum();
+            assert!((total - 1.0).abs() < 1e-12, "{total}");
+            for k in 0..PSD_BINS {
+                let s: f64 = parts.iter().map(|p| p.shares[k]).sum();
+                assert!(
+                    (s - sum[k]).abs() <= 1e-12 * sum[k].max(1.0),
+                    "bin {k}: {s} vs {}",
+                    sum[k]
+                );
+            }
+            // The coarse powder's point mass is all in the last bin, with its fraction.
+            let w = hi - edges[PSD_BINS - 1];
+            let share = parts[1].shares[PSD_BINS - 1] * w;
+            let expect = if volume { 0.7 } else { d.mixture_parts().unwrap()[2].number_fraction };
+            assert!((share - expect).abs() < 1e-12, "{share} vs {expect}");
+        }
+    }
 }

@@ -139,12 +139,35 @@ pub enum PsdRequest {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         basis: Option<Basis>,
     },
+    /// A blend: each component any other kind, its fraction on the mixture's `basis`.
+    Mixture {
+        components: Vec<MixtureComponent>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        basis: Option<Basis>,
+    },
+}
+
+/// One component of a `mixture`: its fraction of the blend on the mixture's basis, in
+/// `[0, 1]` (the fractions sum to 1), and its own distribution (not a mixture).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MixtureComponent {
+    pub fraction: f64,
+    pub psd: PsdRequest,
 }
 
 impl PsdRequest {
     /// Every `kind`, in the order of the enum.
-    pub const KINDS: [&'static str; 7] =
-        ["monodisperse", "uniform", "normal", "lognormal", "percentiles", "table", "cumulative"];
+    pub const KINDS: [&'static str; 8] = [
+        "monodisperse",
+        "uniform",
+        "normal",
+        "lognormal",
+        "percentiles",
+        "table",
+        "cumulative",
+        "mixture",
+    ];
 
     /// The basis the request states, or the default (volume).
     pub fn basis(&self) -> Basis {
@@ -155,7 +178,8 @@ impl PsdRequest {
             | PsdRequest::Lognormal { basis, .. }
             | PsdRequest::Percentiles { basis, .. }
             | PsdRequest::Table { basis, .. }
-            | PsdRequest::Cumulative { basis, .. } => basis.unwrap_or_default(),
+            | PsdRequest::Cumulative { basis, .. }
+            | PsdRequest::Mixture { basis, .. } => basis.unwrap_or_default(),
         }
     }
 }

@@ -112,33 +112,113 @@ fn psd_schema() -> Value {
     );
     let lo = titled("Smallest diameter", positive("Lower truncation bound, micrometres."));
     let hi = titled("Largest diameter", positive("Upper truncation bound, micrometres."));
+    let mut kinds = vec![
+        kind(
+            "monodisperse",
+            "Monodisperse (one diameter)",
+            "Every sphere of one diameter.",
+            props(&[("diameter_um", titled("Diameter", positive("Diameter, micrometres.")))]),
+            &["diameter_um"],
+        ),
+        kind(
+            "uniform",
+            "Uniform in d",
+            "Density uniform in d between the bounds.",
+            props(&[("min_um", lo.clone()), ("max_um", hi.clone())]),
+            &["min_um", "max_um"],
+        ),
+        kind(
+            "normal",
+            "Normal, truncated",
+            "Normal in d, truncated to [min_um, max_um].",
+            props(&[
+                ("mean_um", titled("Mean", positive("Mean, micrometres."))),
+                (
+                    "std_um",
+                    titled("Standard deviation", positive("Standard deviation, micrometres.")),
+                ),
+                ("min_um", lo.clone()),
+                ("max_um", hi.clone()),
+            ]),
+            &["mean_um", "std_um", "min_um", "max_um"],
+        ),
+        kind(
+            "lognormal",
+            "Lognormal",
+            "Normal in ln d, truncated; bounds default to median exp(-+4 sigma).",
+            props(&[
+                ("median_um", titled("Median", positive("Median, micrometres."))),
+                ("sigma", titled("σ of ln d", positive("Standard deviation of ln d."))),
+                ("min_um", lo.clone()),
+                ("max_um", hi.clone()),
+            ]),
+            &["median_um", "sigma"],
+        ),
+        kind(
+            "percentiles",
+            "Percentiles d10, d50, d90",
+            "A truncated lognormal fitted to d10, d50, d90 (least squares in ln d).",
+            props(&[
+                ("d10_um", titled("d10", positive("10th percentile, micrometres."))),
+                ("d50_um", titled("d50", positive("Median, micrometres."))),
+                ("d90_um", titled("d90", positive("90th percentile, micrometres."))),
+                ("min_um", lo),
+                ("max_um", hi),
+            ]),
+            &["d10_um", "d50_um", "d90_um"],
+        ),
+        kind(
+            "table",
+            "Table of size bins",
+            "Bins with density uniform in d inside each; fractions sum to 1 within 1e-6.",
+            props(&[("bins", bins)]),
+            &["bins"],
+        ),
+        kind(
+            "cumulative",
+            "Cumulative curve (certificate)",
+            "Cumulative passing curve, linear in d between points, from 0 % to 100 %.",
+            props(&[("points", points)]),
+            &["points"],
+        ),
+    ];
+    // A component is any kind but a mixture (the checker has no `$ref`, and a blend of
+    // blends is one blend: its components listed in the outer one).
+    let inner = json!({
+        "title": "Size distribution",
+        "description": "The component's size distribution: any kind but mixture.",
+        "oneOf": kinds.clone()
+    });
+    let components = json!({
+        "title": "Components (fractions sum to 1)",
+        "type": "array",
+        "items": {
+            "type": "object",
+            "properties": props(&[
+                ("fraction", json!({"title": "Fraction", "type": "number", "minimum": 0, "maximum": 1,
+                                    "description": "The component's share of the blend on the mixture's basis; 0 allowed."})),
+                ("psd", inner),
+            ]),
+            "required": ["fraction", "psd"],
+            "additionalProperties": false
+        },
+        "minItems": 1,
+        "maxItems": crate::psd::MAX_MIXTURE_COMPONENTS,
+        "examples": [[
+            {"fraction": 0.7, "psd": {"kind": "lognormal", "median_um": 12, "sigma": 0.25}},
+            {"fraction": 0.3, "psd": {"kind": "lognormal", "median_um": 3, "sigma": 0.25}}
+        ]]
+    });
+    kinds.push(kind(
+        "mixture",
+        "Mixture of powders (blend)",
+        "A blend: each component any other kind, its fraction on basis (volume: a blend's recipe, by mass or volume; number: by count); fractions in [0, 1] summing to 1 within 1e-6, 0 allowed. Drawn by number from the sum of the components' number densities.",
+        props(&[("components", components)]),
+        &["components"],
+    ));
     json!({
         "description": "Particle size distribution, tagged by kind.",
-        "oneOf": [
-            kind("monodisperse", "Monodisperse (one diameter)", "Every sphere of one diameter.",
-                props(&[("diameter_um", titled("Diameter", positive("Diameter, micrometres.")))]), &["diameter_um"]),
-            kind("uniform", "Uniform in d", "Density uniform in d between the bounds.",
-                props(&[("min_um", lo.clone()), ("max_um", hi.clone())]), &["min_um", "max_um"]),
-            kind("normal", "Normal, truncated", "Normal in d, truncated to [min_um, max_um].",
-                props(&[("mean_um", titled("Mean", positive("Mean, micrometres."))),
-                        ("std_um", titled("Standard deviation", positive("Standard deviation, micrometres."))),
-                        ("min_um", lo.clone()), ("max_um", hi.clone())]),
-                &["mean_um", "std_um", "min_um", "max_um"]),
-            kind("lognormal", "Lognormal", "Normal in ln d, truncated; bounds default to median exp(-+4 sigma).",
-                props(&[("median_um", titled("Median", positive("Median, micrometres."))),
-                        ("sigma", titled("σ of ln d", positive("Standard deviation of ln d."))),
-                        ("min_um", lo.clone()), ("max_um", hi.clone())]),
-                &["median_um", "sigma"]),
-            kind("percentiles", "Percentiles d10, d50, d90", "A truncated lognormal fitted to d10, d50, d90 (least squares in ln d).",
-                props(&[("d10_um", titled("d10", positive("10th percentile, micrometres."))),
-                        ("d50_um", titled("d50", positive("Median, micrometres."))),
-                        ("d90_um", titled("d90", positive("90th percentile, micrometres."))), ("min_um", lo), ("max_um", hi)]),
-                &["d10_um", "d50_um", "d90_um"]),
-            kind("table", "Table of size bins", "Bins with density uniform in d inside each; fractions sum to 1 within 1e-6.",
-                props(&[("bins", bins)]), &["bins"]),
-            kind("cumulative", "Cumulative curve (certificate)", "Cumulative passing curve, linear in d between points, from 0 % to 100 %.",
-                props(&[("points", points)]), &["points"])
-        ]
+        "oneOf": kinds
     })
 }
 
@@ -180,6 +260,10 @@ fn examples() -> Value {
         {"psd": {"kind": "table", "bins": [{"min_um": 4, "max_um": 8, "fraction": 0.4}, {"min_um": 8, "max_um": 12, "fraction": 0.6}]},
          "box": b, "particles": 1500},
         {"psd": {"kind": "cumulative", "points": [{"d_um": 3, "passing_pct": 0}, {"d_um": 8, "passing_pct": 50}, {"d_um": 16, "passing_pct": 100}]},
+         "box": b, "particles": 1500},
+        {"psd": {"kind": "mixture", "components": [
+            {"fraction": 0.8, "psd": {"kind": "monodisperse", "diameter_um": 12}},
+            {"fraction": 0.2, "psd": {"kind": "uniform", "min_um": 2, "max_um": 3}}]},
          "box": b, "particles": 1500},
         {"psd": {"kind": "monodisperse", "diameter_um": 10}, "box": {"x_um": 60, "y_um": 60}, "boundary": "walls",
          "drops": [{"diameter_um": 10, "x_um": 30, "y_um": 30}, {"diameter_um": 10, "x_um": 33, "y_um": 30},
@@ -290,6 +374,10 @@ mod tests {
                                              {"min_um": 10.0, "max_um": 20.0, "fraction": 0.75}], "basis": "volume"}),
             json!({"kind": "cumulative", "points": [{"d_um": 5.0, "passing_pct": 0.0}, {"d_um": 12.0, "passing_pct": 55.0},
                                                     {"d_um": 20.0, "passing_pct": 100.0}], "basis": "volume"}),
+            json!({"kind": "mixture", "components": [
+                {"fraction": 0.25, "psd": {"kind": "monodisperse", "diameter_um": 4.0}},
+                {"fraction": 0.75, "psd": {"kind": "uniform", "min_um": 10.0, "max_um": 20.0, "basis": "number"}}],
+                "basis": "volume"}),
         ]
     }
 
@@ -331,6 +419,16 @@ mod tests {
         assert_eq!(keys(&examples[5]["bins"][0]), schema_keys(bins));
         let points = &kinds[6]["properties"]["points"]["items"];
         assert_eq!(keys(&examples[6]["points"][0]), schema_keys(points));
+        let component = &kinds[7]["properties"]["components"]["items"];
+        assert_eq!(keys(&examples[7]["components"][0]), schema_keys(component));
+        // A component is any kind but a mixture.
+        let inner: Vec<&str> = component["properties"]["psd"]["oneOf"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|k| k["properties"]["kind"]["const"].as_str().unwrap())
+            .collect();
+        assert_eq!(inner, PsdRequest::KINDS[..7]);
     }
 
     /// What a form builds from (the web page's `psd.js`): a title and a distinct `x-order`

@@ -2,14 +2,14 @@
 //! by a JSON pointer to its field (RFC 6901), so a client can fix them all in one go.
 
 use super::drops::{DropBed, check_drop};
-use super::request::{AdhesionRequest, JobRequest, PsdRequest, SpreadRequest};
+use super::request::{AdhesionRequest, JobRequest, MixtureComponent, PsdRequest, SpreadRequest};
 use super::schema::MAX_LAYERS;
 use super::{
     Adhesion, AnalysisParams, Boundary, DEFAULT_BOND_THRESHOLD, DEFAULT_DENSITY_KG_M3,
     DEFAULT_GAP_NM, DEFAULT_HAMAKER_J, JobSpec, Spread, estimate_spheres,
 };
 use crate::math::Brief;
-use crate::psd::{ParamError, SizeDistribution};
+use crate::psd::{Basis, ParamError, SizeDistribution, mixture_problems};
 
 /// One problem with the job, located by a JSON pointer (RFC 6901).
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -167,6 +167,24 @@ impl Problems {
 }
 
 fn psd(req: &PsdRequest, p: &mut Problems) -> Option<SizeDistribution> {
+    distribution(req)
+        .map_err(|errs: Vec<ParamError>| {
+            for e in errs {
+                let pointer = if e.field.is_empty() {
+                    "/psd".to_string()
+                } else {
+                    format!("/psd/{}", e.field)
+                };
+                p.push(pointer, e.detail);
+            }
+        })
+        .ok()
+}
+
+/// The distribution of a `psd` object, or its problems with fields relative to it (a
+/// mixture's components' under `components/K/psd/`), each kept with the JSON it was stated in
+/// so the run directory can record the job as given (`JobSpec::to_request`).
+fn distribution(req: &PsdRequest) -> Result<SizeDistribution, Vec<ParamError>> {
     let basis = req.basis();
     let r = match *req {
         PsdRequest::Monodisperse { diameter_um, .. } => {
@@ -186,20 +204,52 @@ fn psd(req: &PsdRequest, p: &mut Problems) -> Option<SizeDistribution> {
         }
         PsdRequest::Table { ref bins, .. } => SizeDistribution::table(bins, basis),
         PsdRequest::Cumulative { ref points, .. } => SizeDistribution::cumulative(points, basis),
+        PsdRequest::Mixture { ref components, .. } => mixture(components, basis),
     };
-    r.map_err(|errs: Vec<ParamError>| {
-        for e in errs {
-            let pointer =
-                if e.field.is_empty() { "/psd".to_string() } else { format!("/psd/{}", e.field) };
-            p.push(pointer, e.detail);
-        }
-    })
-    .ok()
-    // Kept so the run directory can record the job as given (`JobSpec::to_request`).
-    .map(|d| match serde_json::to_value(req) {
+    r.map(|d| match serde_json::to_value(req) {
         Ok(v) => d.with_stated(v),
         Err(_) => d,
     })
+}
+
+/// A mixture: every component's problems (under `components/K/psd/`) and the fractions'
+/// together, in the order of the components.
+fn mixture(
+    components: &[MixtureComponent],
+    basis: Basis,
+) -> Result<SizeDistribution, Vec<ParamError>> {
+    let mut errs = Vec::new();
+    let mut built = Vec::with_capacity(components.len());
+    for (k, c) in components.iter().enumerate() {
+        match distribution(&c.psd) {
+            Ok(d) => built.push((c.fraction, d)),
+            Err(es) => errs.extend(es.into_iter().map(|e| ParamError {
+                field: if e.field.is_empty() {
+                    format!("components/{k}/psd")
+                } else {
+                    format!("components/{k}/psd/{}", e.field)
+                },
+                detail: e.detail,
+            })),
+        }
+    }
+    if errs.is_empty() {
+        return SizeDistribution::mixture(built, basis);
+    }
+    let fractions: Vec<f64> = components.iter().map(|c| c.fraction).collect();
+    let nested: Vec<bool> =
+        components.iter().map(|c| matches!(c.psd, PsdRequest::Mixture { .. })).collect();
+    errs.extend(mixture_problems(&fractions, &nested));
+    // In the order of the components, the mixture's own problems last.
+    let component = |e: &ParamError| {
+        e.field
+            .strip_prefix("components/")
+            .and_then(|r| r.split('/').next())
+            .and_then(|k| k.parse::<usize>().ok())
+            .unwrap_or(usize::MAX)
+    };
+    errs.sort_by_key(component);
+    Err(errs)
 }
 
 fn adhesion(req: Option<&AdhesionRequest>, p: &mut Problems) -> Option<Adhesion> {

@@ -2,8 +2,9 @@
 //!
 //! A `SizeDistribution` is built by one constructor per kind of the job's `psd`
 //! (`monodisperse`, `uniform`, `normal`, `lognormal`, `percentiles`, `table`, `cumulative`,
-//! in `kinds.rs` and `table_kinds.rs`), each with the `Basis` its fractions or percentiles are stated on. Sampling
-//! is always by number: a volume-basis density `q3(d)` becomes `q0(d) ~ q3(d) / d^3`.
+//! in `kinds.rs` and `table_kinds.rs`; `mixture`, a blend of the others, in `mixture.rs`),
+//! each with the `Basis` its fractions or percentiles are stated on. Sampling is always by
+//! number: a volume-basis density `q3(d)` becomes `q0(d) ~ q3(d) / d^3`.
 //!
 //! Representation (`number_cdf.rs`): a monodisperse distribution is its diameter, returned
 //! exactly. Every other kind is a number CDF tabulated on about 8,000 nodes (a grid uniform in
@@ -12,17 +13,23 @@
 //! linear inside each interval: sampled quantiles agree with the analytic ones to about
 //! `1e-10` relative (tested to `1e-9`), and `sample` is nondecreasing in `u` bit for bit.
 //! Normal and lognormal tails are cut at `TAIL_SIGMAS` (mass beyond `1e-30`), so `d_min`
-//! and `d_max` are the bounds a draw can actually reach.
+//! and `d_max` are the bounds a draw can actually reach. A mixture of several components is
+//! drawn from one table combining theirs (`mixture_table.rs`), its point masses included.
 //!
 //! Everything transcendental goes through `crate::math::portable` (libm): a distribution built
 //! from the same parameters samples the same bits on every machine.
 //!
 //! Exports: `SizeDistribution`, `Basis`, `Bin`, `CurvePoint`, `ParamError`,
-//! `PercentileFit`, and the constants `TAIL_SIGMAS`, `DEFAULT_BOUND_SIGMAS`,
-//! `MAX_SIZE_RATIO`, `MIN_REL_WIDTH`, `FRACTION_SUM_TOL`, `MAX_TABLE_ROWS`.
+//! `PercentileFit`, `MixturePart`, `mixture_problems`, `set_mixture_fractions`, and the
+//! constants `TAIL_SIGMAS`, `DEFAULT_BOUND_SIGMAS`, `MAX_SIZE_RATIO`, `MIN_REL_WIDTH`,
+//! `FRACTION_SUM_TOL`, `MAX_TABLE_ROWS`, `MAX_MIXTURE_COMPONENTS`, `NESTED_MIXTURE`.
 
 mod fit;
 mod kinds;
+mod mixture;
+mod mixture_table;
+#[cfg(test)]
+mod mixture_tests;
 pub mod normal;
 mod number_cdf;
 mod shape;
@@ -32,6 +39,10 @@ mod tests;
 
 pub use fit::{DEFAULT_BOUND_SIGMAS, PercentileFit};
 pub use kinds::{FRACTION_SUM_TOL, MAX_SIZE_RATIO, MIN_REL_WIDTH, ParamError};
+pub use mixture::{
+    MAX_MIXTURE_COMPONENTS, MixturePart, NESTED as NESTED_MIXTURE, mixture_problems,
+    set_mixture_fractions,
+};
 pub use shape::{Basis, TAIL_SIGMAS};
 pub use table_kinds::{Bin, CurvePoint, MAX_TABLE_ROWS};
 
@@ -61,6 +72,8 @@ enum Repr {
     /// Every sphere has this diameter, micrometres.
     Mono(f64),
     Tabulated(Arc<Tabulated>),
+    /// A blend of the others (`mixture.rs`).
+    Mixture(Arc<mixture::Mixture>),
 }
 
 #[derive(Debug, PartialEq)]
@@ -94,6 +107,7 @@ impl SizeDistribution {
         match &self.repr {
             Repr::Mono(d) => *d,
             Repr::Tabulated(t) => t.table.sample(u),
+            Repr::Mixture(m) => m.sample(u),
         }
     }
 
@@ -113,9 +127,14 @@ impl SizeDistribution {
         self.stated.as_deref()
     }
 
-    /// Whether every sphere has the same diameter.
+    /// Whether every sphere has the same diameter (a mixture whose one positive component
+    /// is monodisperse included).
     pub fn is_monodisperse(&self) -> bool {
-        matches!(self.repr, Repr::Mono(_))
+        match &self.repr {
+            Repr::Mono(_) => true,
+            Repr::Tabulated(_) => false,
+            Repr::Mixture(m) => m.is_monodisperse(),
+        }
     }
 
     /// Smallest diameter that can be drawn, micrometres.
@@ -123,6 +142,7 @@ impl SizeDistribution {
         match &self.repr {
             Repr::Mono(d) => *d,
             Repr::Tabulated(t) => t.table.d_min(),
+            Repr::Mixture(m) => m.d_min(),
         }
     }
 
@@ -131,6 +151,7 @@ impl SizeDistribution {
         match &self.repr {
             Repr::Mono(d) => *d,
             Repr::Tabulated(t) => t.table.d_max(),
+            Repr::Mixture(m) => m.d_max(),
         }
     }
 
@@ -139,6 +160,7 @@ impl SizeDistribution {
         match &self.repr {
             Repr::Mono(d) => *d,
             Repr::Tabulated(t) => t.table.mean_d(),
+            Repr::Mixture(m) => m.mean_d(),
         }
     }
 
@@ -147,6 +169,7 @@ impl SizeDistribution {
         let d3 = match &self.repr {
             Repr::Mono(d) => d * d * d,
             Repr::Tabulated(t) => t.table.mean_d3(),
+            Repr::Mixture(m) => return m.mean_volume_um3(),
         };
         std::f64::consts::PI / 6.0 * d3
     }
@@ -171,6 +194,7 @@ impl SizeDistribution {
                 }
             }
             Repr::Tabulated(t) => t.table.cdf_at(&t.shape, t.basis, d_um, volume),
+            Repr::Mixture(m) => m.cdf(d_um, volume),
         }
     }
 
@@ -179,7 +203,7 @@ impl SizeDistribution {
     pub fn percentile_fit(&self) -> Option<PercentileFit> {
         match &self.repr {
             Repr::Tabulated(t) => t.fit,
-            Repr::Mono(_) => None,
+            Repr::Mono(_) | Repr::Mixture(_) => None,
         }
     }
 }

@@ -45,7 +45,8 @@ const GUIDE_STEPS: usize = 4096;
 /// No piece: the interval is a gap between bins.
 const GAP: u32 = u32::MAX;
 
-/// A tabulated number distribution. Invariants: `d` strictly increasing; `cdf` and
+/// A tabulated number distribution. Invariants: `d` strictly increasing (but for the point
+/// masses of a mixture's table, intervals of zero width); `cdf` and
 /// `volume_cdf` nondecreasing from exactly 0 to exactly 1; `number_total > 0`.
 #[derive(Clone, PartialEq)]
 pub(crate) struct Table {
@@ -178,6 +179,69 @@ impl Table {
                 t.volume_cdf.push(v_sum);
             }
         }
+        t.finish(n_sum, v_sum)
+    }
+
+    /// A table given by its intervals (a mixture's, `mixture_table.rs`): nodes `d`
+    /// nondecreasing, interval `i` from `d[i]` to `d[i + 1]` with number mass `mass[i] >= 0`
+    /// and a density linear from `f_lo[i]` to `f_hi[i]` (any common scale: only their ratio
+    /// shapes the interval). An interval of zero width is a point mass (a monodisperse
+    /// component): `sample` returns its diameter for every `u` in its step. Such a table
+    /// has no `Shape`: its CDFs are the caller's, not `cdf_at`'s. `None` when it holds no
+    /// finite positive mass.
+    pub fn from_intervals(
+        d: Vec<f64>,
+        mass: &[f64],
+        f_lo: Vec<f64>,
+        f_hi: Vec<f64>,
+    ) -> Option<Table> {
+        debug_assert!(d.len() == mass.len() + 1 && f_lo.len() == mass.len());
+        let mut t = Table {
+            cdf: Vec::with_capacity(d.len()),
+            volume_cdf: Vec::with_capacity(d.len()),
+            piece: mass.iter().map(|&m| if m > 0.0 { 0 } else { GAP }).collect(),
+            d,
+            f_lo,
+            f_hi,
+            guide: vec![],
+            number_total: 0.0,
+            first_moment: 0.0,
+            third_moment: 0.0,
+        };
+        let (mut n_sum, mut v_sum) = (0.0, 0.0);
+        t.cdf.push(0.0);
+        t.volume_cdf.push(0.0);
+        for (i, &m) in mass.iter().enumerate() {
+            let (x0, x1) = (t.d[i], t.d[i + 1]);
+            let (first, third) = if x1 > x0 {
+                // The density the interval is sampled with, scaled to its mass.
+                let w = x1 - x0;
+                let s = 0.5 * (t.f_lo[i] + t.f_hi[i]) * w;
+                let (a, b) = (t.f_lo[i], t.f_hi[i]);
+                let q = |x: f64| {
+                    if s > 0.0 && s.is_finite() {
+                        m * (a + (b - a) * ((x - x0) / w)) / s
+                    } else {
+                        m / w
+                    }
+                };
+                (gauss5(x0, x1, |x| x * q(x)), gauss5(x0, x1, |x| x * x * x * q(x)))
+            } else {
+                (m * x0, m * x0 * x0 * x0)
+            };
+            n_sum += m;
+            v_sum += third;
+            t.first_moment += first;
+            t.cdf.push(n_sum);
+            t.volume_cdf.push(v_sum);
+        }
+        t.finish(n_sum, v_sum)
+    }
+
+    /// Normalises the CDFs accumulated to `n_sum` and `v_sum`, trims the empty ends and
+    /// builds the guide.
+    fn finish(mut self, n_sum: f64, v_sum: f64) -> Option<Table> {
+        let t = &mut self;
         if !(n_sum > 0.0 && n_sum.is_finite() && v_sum > 0.0 && v_sum.is_finite()) {
             return None;
         }
@@ -195,7 +259,7 @@ impl Table {
         t.trim();
         t.guide =
             (0..GUIDE_STEPS).map(|k| t.interval_at(k as f64 / GUIDE_STEPS as f64) as u32).collect();
-        Some(t)
+        Some(self)
     }
 
     /// The last interval `i` with `cdf[i] <= u`, by binary search (`u` in `[0, 1)`).
@@ -219,6 +283,31 @@ impl Table {
         let n = self.d.len() - 1;
         self.volume_cdf[0] = 0.0;
         self.volume_cdf[n] = 1.0;
+    }
+
+    /// The nodes, micrometres (nondecreasing; strictly increasing but for a mixture's
+    /// point masses).
+    pub fn nodes(&self) -> &[f64] {
+        &self.d
+    }
+
+    /// The density `sample` draws interval `i` with (`d[i]` to `d[i + 1]`), at `x` in it:
+    /// linear between the interval's one-sided end values, scaled to its number mass, per
+    /// micrometre of the normalised number distribution (uniform when the end values are
+    /// not usable, as `invert_linear_density` falls back to). Zero in a gap.
+    pub fn sampled_density(&self, i: usize, x: f64) -> f64 {
+        let (x0, x1) = (self.d[i], self.d[i + 1]);
+        let m = self.cdf[i + 1] - self.cdf[i];
+        let w = x1 - x0;
+        if !(m > 0.0 && w > 0.0) {
+            return 0.0;
+        }
+        let (a, b) = (self.f_lo[i], self.f_hi[i]);
+        let s = 0.5 * (a + b);
+        if !(s > 0.0 && s.is_finite()) {
+            return m / w;
+        }
+        m * (a + (b - a) * ((x - x0) / w)) / (s * w)
     }
 
     pub fn d_min(&self) -> f64 {
