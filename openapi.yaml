@@ -1029,6 +1029,22 @@ components:
             passing_pct: 50
           - d_um: 16
             passing_pct: 100
+      - box:
+          x_um: 200
+          y_um: 200
+        particles: 1500
+        psd:
+          components:
+          - fraction: 0.8
+            psd:
+              diameter_um: 12
+              kind: monodisperse
+          - fraction: 0.2
+            psd:
+              kind: uniform
+              max_um: 3
+              min_um: 2
+          kind: mixture
       - boundary: walls
         box:
           x_um: 60
@@ -1450,6 +1466,359 @@ components:
             - kind
             - points
             title: Cumulative curve (certificate)
+            type: object
+          - additionalProperties: false
+            description: 'A blend: each component any other kind, its fraction on basis (volume: a blend''s recipe, by mass or volume; number: by count); fractions in [0, 1] summing to 1 within 1e-6, 0 allowed. Drawn by number from the sum of the components'' number densities.'
+            properties:
+              basis:
+                default: volume
+                description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                enum:
+                - volume
+                - number
+                title: Basis of fractions
+              components:
+                examples:
+                - - fraction: 0.7
+                    psd:
+                      kind: lognormal
+                      median_um: 12
+                      sigma: 0.25
+                  - fraction: 0.3
+                    psd:
+                      kind: lognormal
+                      median_um: 3
+                      sigma: 0.25
+                items:
+                  additionalProperties: false
+                  properties:
+                    fraction:
+                      description: The component's share of the blend on the mixture's basis; 0 allowed.
+                      maximum: 1
+                      minimum: 0
+                      title: Fraction
+                      type: number
+                      x-order: 0
+                    psd:
+                      description: 'The component''s size distribution: any kind but mixture.'
+                      oneOf:
+                      - additionalProperties: false
+                        description: Every sphere of one diameter.
+                        properties:
+                          basis:
+                            default: volume
+                            description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                            enum:
+                            - volume
+                            - number
+                            title: Basis of fractions
+                          diameter_um:
+                            description: Diameter, micrometres.
+                            exclusiveMinimum: 0
+                            title: Diameter
+                            type: number
+                            x-order: 0
+                          kind:
+                            const: monodisperse
+                        required:
+                        - kind
+                        - diameter_um
+                        title: Monodisperse (one diameter)
+                        type: object
+                      - additionalProperties: false
+                        description: Density uniform in d between the bounds.
+                        properties:
+                          basis:
+                            default: volume
+                            description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                            enum:
+                            - volume
+                            - number
+                            title: Basis of fractions
+                          kind:
+                            const: uniform
+                          max_um:
+                            description: Upper truncation bound, micrometres.
+                            exclusiveMinimum: 0
+                            title: Largest diameter
+                            type: number
+                            x-order: 1
+                          min_um:
+                            description: Lower truncation bound, micrometres.
+                            exclusiveMinimum: 0
+                            title: Smallest diameter
+                            type: number
+                            x-order: 0
+                        required:
+                        - kind
+                        - min_um
+                        - max_um
+                        title: Uniform in d
+                        type: object
+                      - additionalProperties: false
+                        description: Normal in d, truncated to [min_um, max_um].
+                        properties:
+                          basis:
+                            default: volume
+                            description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                            enum:
+                            - volume
+                            - number
+                            title: Basis of fractions
+                          kind:
+                            const: normal
+                          max_um:
+                            description: Upper truncation bound, micrometres.
+                            exclusiveMinimum: 0
+                            title: Largest diameter
+                            type: number
+                            x-order: 3
+                          mean_um:
+                            description: Mean, micrometres.
+                            exclusiveMinimum: 0
+                            title: Mean
+                            type: number
+                            x-order: 0
+                          min_um:
+                            description: Lower truncation bound, micrometres.
+                            exclusiveMinimum: 0
+                            title: Smallest diameter
+                            type: number
+                            x-order: 2
+                          std_um:
+                            description: Standard deviation, micrometres.
+                            exclusiveMinimum: 0
+                            title: Standard deviation
+                            type: number
+                            x-order: 1
+                        required:
+                        - kind
+                        - mean_um
+                        - std_um
+                        - min_um
+                        - max_um
+                        title: Normal, truncated
+                        type: object
+                      - additionalProperties: false
+                        description: Normal in ln d, truncated; bounds default to median exp(-+4 sigma).
+                        properties:
+                          basis:
+                            default: volume
+                            description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                            enum:
+                            - volume
+                            - number
+                            title: Basis of fractions
+                          kind:
+                            const: lognormal
+                          max_um:
+                            description: Upper truncation bound, micrometres.
+                            exclusiveMinimum: 0
+                            title: Largest diameter
+                            type: number
+                            x-order: 3
+                          median_um:
+                            description: Median, micrometres.
+                            exclusiveMinimum: 0
+                            title: Median
+                            type: number
+                            x-order: 0
+                          min_um:
+                            description: Lower truncation bound, micrometres.
+                            exclusiveMinimum: 0
+                            title: Smallest diameter
+                            type: number
+                            x-order: 2
+                          sigma:
+                            description: Standard deviation of ln d.
+                            exclusiveMinimum: 0
+                            title: σ of ln d
+                            type: number
+                            x-order: 1
+                        required:
+                        - kind
+                        - median_um
+                        - sigma
+                        title: Lognormal
+                        type: object
+                      - additionalProperties: false
+                        description: A truncated lognormal fitted to d10, d50, d90 (least squares in ln d).
+                        properties:
+                          basis:
+                            default: volume
+                            description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                            enum:
+                            - volume
+                            - number
+                            title: Basis of fractions
+                          d10_um:
+                            description: 10th percentile, micrometres.
+                            exclusiveMinimum: 0
+                            title: d10
+                            type: number
+                            x-order: 0
+                          d50_um:
+                            description: Median, micrometres.
+                            exclusiveMinimum: 0
+                            title: d50
+                            type: number
+                            x-order: 1
+                          d90_um:
+                            description: 90th percentile, micrometres.
+                            exclusiveMinimum: 0
+                            title: d90
+                            type: number
+                            x-order: 2
+                          kind:
+                            const: percentiles
+                          max_um:
+                            description: Upper truncation bound, micrometres.
+                            exclusiveMinimum: 0
+                            title: Largest diameter
+                            type: number
+                            x-order: 4
+                          min_um:
+                            description: Lower truncation bound, micrometres.
+                            exclusiveMinimum: 0
+                            title: Smallest diameter
+                            type: number
+                            x-order: 3
+                        required:
+                        - kind
+                        - d10_um
+                        - d50_um
+                        - d90_um
+                        title: Percentiles d10, d50, d90
+                        type: object
+                      - additionalProperties: false
+                        description: Bins with density uniform in d inside each; fractions sum to 1 within 1e-6.
+                        properties:
+                          basis:
+                            default: volume
+                            description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                            enum:
+                            - volume
+                            - number
+                            title: Basis of fractions
+                          bins:
+                            examples:
+                            - - fraction: 0.2
+                                max_um: 5
+                                min_um: 1
+                              - fraction: 0.5
+                                max_um: 10
+                                min_um: 5
+                              - fraction: 0.3
+                                max_um: 16
+                                min_um: 10
+                            items:
+                              additionalProperties: false
+                              properties:
+                                fraction:
+                                  maximum: 1
+                                  minimum: 0
+                                  title: Fraction
+                                  type: number
+                                  x-order: 2
+                                max_um:
+                                  description: Upper edge, micrometres (> min_um).
+                                  exclusiveMinimum: 0
+                                  title: To
+                                  type: number
+                                  x-order: 1
+                                min_um:
+                                  description: Lower edge, micrometres.
+                                  exclusiveMinimum: 0
+                                  title: From
+                                  type: number
+                                  x-order: 0
+                              required:
+                              - min_um
+                              - max_um
+                              - fraction
+                              type: object
+                            maxItems: 10000
+                            minItems: 1
+                            title: Size bins (one per row; fractions sum to 1)
+                            type: array
+                            x-order: 0
+                          kind:
+                            const: table
+                        required:
+                        - kind
+                        - bins
+                        title: Table of size bins
+                        type: object
+                      - additionalProperties: false
+                        description: Cumulative passing curve, linear in d between points, from 0 % to 100 %.
+                        properties:
+                          basis:
+                            default: volume
+                            description: What fractions, percentiles and densities count; sampling is by number (q0 ~ q3 / d^3).
+                            enum:
+                            - volume
+                            - number
+                            title: Basis of fractions
+                          kind:
+                            const: cumulative
+                          points:
+                            examples:
+                            - - d_um: 1
+                                passing_pct: 0
+                              - d_um: 5
+                                passing_pct: 20
+                              - d_um: 8
+                                passing_pct: 50
+                              - d_um: 12
+                                passing_pct: 85
+                              - d_um: 16
+                                passing_pct: 100
+                            items:
+                              additionalProperties: false
+                              properties:
+                                d_um:
+                                  description: Diameter, micrometres, strictly increasing.
+                                  exclusiveMinimum: 0
+                                  title: Diameter
+                                  type: number
+                                  x-order: 0
+                                passing_pct:
+                                  maximum: 100
+                                  minimum: 0
+                                  title: Passing
+                                  type: number
+                                  x-order: 1
+                              required:
+                              - d_um
+                              - passing_pct
+                              type: object
+                            maxItems: 10000
+                            minItems: 2
+                            title: Points of the passing curve (0 % to 100 %)
+                            type: array
+                            x-order: 0
+                        required:
+                        - kind
+                        - points
+                        title: Cumulative curve (certificate)
+                        type: object
+                      title: Size distribution
+                      x-order: 1
+                  required:
+                  - fraction
+                  - psd
+                  type: object
+                maxItems: 16
+                minItems: 1
+                title: Components (fractions sum to 1)
+                type: array
+                x-order: 0
+              kind:
+                const: mixture
+            required:
+            - kind
+            - components
+            title: Mixture of powders (blend)
             type: object
         seed:
           maximum: 18446744073709551615

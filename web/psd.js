@@ -2,7 +2,8 @@
 // labels, required or optional, bounds, descriptions, the order they come in), are read
 // from the job's JSON Schema (`jobSchema` of GET /processes/deposition), so that the form
 // offers exactly what the service accepts. A kind with an array property (`table`'s bins,
-// `cumulative`'s points) is edited as rows (rows.js).
+// `cumulative`'s points, `mixture`'s components) is edited as rows (rows.js); a column that
+// is not a number (a mixture component's own `psd`) is edited as JSON text.
 
 import {errorLine, idOf, numberField, readNumber, selectField} from './fields.js';
 import {h, replace} from './dom.js';
@@ -15,7 +16,8 @@ const BASIS_NOTES = {volume: 'mass; what certificates report'};
  * `_pct`, or the bounds of a number in [0, 1]) and whether it may be left blank. */
 function label(name, prop, required) {
   const unit = name.endsWith('_um') ? 'µm' : name.endsWith('_pct') ? '%'
-    : prop.minimum !== undefined && prop.maximum !== undefined ? `${prop.minimum}-${prop.maximum}` : null;
+    : prop.minimum !== undefined && prop.maximum !== undefined ? `${prop.minimum}-${prop.maximum}`
+    : prop.type !== 'number' ? 'JSON' : null;
   const notes = [unit, required ? null : 'optional'].filter(Boolean);
   return notes.length ? `${prop.title || name} (${notes.join(', ')})` : prop.title || name;
 }
@@ -28,7 +30,11 @@ function ordered(schema, skip = []) {
 }
 
 const field = (name, prop, required) => ({name, label: label(name, prop, required), required,
-  min: prop.minimum ?? prop.exclusiveMinimum, max: prop.maximum ?? prop.exclusiveMaximum, description: prop.description});
+  min: prop.minimum ?? prop.exclusiveMinimum, max: prop.maximum ?? prop.exclusiveMaximum, description: prop.description,
+  json: prop.type !== 'number'});
+
+/** A cell's text: a number as typed, an object (a component's distribution) as JSON. */
+const cellText = (v) => (v !== null && typeof v === 'object' ? JSON.stringify(v) : String(v));
 
 /** The kinds of the `psd` schema: [{name, title, description, fields} or {..., rows}]. */
 export function kindsOf(psdSchema) {
@@ -77,7 +83,7 @@ export function psdFieldset(psdSchema, changed) {
     basisField.hidden = kind.name === 'monodisperse';
     if (kind.rows) {
       const r = kind.rows;
-      if (!rows[r.key].length) rows[r.key] = r.example.map((row) => row.map(String));
+      if (!rows[r.key].length) rows[r.key] = r.example.map((row) => row.map(cellText));
       replace(kindFields, rowsEditor({...r, rows: rows[r.key], changed}));
       return;
     }
@@ -99,13 +105,21 @@ export function psdFieldset(psdSchema, changed) {
     for (const [k, v] of Object.entries(psd)) if (typeof v === 'number') values[k] = String(v);
     for (const k of kinds.filter((k) => k.rows)) {
       const given = psd[k.rows.key];
-      if (given) rows[k.rows.key] = given.map((o) => k.rows.columns.map((c) => String(o[c.name])));
+      if (given) rows[k.rows.key] = given.map((o) => k.rows.columns.map((c) => cellText(o[c.name])));
     }
     basisSel.value = psd.basis || basis.default;
     draw();
   }
 
-  const read = (pointer) => readNumber(element.querySelector(`#${CSS.escape(idOf(pointer))}`));
+  const input = (pointer) => element.querySelector(`#${CSS.escape(idOf(pointer))}`);
+  const read = (pointer) => readNumber(input(pointer));
+  /** A JSON cell's value; text that is not JSON is sent as it is, so the server's problem
+   * names the cell. */
+  const readJson = (pointer) => {
+    const t = (input(pointer)?.value || '').trim();
+    if (t === '') return undefined;
+    try { return JSON.parse(t); } catch { return t; }
+  };
 
   /** Sets `job.psd` to what the fieldset shows. */
   function put(job) {
@@ -116,7 +130,8 @@ export function psdFieldset(psdSchema, changed) {
       psd[key] = rows[key].map((row, i) => {
         const o = {};
         for (const c of columns) {
-          const v = read(`/psd/${key}/${i}/${c.name}`);
+          const pointer = `/psd/${key}/${i}/${c.name}`;
+          const v = c.json ? readJson(pointer) : read(pointer);
           if (v !== undefined) o[c.name] = v;
         }
         return o;

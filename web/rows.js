@@ -1,5 +1,5 @@
 // The rows of a size distribution given as a table (a `table`'s bins, a `cumulative`
-// curve's points): one input per cell, rows added and removed, and rows pasted from a
+// curve's points, a `mixture`'s components): one input per cell, rows added and removed, and rows pasted from a
 // spreadsheet, into a cell or into a box that replaces them all.
 
 import {errIdOf, errorLine, idOf} from './fields.js';
@@ -44,7 +44,9 @@ export function rowsEditor({key, caption, columns, example, rows, changed}) {
   };
   const cell = (row, i, c, j) => {
     const pointer = `/psd/${key}/${i}/${c.name}`;
-    const input = h('input', {id: idOf(pointer), type: 'number', step: 'any', inputmode: 'decimal', value: row[j],
+    // A JSON column (a mixture component's distribution) is text; every other a number.
+    const kind = c.json ? {type: 'text', spellcheck: 'false', class: 'json'} : {type: 'number', step: 'any', inputmode: 'decimal'};
+    const input = h('input', {id: idOf(pointer), ...kind, value: row[j],
       min: c.min, max: c.max, title: c.description,
       'data-pointer': pointer, 'aria-label': `${c.label}, row ${i + 1}`, 'aria-describedby': errIdOf(pointer)});
     input.addEventListener('input', () => { row[j] = input.value; });
