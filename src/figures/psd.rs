@@ -184,18 +184,27 @@ pub fn draw(l: &PsdLayout) -> Result<String, FigureError> {
                 }
                 s
             };
+            if let Some(req) = &panel.requested {
+                let (name, width) = if panel.components.is_empty() {
+                    ("requested", 2)
+                } else {
+                    ("requested (sum)", 5)
+                };
+                c.draw_series(LineSeries::new(steps(req), BLACK.stroke_width(width)))?
+                    .label(name)
+                    .legend(chart::line_key(BLACK.stroke_width(width)));
+            }
+            // Each component over the sum (where it is the whole, its colour inside the
+            // black), from its first bin with spheres to its last: not along the axis
+            // where it has none.
             for (k, part) in panel.components.iter().enumerate() {
                 let line = style::rgb(REST_COLORS[(k + 1) % REST_COLORS.len()]).stroke_width(2);
-                c.draw_series(LineSeries::new(steps(&part.shares), line))?
+                let first = part.shares.iter().position(|v| *v > 0.0).unwrap_or(0);
+                let last = part.shares.iter().rposition(|v| *v > 0.0).unwrap_or(0);
+                let pts = steps(&part.shares)[2 * first..2 * last + 2].to_vec();
+                c.draw_series(LineSeries::new(pts, line))?
                     .label(part.label.as_str())
                     .legend(chart::line_key(line));
-            }
-            if let Some(req) = &panel.requested {
-                let name =
-                    if panel.components.is_empty() { "requested" } else { "requested (sum)" };
-                c.draw_series(LineSeries::new(steps(req), BLACK.stroke_width(2)))?
-                    .label(name)
-                    .legend(chart::line_key(BLACK.stroke_width(2)));
             }
             chart::legend(&mut c, SeriesLabelPosition::UpperRight)?;
         }
