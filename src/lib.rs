@@ -53,6 +53,7 @@ pub mod psd;
 pub mod rng;
 #[cfg(feature = "server")]
 pub mod server;
+pub mod study;
 
 pub use engine::{EngineError, Observer, Progress, deposit, validate_packing};
 pub use job::{JobOutput, run_job};

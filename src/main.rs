@@ -22,6 +22,8 @@ enum Command {
     Validate(powderbed::cli::ValidateArgs),
     /// Write the packing of a finished run directory in other formats.
     Export(powderbed::cli::ExportArgs),
+    /// Run a study: a family of jobs over one or two fields, or a fit of one to a target.
+    Study(powderbed::cli::StudyArgs),
     /// Draw the figures of a finished run directory.
     Figures(powderbed::cli::FiguresArgs),
     /// Measure deposition speed and memory.
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         Some(Command::Run(a)) => powderbed::cli::run(a),
         Some(Command::Validate(a)) => powderbed::cli::validate(a),
         Some(Command::Export(a)) => powderbed::cli::export(a),
+        Some(Command::Study(a)) => powderbed::cli::study(a),
         Some(Command::Figures(a)) => powderbed::cli::figures(a),
         Some(Command::Bench(a)) => powderbed::cli::bench(a),
         #[cfg(feature = "server")]

@@ -8,10 +8,12 @@ mod bench_job;
 mod export;
 mod figures;
 mod run;
+mod study;
 mod validate;
 
 pub use bench::{BenchArgs, bench};
 pub use export::{ExportArgs, export, parse_format};
 pub use figures::{FigureArgs, FiguresArgs, figures, figures_dir, write_figures};
 pub use run::{RunArgs, run};
+pub use study::{StudyArgs, study};
 pub use validate::{ValidateArgs, validate};

@@ -33,6 +33,7 @@ mod psd;
 mod raster;
 mod section;
 mod segments;
+mod study;
 mod style;
 mod surface;
 mod view;
@@ -46,6 +47,7 @@ pub use psd::{PSD_BINS, PsdLayout, PsdPanel, psd_layout};
 pub use raster::svg_to_png;
 pub use section::{Disc, Level, SectionLayout, section_layout};
 pub use segments::{SegmentsLayout, segments_layout};
+pub use study::{StudyLayout, StudyPanel, StudySeries, draw_study, render_study, study_layout};
 pub use style::{FONT, HEIGHT, WIDTH};
 /// The colour maps, for the page's 3D view (`server::assets` writes them as `palette.js`).
 #[cfg(feature = "server")]

@@ -18,6 +18,7 @@
 //! - `figures_spread`: the `layers` figure, the section's blades, the struck layer's surface,
 //!   `powderbed figures` of spread and poured run directories;
 //! - `cli`: `powderbed run` end to end, and its exit status 2 on bad input;
+//! - `study`: `powderbed study` end to end (a study equals its jobs; fits; bad studies);
 //! - `budget`: jobs over the memory budget exit 2 naming their field; the estimate against
 //!   the measured peak of real runs.
 
@@ -33,6 +34,7 @@ mod fuzz;
 mod memory;
 mod observer;
 mod robustness;
+mod study;
 mod support;
 mod threads;
 mod validation;
