@@ -9,6 +9,7 @@ use super::caption::short;
 use super::chart::{self, Doc, MARGIN};
 use super::style::{self, HEIGHT, REST_COLORS, WIDTH};
 use super::{FigureError, Image, svg_to_png};
+use crate::math::Brief;
 use crate::study::{FitOutcome, Scale, Study, StudyKind, Table};
 use plotters::prelude::*;
 
@@ -62,7 +63,7 @@ pub fn study_layout(study: &Study, table: &Table, fit: Option<&FitOutcome>) -> S
             let series = keys
                 .iter()
                 .map(|&k| StudySeries {
-                    label: second.map_or(name.clone(), |f| format!("{f} = {}", short(k))),
+                    label: second.map_or(name.clone(), |f| format!("{f} = {}", Brief(k))),
                     points: table
                         .rows
                         .iter()
@@ -84,8 +85,7 @@ pub fn study_layout(study: &Study, table: &Table, fit: Option<&FitOutcome>) -> S
     let title = match (&study.kind, fit) {
         (StudyKind::Fit(_), Some(f)) => match (f.value, f.achieved_mean) {
             (Some(v), Some(m)) => format!(
-                "Fit of {}: {} = {} gives {} = {} (target {}{})",
-                f.field,
+                "Fit: {} = {} gives {} = {} (target {}{})",
                 f.field,
                 short(v),
                 f.measure,
@@ -145,9 +145,15 @@ pub fn draw_study(l: &StudyLayout) -> Result<String, FigureError> {
         };
         let scale = l.scale;
         let tick = move |v: &f64| short(scale.from_u(*v));
-        for (p, cell) in l.panels.iter().zip(&cells) {
+        // One x range for every panel: each point's value, and a fit's.
+        let (x0, x1) = span(
+            l.panels
+                .iter()
+                .flat_map(|p| p.series.iter().flat_map(|s| s.points.iter().map(|q| u(q.0))))
+                .chain(l.panels.iter().filter_map(|p| p.value.map(u))),
+        );
+        for (i, (p, cell)) in l.panels.iter().zip(&cells).enumerate() {
             let pts = || p.series.iter().flat_map(|s| s.points.iter());
-            let (x0, x1) = span(pts().map(|q| u(q.0)).chain(p.value.map(u)));
             let (y0, y1) = span(pts().flat_map(|q| [q.1 - q.2, q.1 + q.2]).chain(p.target));
             let mut c = ChartBuilder::on(cell)
                 .margin(MARGIN / 2)
@@ -162,8 +168,8 @@ pub fn draw_study(l: &StudyLayout) -> Result<String, FigureError> {
                 .light_line_style(chart::GRID)
                 .draw()?;
             let cap = 0.01 * (x1 - x0);
-            for (i, s) in p.series.iter().enumerate() {
-                let col = style::rgb(REST_COLORS[i % REST_COLORS.len()]);
+            for (k, s) in p.series.iter().enumerate() {
+                let col = style::rgb(REST_COLORS[k % REST_COLORS.len()]);
                 let line: Vec<(f64, f64)> = s.points.iter().map(|q| (u(q.0), q.1)).collect();
                 c.draw_series(LineSeries::new(line.iter().copied(), col.stroke_width(2)))?
                     .label(&s.label)
@@ -201,7 +207,8 @@ pub fn draw_study(l: &StudyLayout) -> Result<String, FigureError> {
                     red.stroke_width(1),
                 ))?;
             }
-            if p.series.len() > 1 || p.target.is_some() {
+            // The lines' legend on the first panel only (every panel has the same lines).
+            if (i == 0 && p.series.len() > 1) || p.target.is_some() {
                 chart::legend(&mut c, SeriesLabelPosition::UpperRight)?;
             }
         }

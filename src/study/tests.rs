@@ -196,3 +196,30 @@ fn table_columns_and_csv() {
     assert_eq!(t.to_json()["rows"][1]["particles_mean"], json!(27.5));
     assert_eq!(t.to_json()["rows"][1]["porosity_bulk_std"], Value::Null);
 }
+
+#[test]
+fn the_figure_draws_one_line_a_value_of_the_second_axis() {
+    let s = read(json!({"base": base(), "seeds": 2, "measures": ["particles", "porosity_bulk"],
+        "vary": [{"field": "/adhesion/gap_nm", "from": 10, "to": 1000, "steps": 3, "scale": "log"},
+                 {"field": "/box/x_um", "values": [50, 70]}]}))
+    .unwrap();
+    let (t, _, _) = drive(&s, |j| j.values[0] * j.values[1] + j.seed as f64);
+    let l = crate::figures::study_layout(&s, &t, None);
+    assert_eq!(l.scale, Scale::Log);
+    assert_eq!(l.x_desc, "/adhesion/gap_nm");
+    assert_eq!(l.panels.len(), 2);
+    let p = &l.panels[0];
+    assert_eq!(p.series.len(), 2);
+    assert_eq!(p.series[1].label, "/box/x_um = 70");
+    let xs: Vec<f64> = p.series[1].points.iter().map(|q| q.0).collect();
+    assert_eq!(
+        xs,
+        t.rows.iter().filter(|r| r.values[1] == 70.0).map(|r| r.values[0]).collect::<Vec<_>>()
+    );
+    // mean (x 70 + 7.5) and the std of seeds 7 and 8.
+    assert_eq!(p.series[1].points[0], (10.0, 707.5, 0.5f64.sqrt()));
+    // A measure with no value at any point draws no points.
+    assert!(l.panels[1].series.iter().all(|s| s.points.is_empty()));
+    let svg = crate::figures::draw_study(&l).unwrap();
+    assert!(svg.contains("/box/x_um = 70"));
+}
