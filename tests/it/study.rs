@@ -218,3 +218,41 @@ fn bad_studies_exit_2_naming_the_pointer() {
         assert!(e.contains(p), "{p} in:\n{e}");
     }
 }
+
+/// The classic binary-mixture curve: a fine and a coarse monodisperse powder (size ratio 6,
+/// no adhesion) pack densest at a blend, not at either pure powder. The fine fraction is by
+/// volume (the mixture's default basis); varying the first fraction sets the second to 1
+/// minus it.
+#[test]
+fn a_blend_of_fine_and_coarse_packs_densest_strictly_inside_the_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = json!({"base": {"psd": {"kind": "mixture", "components": [
+                        {"fraction": 0.5, "psd": {"kind": "monodisperse", "diameter_um": 6}},
+                        {"fraction": 0.5, "psd": {"kind": "monodisperse", "diameter_um": 36}}]},
+                    "box": {"x_um": 160, "y_um": 160, "z_um": 200}, "seed": 1},
+                   "vary": [{"field": "/psd/components/0/fraction", "from": 0, "to": 1, "steps": 6}],
+                   "seeds": 2, "measures": ["porosity_bulk", "particles"]});
+    let out = study(dir.path(), &s);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let o = dir.path().join("out");
+    let doc = read_json(&o.join("study.json"));
+    let rows = doc["rows"].as_array().unwrap();
+    let fine: Vec<f64> =
+        rows.iter().map(|r| r["/psd/components/0/fraction"].as_f64().unwrap()).collect();
+    assert_eq!(fine, [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
+    // The second fraction is 1 minus the first in every job.
+    let job =
+        read_json(&o.join("jobs").join(rows[1]["jobs"][0].as_str().unwrap()).join("job.json"));
+    assert_eq!(job["psd"]["components"][1]["fraction"].as_f64(), Some(1.0 - 0.2));
+    let phi: Vec<f64> = rows.iter().map(|r| r["porosity_bulk_mean"].as_f64().unwrap()).collect();
+    let (at, min) = phi
+        .iter()
+        .enumerate()
+        .fold((0, f64::INFINITY), |b, (i, &p)| if p < b.1 { (i, p) } else { b });
+    assert!(at > 0 && at < phi.len() - 1, "minimum at an end: {phi:?}");
+    // Clearly below both pure powders, by more than their seeds' spread.
+    for end in [0, phi.len() - 1] {
+        let std = rows[end]["porosity_bulk_std"].as_f64().unwrap();
+        assert!(phi[end] - min > 0.02 + 2.0 * std, "{phi:?}");
+    }
+}
