@@ -266,7 +266,9 @@ fn field(
     Some(f)
 }
 
-fn axis(v: &Value, at: &str, base: &Value, p: &mut Problems) -> Option<Axis> {
+/// An axis at `at`; `max_steps` bounds a range's values before they are made (a study runs
+/// at most `max_study_jobs` jobs, so no axis needs more values).
+fn axis(v: &Value, at: &str, base: &Value, max_steps: u64, p: &mut Problems) -> Option<Axis> {
     let m = object(v, at, &["field", "values", "from", "to", "steps", "scale"], p)?;
     let sc = scale(m.get("scale"), &format!("{at}/scale"), p);
     let before = p.0.len();
@@ -307,7 +309,16 @@ fn axis(v: &Value, at: &str, base: &Value, p: &mut Problems) -> Option<Axis> {
                     p.push(format!("{at}/steps"), "is required: the number of values, >= 2");
                     None
                 }
-                s => count(s, &format!("{at}/steps"), 0, 2, p),
+                s => match count(s, &format!("{at}/steps"), 0, 2, p) {
+                    Some(n) if n > max_steps => {
+                        p.push(
+                            format!("{at}/steps"),
+                            format!("must be at most max_study_jobs = {max_steps}"),
+                        );
+                        None
+                    }
+                    n => n,
+                },
             };
             if let (Some(Scale::Log), Some(a)) = (sc, from)
                 && a <= 0.0
@@ -321,7 +332,7 @@ fn axis(v: &Value, at: &str, base: &Value, p: &mut Problems) -> Option<Axis> {
             }
             match (from, to, steps, sc) {
                 (Some(a), Some(b), Some(n), Some(s)) if p.0.len() == before => {
-                    Some(s.spread(a, b, n.min(u64::from(u32::MAX)) as usize))
+                    Some(s.spread(a, b, n as usize))
                 }
                 _ => None,
             }
@@ -505,7 +516,9 @@ pub fn parse_study(
                     let axes: Vec<Option<Axis>> = a
                         .iter()
                         .enumerate()
-                        .map(|(i, x)| axis(x, &format!("/vary/{i}"), &base, &mut p))
+                        .map(|(i, x)| {
+                            axis(x, &format!("/vary/{i}"), &base, limits.max_study_jobs, &mut p)
+                        })
                         .collect();
                     axes.into_iter().collect::<Option<Vec<Axis>>>()
                 }

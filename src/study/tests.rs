@@ -90,6 +90,10 @@ fn bad_points_and_too_many_jobs_are_refused_before_anything_runs() {
         "vary": [{"field": "/particles", "from": 10, "to": 100, "steps": 11}]}))
     .unwrap_err();
     assert!(e.has("/vary") && e.to_string().contains("1100 jobs"), "{e}");
+    let e = read(json!({"base": base(),
+        "vary": [{"field": "/particles", "from": 10, "to": 100, "steps": 1_000_000_000_000u64}]}))
+    .unwrap_err();
+    assert!(e.has("/vary/0/steps") && e.to_string().contains("max_study_jobs = 1000"), "{e}");
     let mut big = base();
     big["particles"] = json!(4_000_000);
     let e =
@@ -222,4 +226,27 @@ fn the_figure_draws_one_line_a_value_of_the_second_axis() {
     assert!(l.panels[1].series.iter().all(|s| s.points.is_empty()));
     let svg = crate::figures::draw_study(&l).unwrap();
     assert!(svg.contains("/box/x_um = 70"));
+}
+
+#[test]
+fn only_the_first_fraction_of_a_two_component_mixture_has_a_complement() {
+    let mono = |d: f64| json!({"kind": "monodisperse", "diameter_um": d});
+    let mix = |n: usize| {
+        let c: Vec<Value> = (0..n)
+            .map(|i| json!({"fraction": 1.0 / n as f64, "psd": mono(5.0 + i as f64)}))
+            .collect();
+        json!({"psd": {"kind": "mixture", "components": c}})
+    };
+    let f = Field::resolve(&mix(2), "/psd/components/0/fraction").unwrap();
+    assert_eq!(f.complement.as_deref(), Some("/psd/components/1/fraction"));
+    let mut job = mix(2);
+    f.set(&mut job, 0.25);
+    assert_eq!(job["psd"]["components"][1]["fraction"], json!(0.75));
+    assert_eq!(Field::resolve(&mix(2), "/psd/components/1/fraction").unwrap().complement, None);
+    assert_eq!(Field::resolve(&mix(3), "/psd/components/0/fraction").unwrap().complement, None);
+    assert!(
+        Field::resolve(&mix(2), "/psd/components/2/fraction")
+            .unwrap_err()
+            .contains("no `/psd/components/2`")
+    );
 }

@@ -125,7 +125,10 @@ fn a_study_equals_its_jobs_run_one_by_one() {
     }
     roxmltree::Document::parse(&std::fs::read_to_string(o.join("figures/study.svg")).unwrap())
         .unwrap();
-    // Run again on the same directory: every job is reused, the table is the same.
+    // Run again on the same directory: every job is reused (its files are not written
+    // again), the table is the same.
+    let packing = o.join("jobs").join(first).join("packing.csv");
+    let written = std::fs::metadata(&packing).unwrap().modified().unwrap();
     let again = study(
         dir.path(),
         &json!({"base": base(), "seeds": 3, "measures": measures,
@@ -133,6 +136,7 @@ fn a_study_equals_its_jobs_run_one_by_one() {
     );
     assert!(again.status.success());
     assert_eq!(std::fs::read_to_string(o.join("study.csv")).unwrap(), csv);
+    assert_eq!(std::fs::metadata(&packing).unwrap().modified().unwrap(), written);
 }
 
 /// A fit of the layer height `box/z_um` to a number of spheres: monotone, and cheap.
