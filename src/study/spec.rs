@@ -481,7 +481,13 @@ pub fn parse_study(
         },
     };
     let mut base = top.get("base").cloned().unwrap_or(Value::Null);
-    let base_seed = match base.get("seed").and_then(Value::as_u64) {
+    // The job's `seed` is an integer, written `7` or `7.0` (its schema's `integer`).
+    let named = base.get("seed").and_then(|v| {
+        v.as_u64().or_else(|| {
+            v.as_f64().filter(|f| f.fract() == 0.0 && *f >= 0.0 && *f < 1.8e19).map(|f| f as u64)
+        })
+    });
+    let base_seed = match named {
         Some(s) => s,
         None => {
             let s = draw_seed();

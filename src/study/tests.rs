@@ -49,6 +49,11 @@ fn a_missing_seed_is_drawn_once_and_written_into_the_request() {
     assert_eq!(s.base_seed, 99);
     assert_eq!(s.request["base"]["seed"], json!(99));
     assert_eq!((s.seed(0, 2), s.seed(1, 0)), (101, 102));
+    // A seed written as an integral float is the job's seed, not a reason to draw one.
+    let mut b = base();
+    b["seed"] = json!(7.0);
+    let s = read(json!({"base": b, "vary": [{"field": "/particles", "values": [50]}]})).unwrap();
+    assert_eq!(s.base_seed, 7);
 }
 
 #[test]
