@@ -21,6 +21,7 @@ tags:
   - name: discovery
   - name: jobs
   - name: results
+  - name: studies
   - name: operations
 
 paths:
@@ -596,6 +597,173 @@ paths:
           content:
             application/problem+json:
               schema: {$ref: "#/components/schemas/Problem"}
+  /studies:
+    post:
+      tags: [studies]
+      operationId: createStudy
+      summary: Submit a study (a grid over one or two fields of a job, or a fit)
+      description: |
+        `{"base": JOB, "vary": [AXIS] or [AXIS, AXIS], "seeds": k, "measures": [...]}` or
+        `{"base": JOB, "fit": {"field", "range", "scale", "measure", "target", "tolerance",
+        "seeds", "max_evaluations"}}` (docs/studies.md). Every point is admitted as a job
+        is, and the study as a whole is held to `max_study_jobs`, before anything is stored;
+        each point-seed then runs as an ordinary job of the queue, linked to the study.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {type: object}
+      responses:
+        "201":
+          description: The study is stored and its first jobs queued.
+          headers:
+            Location:
+              description: "`/studies/{studyId}`"
+              schema: {type: string}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/StudyStatus"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "422": {$ref: "#/components/responses/InvalidStudy"}
+  /studies/{studyId}:
+    parameters:
+      - $ref: "#/components/parameters/StudyId"
+    get:
+      tags: [studies]
+      operationId: getStudy
+      summary: A study's status, its progress over all its jobs, links to them
+      responses:
+        "200":
+          description: The study's status.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/StudyStatus"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoSuchStudy"}
+    delete:
+      tags: [studies]
+      operationId: dismissStudy
+      summary: Dismiss an unfinished study with every unfinished job of it; remove a finished one with its jobs and results
+      responses:
+        "200":
+          description: The study's last status (`dismissed`).
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/StudyStatus"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoSuchStudy"}
+  /studies/{studyId}/events:
+    parameters:
+      - $ref: "#/components/parameters/StudyId"
+    get:
+      tags: [studies]
+      operationId: getStudyEvents
+      summary: "Server-Sent Events: `status` on every change, then the terminal event"
+      responses:
+        "200":
+          description: The event stream.
+          content:
+            text/event-stream:
+              schema: {type: string}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoSuchStudy"}
+  /studies/{studyId}/results:
+    parameters:
+      - $ref: "#/components/parameters/StudyId"
+    get:
+      tags: [studies]
+      operationId: getStudyResults
+      summary: Links to a successful study's files
+      responses:
+        "200":
+          description: The links.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [studyID, links]
+                properties:
+                  studyID: {type: string}
+                  links: {$ref: "#/components/schemas/Links"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoSuchStudy"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
+  /studies/{studyId}/results/study:
+    parameters:
+      - $ref: "#/components/parameters/StudyId"
+    get:
+      tags: [studies]
+      operationId: getStudyTable
+      summary: The study's table, JSON (default) or CSV (`?f=csv` or `Accept`)
+      parameters:
+        - $ref: "#/components/parameters/Format"
+      responses:
+        "200":
+          description: "The table: a row a point; the columns each varied field (by its pointer), `seeds`, `MEASURE_mean` and `MEASURE_std` for each measure, `jobs`."
+          content:
+            application/json:
+              schema: {type: object}
+            text/csv:
+              schema: {type: string}
+        "304": {description: Unchanged.}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoSuchStudy"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
+  /studies/{studyId}/results/{file}:
+    parameters:
+      - $ref: "#/components/parameters/StudyId"
+      - name: file
+        in: path
+        required: true
+        schema: {type: string, enum: [study.csv, study.json, fit.json]}
+    get:
+      tags: [studies]
+      operationId: getStudyFile
+      summary: "`study.csv`, `study.json` (the same rows, with the resolved request) or a fit's `fit.json` (`value`, `achieved_mean`, `achieved_std`, `reached`, `span`)"
+      responses:
+        "200":
+          description: The file.
+          content:
+            application/json:
+              schema: {type: object}
+            text/csv:
+              schema: {type: string}
+        "304": {description: Unchanged.}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoSuchStudy"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
+  /studies/{studyId}/results/figures/{file}:
+    parameters:
+      - $ref: "#/components/parameters/StudyId"
+      - name: file
+        in: path
+        required: true
+        schema: {type: string, enum: [study.svg, study.png]}
+    get:
+      tags: [studies]
+      operationId: getStudyFigure
+      summary: Each measure against the varied field, with error bars
+      responses:
+        "200":
+          description: The figure.
+          content:
+            image/svg+xml:
+              schema: {type: string}
+            image/png:
+              schema: {type: string, format: binary}
+        "304": {description: Unchanged.}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NoSuchStudy"}
+        "409": {$ref: "#/components/responses/JobFailed"}
+        "410": {$ref: "#/components/responses/JobDismissed"}
   /health:
     get:
       tags: [operations]
@@ -674,6 +842,12 @@ components:
       scheme: bearer
 
   parameters:
+    StudyId:
+      name: studyId
+      in: path
+      required: true
+      description: The study's id (a UUID v7); anything else answers 404.
+      schema: {type: string}
     JobId:
       name: jobId
       in: path
@@ -869,6 +1043,16 @@ components:
         `/processes/deposition/execution` the pointers are into the request (`/inputs/...`).
         An `Idempotency-Key` reused with another body is a 422 too
         (`urn:powderbed:problem:idempotency-key-reused`).
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    InvalidStudy:
+      description: The study has problems, each at its JSON pointer in the study.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    NoSuchStudy:
+      description: No study has this id.
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -1508,6 +1692,22 @@ components:
       properties:
         inputs: {$ref: "#/components/schemas/Job"}
 
+    StudyStatus:
+      type: object
+      required: [studyID, type, status, message, progress, jobs, created, updated, links]
+      properties:
+        studyID: {type: string}
+        type: {type: string, enum: [study]}
+        status: {type: string, enum: [accepted, running, successful, failed, dismissed]}
+        message: {type: string}
+        progress: {type: integer, minimum: 0, maximum: 100}
+        jobs:
+          description: Its jobs stored so far, by status.
+          type: object
+          additionalProperties: {type: integer}
+        created: {type: string, format: date-time}
+        updated: {type: string, format: date-time}
+        links: {$ref: "#/components/schemas/Links"}
     StatusInfo:
       description: OGC API - Processes statusInfo, with powderbed's progress members.
       type: object

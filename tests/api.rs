@@ -38,6 +38,9 @@
 //!   poisoned job, the database restarted. Skipped, loudly, without the Debian package.
 //! - `storage`: below `min_free_disk_mb` a job is a 507 and `/ready` says why; a queued job
 //!   waits for space; a disk that fills mid-run (a small tmpfs) fails that job alone.
+//! - `studies`: a study's table equals its jobs (and the library's runs of them), a fit out
+//!   of reach says so, a bad study is a 422 at its pointers, DELETE dismisses every point, a
+//!   restart mid-study ends with the same rows.
 //! - `retention`: `retention_hours` and `max_results_mb` on SQLite and on two PostgreSQL
 //!   replicas: the oldest results go first, 410 afterwards, the status documents kept.
 
@@ -83,3 +86,5 @@ mod retention;
 mod spread;
 #[path = "server/storage.rs"]
 mod storage;
+#[path = "server/studies.rs"]
+mod studies;

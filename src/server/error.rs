@@ -27,6 +27,8 @@ pub enum ApiError {
     Unauthorized,
     #[error("no such job")]
     NoSuchJob,
+    #[error("no such study")]
+    NoSuchStudy,
     #[error("no such resource")]
     NotFound,
     /// A figure name in the path that names no figure; the detail lists the names there are.
@@ -69,6 +71,9 @@ pub enum ApiError {
     UnsupportedMediaType,
     #[error("invalid job specification")]
     Invalid(Vec<FieldError>),
+    /// A study (`POST /studies`) with problems, each at its pointer in the study.
+    #[error("invalid study")]
+    InvalidStudy(Vec<FieldError>),
     #[error("idempotency key reused with a different request")]
     IdempotencyKeyReused,
     #[error("queue full")]
@@ -171,6 +176,8 @@ impl ApiError {
             Unauthorized => Problem { challenge: Some("Bearer"), ..p(S::UNAUTHORIZED,
                 ours("unauthorized"), "Unauthorized", "send `Authorization: Bearer <token>`") },
             NoSuchJob => p(S::NOT_FOUND, ogc("no-such-job"), "No such job", "no job has this id"),
+            NoSuchStudy => p(S::NOT_FOUND, ours("no-such-study"), "No such study",
+                "no study has this id"),
             NotFound => p(S::NOT_FOUND, ours("not-found"), "Not found", "no such resource"),
             NoSuchFigure(m) => p(S::NOT_FOUND, ours("no-such-figure"), "No such figure", m),
             NoSuchAsset(m) => p(S::NOT_FOUND, ours("no-such-asset"), "No such asset", m),
@@ -208,6 +215,9 @@ impl ApiError {
             Invalid(errs) => Problem { errors: Some(errs.clone()), ..p(S::UNPROCESSABLE_ENTITY,
                 ours("invalid-job"), "Invalid job specification",
                 format!("{} problem(s) in the job", errs.len())) },
+            InvalidStudy(errs) => Problem { errors: Some(errs.clone()), ..p(S::UNPROCESSABLE_ENTITY,
+                ours("invalid-study"), "Invalid study",
+                format!("{} problem(s) in the study", errs.len())) },
             IdempotencyKeyReused => p(S::UNPROCESSABLE_ENTITY, ours("idempotency-key-reused"),
                 "Idempotency key reused",
                 "this Idempotency-Key was used with a different request body"),
@@ -331,6 +341,7 @@ mod tests {
             BadRequest(m()),
             Unauthorized,
             NoSuchJob,
+            NoSuchStudy,
             NotFound,
             NoSuchFigure(m()),
             NoSuchAsset(m()),
@@ -347,7 +358,8 @@ mod tests {
             InsufficientStorage(m()),
             PayloadTooLarge(65536),
             UnsupportedMediaType,
-            Invalid(vec![field]),
+            Invalid(vec![field.clone()]),
+            InvalidStudy(vec![field]),
             IdempotencyKeyReused,
             QueueFull,
             ShuttingDown,

@@ -34,6 +34,12 @@ impl DataDir {
         self.root.join("jobs").join(id.to_string())
     }
 
+    /// A study's results: `study.csv`, `study.json`, `fit.json`, `figures/study.svg|png`
+    /// (`study_driver`).
+    pub fn study_dir(&self, id: Uuid) -> PathBuf {
+        self.root.join("studies").join(id.to_string())
+    }
+
     /// Where the attempt `claim` of job `id` writes its results.
     pub fn partial_dir(&self, id: Uuid, claim: Uuid) -> PathBuf {
         self.root.join("jobs").join(format!("{id}.partial-{}", claim.simple()))

@@ -41,6 +41,7 @@ mod shedding;
 mod startup;
 mod state;
 pub mod store;
+mod study_driver;
 mod telemetry;
 mod wakeup;
 mod worker;

@@ -88,6 +88,37 @@ pub struct JobRecord {
     pub expired_reason: Option<String>,
 }
 
+impl JobRecord {
+    /// A new job, accepted at `at`, that will drop `total` spheres (an estimate if
+    /// `total_is_estimate`) with `seed`.
+    pub fn accepted(
+        id: Uuid,
+        seed: u64,
+        total: u64,
+        total_is_estimate: bool,
+        at: OffsetDateTime,
+    ) -> Self {
+        JobRecord {
+            id,
+            status: JobStatus::Accepted,
+            message: None,
+            seed,
+            placed: 0,
+            total,
+            total_is_estimate,
+            created: at,
+            started: None,
+            finished: None,
+            updated: at,
+            version: 1,
+            attempts: 0,
+            results_bytes: None,
+            expired: None,
+            expired_reason: None,
+        }
+    }
+}
+
 /// A record plus what only the running worker knows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Snapshot {

@@ -18,7 +18,7 @@ pub const DEFAULT_CONFIG_PATH: &str = "/etc/powderbed/powderbed.toml";
 pub const CONFIG_ENV: &str = "POWDERBED_CONFIG";
 
 /// Every setting's key (also the environment suffix, in capitals).
-const KEYS: [&str; 21] = [
+const KEYS: [&str; 22] = [
     "bind",
     "data_dir",
     "workers",
@@ -40,6 +40,7 @@ const KEYS: [&str; 21] = [
     "min_free_disk_mb",
     "retention_hours",
     "max_results_mb",
+    "max_study_jobs",
 ];
 
 /// Address space a job's process maps beyond the heap its job needs: the executable and
@@ -110,6 +111,8 @@ pub struct Settings {
     /// Largest total of the finished jobs' result files, MB: beyond it the oldest jobs'
     /// files are removed (their status documents stay). 0: no quota.
     pub max_results_mb: u64,
+    /// Most jobs one study may run (`crate::study::StudyLimits::max_study_jobs`). >= 1.
+    pub max_study_jobs: u64,
 }
 
 /// Overrides given as flags.
@@ -229,6 +232,11 @@ impl Settings {
     /// `min_free_disk_mb` in bytes.
     pub fn min_free_disk_bytes(&self) -> u64 {
         self.min_free_disk_mb.saturating_mul(1_000_000)
+    }
+
+    /// The limits of a study: its jobs' (`job`, as a job's) and `max_study_jobs`.
+    pub fn study_limits(&self, job: &crate::jobspec::Limits) -> crate::study::StudyLimits {
+        crate::study::StudyLimits { job: *job, max_study_jobs: self.max_study_jobs }
     }
 
     /// `max_results_mb` in bytes; `None`: no quota.

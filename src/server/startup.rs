@@ -163,6 +163,11 @@ impl Application {
         let leases_stop = CancellationToken::new();
         let mut tasks = lease::spawn(workers.clone(), leases_stop.clone());
         tasks.push(crate::server::retention::spawn(workers.clone(), leases_stop.clone()));
+        tasks.push(crate::server::study_driver::spawn(
+            workers.clone(),
+            settings.study_limits(&workers.limits),
+            leases_stop.clone(),
+        ));
         let leases = (leases_stop, tasks);
         let listener = TcpListener::bind(settings.bind)
             .await

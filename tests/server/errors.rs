@@ -295,8 +295,8 @@ struct FailingStore {
 mod failing {
     use super::FailingStore;
     use futures_util::future::BoxFuture;
-    use powderbed::server::JobRecord;
     use powderbed::server::store::*;
+    use powderbed::server::{JobRecord, JobStatus};
     use std::sync::atomic::Ordering;
     use uuid::Uuid;
 
@@ -416,6 +416,42 @@ mod failing {
         }
         fn ping(&self) -> BoxFuture<'_, StoreResult<()>> {
             guarded!(self, self.inner.ping())
+        }
+        fn insert_study(
+            &self,
+            rec: StudyRecord,
+            request: Vec<u8>,
+        ) -> BoxFuture<'_, StoreResult<()>> {
+            guarded!(self, self.inner.insert_study(rec, request))
+        }
+        fn study(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<(StudyRecord, Vec<u8>)>>> {
+            guarded!(self, self.inner.study(id))
+        }
+        fn study_jobs(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Vec<StudyJob>>> {
+            guarded!(self, self.inner.study_jobs(id))
+        }
+        fn insert_study_job(
+            &self,
+            job: NewJob,
+            study: Uuid,
+            key: String,
+        ) -> BoxFuture<'_, StoreResult<bool>> {
+            guarded!(self, self.inner.insert_study_job(job, study, key))
+        }
+        fn set_study_status(
+            &self,
+            id: Uuid,
+            status: JobStatus,
+            message: Option<String>,
+            at: time::OffsetDateTime,
+        ) -> BoxFuture<'_, StoreResult<bool>> {
+            guarded!(self, self.inner.set_study_status(id, status, message, at))
+        }
+        fn unfinished_studies(&self) -> BoxFuture<'_, StoreResult<Vec<Uuid>>> {
+            guarded!(self, self.inner.unfinished_studies())
+        }
+        fn delete_study(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
+            guarded!(self, self.inner.delete_study(id))
         }
     }
 }

@@ -75,7 +75,7 @@ pub async fn execute(
 }
 
 /// Content type and size checks shared by both submissions.
-fn checked_body(
+pub(super) fn checked_body(
     st: &AppState,
     headers: &HeaderMap,
     body: Result<Bytes, BytesRejection>,
@@ -132,25 +132,7 @@ async fn submit(st: &AppState, headers: &HeaderMap, body: Vec<u8>) -> Result<Res
     }
     let (total, total_is_estimate) = library::planned_total(&spec);
     let seed = spec.seed.unwrap_or_else(crate::rng::fresh_seed);
-    let t = now();
-    let rec = JobRecord {
-        id: Uuid::now_v7(),
-        status: JobStatus::Accepted,
-        message: None,
-        seed,
-        placed: 0,
-        total,
-        total_is_estimate,
-        created: t,
-        started: None,
-        finished: None,
-        updated: t,
-        version: 1,
-        attempts: 0,
-        results_bytes: None,
-        expired: None,
-        expired_reason: None,
-    };
+    let rec = JobRecord::accepted(Uuid::now_v7(), seed, total, total_is_estimate, now());
     // The store counts the waiting jobs (of every replica) and inserts in one step, so a
     // refused job (503) leaves no trace and an accepted one is queued.
     let job = NewJob {

@@ -17,6 +17,7 @@ mod page;
 mod preview;
 mod results;
 mod stored_file;
+mod studies;
 mod subset;
 mod upload;
 
@@ -61,6 +62,14 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("get", "/assets/{version}/{path}"),
     ("get", "/jobs/{jobId}/results/job"),
     ("get", "/jobs/{jobId}/results/layers"),
+    ("post", "/studies"),
+    ("get", "/studies/{studyId}"),
+    ("delete", "/studies/{studyId}"),
+    ("get", "/studies/{studyId}/events"),
+    ("get", "/studies/{studyId}/results"),
+    ("get", "/studies/{studyId}/results/study"),
+    ("get", "/studies/{studyId}/results/{file}"),
+    ("get", "/studies/{studyId}/results/figures/{file}"),
 ];
 
 /// The service's router with all middleware.
@@ -83,6 +92,13 @@ pub fn router(st: AppState) -> Router {
         .route("/jobs/{id}/results/layers", get(results::layers))
         .route("/jobs/{id}/results/figures", get(figures::list))
         .route("/jobs/{id}/results/figures/{file}", get(figures::get))
+        .route("/studies", axum::routing::post(studies::create))
+        .route("/studies/{id}", get(studies::get).delete(studies::dismiss))
+        .route("/studies/{id}/events", get(studies::events))
+        .route("/studies/{id}/results", get(studies::index))
+        .route("/studies/{id}/results/study", get(studies::table))
+        .route("/studies/{id}/results/{file}", get(studies::file))
+        .route("/studies/{id}/results/figures/{file}", get(studies::figure))
         .route("/health", get(ops::health))
         .route("/ready", get(ops::ready))
         .route("/metrics", get(ops::metrics))

@@ -11,17 +11,19 @@ use sqlx::migrate::{Migrate, Migration, MigrationType, Migrator};
 type Step = (i64, &'static str, &'static str);
 
 /// The SQLite schema.
-pub(super) const SQLITE: [Step; 4] = [
+pub(super) const SQLITE: [Step; 5] = [
     (1, "jobs", include_str!("../../../migrations/sqlite/0001_jobs.sql")),
     (2, "attempts", include_str!("../../../migrations/sqlite/0002_attempts.sql")),
     (3, "leases", include_str!("../../../migrations/sqlite/0003_leases.sql")),
     (4, "retention", include_str!("../../../migrations/sqlite/0004_retention.sql")),
+    (5, "studies", include_str!("../../../migrations/sqlite/0005_studies.sql")),
 ];
 
 /// The PostgreSQL schema.
-pub(super) const POSTGRES: [Step; 2] = [
+pub(super) const POSTGRES: [Step; 3] = [
     (1, "jobs", include_str!("../../../migrations/postgres/0001_jobs.sql")),
     (2, "retention", include_str!("../../../migrations/postgres/0002_retention.sql")),
+    (3, "studies", include_str!("../../../migrations/postgres/0003_studies.sql")),
 ];
 
 /// Brings the database behind `pool` to the last of `steps`.

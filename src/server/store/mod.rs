@@ -28,17 +28,103 @@ macro_rules! sql {
     ($($part:expr),+ $(,)?) => { sqlx::query(sqlx::AssertSqlSafe(concat!($($part),+))) };
 }
 
+/// The study methods of [`JobStore`], written once for the dialect `$D` over its store's
+/// `pool` (the statements are `studies`').
+macro_rules! study_methods {
+    ($D:ty) => {
+        fn insert_study(
+            &self,
+            rec: super::StudyRecord,
+            request: Vec<u8>,
+        ) -> BoxFuture<'_, StoreResult<()>> {
+            Box::pin(async move {
+                super::studies::insert::<$D>(&rec, &request).build().execute(&self.pool).await?;
+                Ok(())
+            })
+        }
+
+        fn study(
+            &self,
+            id: Uuid,
+        ) -> BoxFuture<'_, StoreResult<Option<(super::StudyRecord, Vec<u8>)>>> {
+            Box::pin(async move {
+                let row = super::studies::get::<$D>(id).build().fetch_optional(&self.pool).await?;
+                match row {
+                    None => Ok(None),
+                    Some(row) => Ok(Some((
+                        super::studies::record(&row)?,
+                        sqlx::Row::try_get(&row, "request")?,
+                    ))),
+                }
+            })
+        }
+
+        fn study_jobs(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Vec<super::StudyJob>>> {
+            Box::pin(async move {
+                let rows = super::studies::jobs::<$D>(id).build().fetch_all(&self.pool).await?;
+                rows.iter().map(super::studies::job).collect()
+            })
+        }
+
+        fn insert_study_job(
+            &self,
+            job: NewJob,
+            study: Uuid,
+            key: String,
+        ) -> BoxFuture<'_, StoreResult<bool>> {
+            Box::pin(async move {
+                let mut q = super::studies::insert_job::<$D>(&job, study, &key);
+                Ok(q.build().execute(&self.pool).await?.rows_affected() == 1)
+            })
+        }
+
+        fn set_study_status(
+            &self,
+            id: Uuid,
+            status: JobStatus,
+            message: Option<String>,
+            at: OffsetDateTime,
+        ) -> BoxFuture<'_, StoreResult<bool>> {
+            Box::pin(async move {
+                let mut q = super::studies::set_status::<$D>(id, status, message, at);
+                Ok(q.build().execute(&self.pool).await?.rows_affected() == 1)
+            })
+        }
+
+        fn unfinished_studies(&self) -> BoxFuture<'_, StoreResult<Vec<Uuid>>> {
+            Box::pin(async move {
+                let rows = sqlx::query(super::studies::UNFINISHED).fetch_all(&self.pool).await?;
+                rows.iter()
+                    .map(|r| {
+                        super::rows::JobRow::uuid(r, "id")?
+                            .ok_or_else(|| super::rows::corrupt("id"))
+                    })
+                    .collect()
+            })
+        }
+
+        fn delete_study(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>> {
+            Box::pin(async move {
+                let res = super::studies::delete::<$D>(id).build().execute(&self.pool).await?;
+                Ok(res.rows_affected() == 1)
+            })
+        }
+    };
+}
+
 mod dialects;
 mod migrate;
 mod open;
 mod postgres;
 mod rows;
 mod sqlite;
+mod studies;
 mod write;
 
 pub use open::{DatabaseUrl, open_store};
 pub use postgres::PgStore;
 pub use sqlite::SqliteStore;
+pub use studies::{StudyJob, StudyRecord};
 
 use crate::server::model::{JobRecord, JobStatus, Snapshot};
 use futures_util::future::BoxFuture;
@@ -237,4 +323,33 @@ pub trait JobStore: Send + Sync + 'static {
     fn count_by_status(&self) -> BoxFuture<'_, StoreResult<Vec<(JobStatus, u64)>>>;
     /// The store answers.
     fn ping(&self) -> BoxFuture<'_, StoreResult<()>>;
+
+    // Studies (`studies`).
+
+    /// Stores a new study with its resolved request.
+    fn insert_study(&self, rec: StudyRecord, request: Vec<u8>) -> BoxFuture<'_, StoreResult<()>>;
+    /// The study with its resolved request.
+    fn study(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<(StudyRecord, Vec<u8>)>>>;
+    /// The jobs of a study, oldest first, each with its planner's key.
+    fn study_jobs(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Vec<StudyJob>>>;
+    /// Stores a job of study `study` under `key` (not counted against `max_queued`: the
+    /// study was admitted as a whole); false if one is stored under that key already.
+    fn insert_study_job(
+        &self,
+        job: NewJob,
+        study: Uuid,
+        key: String,
+    ) -> BoxFuture<'_, StoreResult<bool>>;
+    /// accepted|running -> `status`; false if the study is finished (or gone).
+    fn set_study_status(
+        &self,
+        id: Uuid,
+        status: JobStatus,
+        message: Option<String>,
+        at: OffsetDateTime,
+    ) -> BoxFuture<'_, StoreResult<bool>>;
+    /// The studies accepted or running, oldest first: what a planner re-plans.
+    fn unfinished_studies(&self) -> BoxFuture<'_, StoreResult<Vec<Uuid>>>;
+    /// Removes a study's row; false if there was none.
+    fn delete_study(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>>;
 }

@@ -105,7 +105,7 @@ impl PgStore {
         if waiting >= job.max_queued as i64 {
             return Ok(Inserted::QueueFull);
         }
-        write::insert::<Postgres>(&job, None).build().execute(&mut *tx).await?;
+        write::insert::<Postgres>(&job, None, None).build().execute(&mut *tx).await?;
         tx.commit().await?;
         Ok(Inserted::Created(job.rec))
     }
@@ -372,4 +372,6 @@ impl JobStore for PgStore {
             Ok(())
         })
     }
+
+    study_methods!(Postgres);
 }

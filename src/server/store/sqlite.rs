@@ -59,8 +59,10 @@ impl SqliteStore {
     async fn insert_job(&self, job: NewJob) -> StoreResult<Inserted> {
         // One statement: SQLite runs it under its write lock, so the count and the insert
         // cannot interleave with another submission.
-        let res =
-            write::insert::<Sqlite>(&job, Some(job.max_queued)).build().execute(&self.pool).await;
+        let res = write::insert::<Sqlite>(&job, Some(job.max_queued), None)
+            .build()
+            .execute(&self.pool)
+            .await;
         let existing = |key: Option<String>| async move {
             match key {
                 Some(k) => self.by_key(k).await,
@@ -374,4 +376,6 @@ impl JobStore for SqliteStore {
             Ok(())
         })
     }
+
+    study_methods!(Sqlite);
 }

@@ -156,8 +156,17 @@ fn claimed<D: Dialect>(q: &mut QueryBuilder<D>, id: Uuid, token: Uuid) {
 /// Stores a new job; with `bound`, only while fewer than `bound` jobs are accepted (one
 /// statement, for a store that serializes writers; otherwise the caller counts under a
 /// lock).
-pub(super) fn insert<D: Dialect>(job: &NewJob, bound: Option<usize>) -> QueryBuilder<D> {
+///
+/// `study`: the job is a study's, under the planner's key (`studies`).
+pub(super) fn insert<D: Dialect>(
+    job: &NewJob,
+    bound: Option<usize>,
+    study: Option<(Uuid, &str)>,
+) -> QueryBuilder<D> {
     let mut q = QueryBuilder::new("INSERT INTO jobs (idempotency_key, spec");
+    if study.is_some() {
+        q.push(", study_id, study_key");
+    }
     for c in INSERTED {
         q.push(", ").push(c.name());
     }
@@ -165,6 +174,12 @@ pub(super) fn insert<D: Dialect>(job: &NewJob, bound: Option<usize>) -> QueryBui
     D::bind(&mut q, Value::Text(job.idempotency_key.clone()));
     q.push(", ");
     D::bind(&mut q, Value::Bytes(job.spec.clone()));
+    if let Some((id, key)) = study {
+        q.push(", ");
+        D::bind(&mut q, Value::Id(id));
+        q.push(", ");
+        D::bind(&mut q, Value::Text(Some(key.to_string())));
+    }
     for c in INSERTED {
         q.push(", ");
         D::bind(&mut q, c.of(&job.rec));
