@@ -125,7 +125,10 @@ fn a_study_equals_its_jobs_run_one_by_one() {
     }
     roxmltree::Document::parse(&std::fs::read_to_string(o.join("figures/study.svg")).unwrap())
         .unwrap();
-    // Run again on the same directory: every job is reused, the table is the same.
+    // Run again on the same directory: every job is reused (its files are not written
+    // again), the table is the same.
+    let packing = o.join("jobs").join(first).join("packing.csv");
+    let written = std::fs::metadata(&packing).unwrap().modified().unwrap();
     let again = study(
         dir.path(),
         &json!({"base": base(), "seeds": 3, "measures": measures,
@@ -133,6 +136,7 @@ fn a_study_equals_its_jobs_run_one_by_one() {
     );
     assert!(again.status.success());
     assert_eq!(std::fs::read_to_string(o.join("study.csv")).unwrap(), csv);
+    assert_eq!(std::fs::metadata(&packing).unwrap().modified().unwrap(), written);
 }
 
 /// A fit of the layer height `box/z_um` to a number of spheres: monotone, and cheap.
@@ -216,5 +220,43 @@ fn bad_studies_exit_2_naming_the_pointer() {
         "/fit/tolerance: is required",
     ] {
         assert!(e.contains(p), "{p} in:\n{e}");
+    }
+}
+
+/// The classic binary-mixture curve: a fine and a coarse monodisperse powder (size ratio 6,
+/// no adhesion) pack densest at a blend, not at either pure powder. The fine fraction is by
+/// volume (the mixture's default basis); varying the first fraction sets the second to 1
+/// minus it.
+#[test]
+fn a_blend_of_fine_and_coarse_packs_densest_strictly_inside_the_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = json!({"base": {"psd": {"kind": "mixture", "components": [
+                        {"fraction": 0.5, "psd": {"kind": "monodisperse", "diameter_um": 6}},
+                        {"fraction": 0.5, "psd": {"kind": "monodisperse", "diameter_um": 36}}]},
+                    "box": {"x_um": 160, "y_um": 160, "z_um": 200}, "seed": 1},
+                   "vary": [{"field": "/psd/components/0/fraction", "from": 0, "to": 1, "steps": 6}],
+                   "seeds": 2, "measures": ["porosity_bulk", "particles"]});
+    let out = study(dir.path(), &s);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let o = dir.path().join("out");
+    let doc = read_json(&o.join("study.json"));
+    let rows = doc["rows"].as_array().unwrap();
+    let fine: Vec<f64> =
+        rows.iter().map(|r| r["/psd/components/0/fraction"].as_f64().unwrap()).collect();
+    assert_eq!(fine, [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
+    // The second fraction is 1 minus the first in every job.
+    let job =
+        read_json(&o.join("jobs").join(rows[1]["jobs"][0].as_str().unwrap()).join("job.json"));
+    assert_eq!(job["psd"]["components"][1]["fraction"].as_f64(), Some(1.0 - 0.2));
+    let phi: Vec<f64> = rows.iter().map(|r| r["porosity_bulk_mean"].as_f64().unwrap()).collect();
+    let (at, min) = phi
+        .iter()
+        .enumerate()
+        .fold((0, f64::INFINITY), |b, (i, &p)| if p < b.1 { (i, p) } else { b });
+    assert!(at > 0 && at < phi.len() - 1, "minimum at an end: {phi:?}");
+    // Clearly below both pure powders, by more than their seeds' spread.
+    for end in [0, phi.len() - 1] {
+        let std = rows[end]["porosity_bulk_std"].as_f64().unwrap();
+        assert!(phi[end] - min > 0.02 + 2.0 * std, "{phi:?}");
     }
 }
