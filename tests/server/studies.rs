@@ -16,7 +16,7 @@ const SEEDS: u64 = 2;
 fn grid() -> Value {
     json!({"base": job(60, 41), "seeds": SEEDS,
            "vary": [{"field": "/particles", "values": [60, 90]}],
-           "measures": ["segments_mean_porosity", "coordination_mean"]})
+           "measures": ["porosity_apparent", "coordination_mean"]})
 }
 
 async fn post_study(app: &TestApp, study: &Value) -> reqwest::Response {
@@ -90,9 +90,10 @@ async fn a_study_equals_its_jobs_and_serves_its_table_figure_and_links() {
 
     let rows = rows(&app, &id).await;
     assert_eq!(rows.len(), 2);
-    let measures = ["segments_mean_porosity", "coordination_mean"];
+    // (A bed this thin has no bulk slab: its `segments_mean_porosity` is null.)
+    let measures = ["porosity_apparent", "coordination_mean"];
     for (row, n) in rows.iter().zip([60u64, 90]) {
-        assert_eq!(row["/particles"], json!(n));
+        assert_eq!(row["/particles"].as_f64(), Some(n as f64));
         assert_eq!(row["seeds"], json!([41, 42]));
         let jobs: Vec<String> =
             row["jobs"].as_array().unwrap().iter().map(|j| j.as_str().unwrap().into()).collect();
@@ -127,7 +128,7 @@ async fn a_study_equals_its_jobs_and_serves_its_table_figure_and_links() {
     let text = csv.text().await.unwrap();
     assert_eq!(
         text.lines().next().unwrap(),
-        "/particles,seeds,segments_mean_porosity_mean,segments_mean_porosity_std,\
+        "/particles,seeds,porosity_apparent_mean,porosity_apparent_std,\
          coordination_mean_mean,coordination_mean_std,jobs"
     );
     assert_eq!(text.lines().count(), 3);
@@ -171,7 +172,7 @@ async fn a_study_equals_its_jobs_and_serves_its_table_figure_and_links() {
 async fn a_fit_whose_target_is_out_of_reach_says_so_with_the_span() {
     let app = spawn_app().await;
     let study = json!({"base": job(60, 5), "fit": {"field": "/particles", "range": [40, 80],
-        "measure": "segments_mean_porosity", "target": 0.01, "tolerance": 0.001, "seeds": 1}});
+        "measure": "porosity_apparent", "target": 0.01, "tolerance": 0.001, "seeds": 1}});
     let id = submit(&app, &study).await;
     let doc = wait_finished(&app, &id).await;
     assert_eq!(doc["status"], "successful", "{doc}");
@@ -187,7 +188,7 @@ async fn a_fit_whose_target_is_out_of_reach_says_so_with_the_span() {
     let means: Vec<f64> = rows(&app, &id)
         .await
         .iter()
-        .map(|r| r["segments_mean_porosity_mean"].as_f64().unwrap())
+        .map(|r| r["porosity_apparent_mean"].as_f64().unwrap())
         .collect();
     assert_eq!(means.len(), 2, "both ends evaluated, nothing more: {means:?}");
     assert_eq!(lo, means.iter().copied().fold(f64::INFINITY, f64::min));
@@ -299,4 +300,57 @@ async fn a_restart_mid_study_ends_with_the_same_rows() {
     assert_eq!(without_jobs(&rows(&app, &id).await), reference);
     let _ = PATIENCE;
     app.shutdown().await;
+}
+
+/// Two PostgreSQL replicas: both run points of one study, one is killed mid-study, the
+/// other ends it with the same rows (but for `jobs`) as one in-process server on SQLite.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_study_across_two_replicas_survives_one_killed_mid_study() {
+    use crate::support::postgres::TestPostgres;
+    use crate::support::replica::Replica;
+    let Some(pg) = TestPostgres::start() else { return };
+    // Jobs of seconds (a 1 mm square bed), so the kill lands while points run.
+    let base = json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
+                      "box": {"x_um": 1000, "y_um": 1000}, "particles": 3000, "seed": 11});
+    let study = json!({"base": base, "seeds": 2,
+                       "vary": [{"field": "/particles", "values": [2000, 3000]}],
+                       "measures": ["porosity_apparent", "coordination_mean"]});
+    let app = spawn_app().await;
+    let id = submit(&app, &study).await;
+    assert_eq!(wait_finished(&app, &id).await["status"], "successful");
+    let reference = without_jobs(&rows(&app, &id).await);
+    app.shutdown().await;
+
+    let data = tempfile::tempdir().unwrap();
+    let url = pg.url();
+    let mut r1 = Replica::start("r1", &url, data.path(), &[]);
+    let r2 = Replica::start("r2", &url, data.path(), &[]);
+    let r = reqwest::Client::new().post(r1.url("/studies")).json(&study).send().await.unwrap();
+    assert_eq!(r.status(), 201);
+    let id = r.json::<Value>().await.unwrap()["studyID"].as_str().unwrap().to_string();
+    // Both replicas run a point of it, then r1 dies.
+    let t = std::time::Instant::now();
+    loop {
+        let running = pg.query(&format!(
+            "SELECT COUNT(DISTINCT replica) FROM jobs WHERE study_id = '{id}' AND status = 'running'"
+        ));
+        if running.trim() == "2" {
+            break;
+        }
+        assert!(t.elapsed() < PATIENCE, "both replicas never ran the study's points");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    r1.kill();
+    let path = format!("/studies/{id}");
+    let doc = poll_until(
+        || r2.get_json(&path),
+        Duration::from_millis(250),
+        crate::support::has_ended,
+        |d| format!("study {id} still: {d}"),
+    )
+    .await;
+    assert_eq!(doc["status"], "successful", "{doc}");
+    assert_eq!(doc["jobs"]["successful"], 4, "each point-seed stored once: {doc}");
+    let served: Value = r2.get_json(&format!("/studies/{id}/results/study.json")).await;
+    assert_eq!(without_jobs(served["rows"].as_array().unwrap()), reference);
 }

@@ -56,8 +56,18 @@ async fn load(st: &AppState, id: Uuid) -> Result<(StudyRecord, Vec<StudyJob>), A
 /// The status document of a study: its status, its progress over all its jobs stored so
 /// far (a grid stores them all at once; a fit one evaluation at a time), the count of its
 /// jobs by status, and links to its jobs and results.
+///
+/// An accepted study one of whose jobs has started is shown `running` at once (the planner
+/// stores that within [`crate::server::study_driver::PLAN_EVERY`]).
 fn status_doc(rec: &StudyRecord, jobs: &[StudyJob]) -> Value {
     let base = format!("/studies/{}", rec.id);
+    let status = if rec.status == JobStatus::Accepted
+        && jobs.iter().any(|j| j.snap.rec.status != JobStatus::Accepted)
+    {
+        JobStatus::Running
+    } else {
+        rec.status
+    };
     let progress = if rec.status == JobStatus::Successful {
         100
     } else if jobs.is_empty() {
@@ -88,7 +98,7 @@ fn status_doc(rec: &StudyRecord, jobs: &[StudyJob]) -> Value {
                           "status": j.snap.rec.status.as_str()}));
     }
     let message = rec.message.clone().unwrap_or_else(|| {
-        match rec.status {
+        match status {
             JobStatus::Accepted => "queued",
             JobStatus::Running => "running its jobs",
             JobStatus::Successful => "finished: the table is ready",
@@ -100,7 +110,7 @@ fn status_doc(rec: &StudyRecord, jobs: &[StudyJob]) -> Value {
     json!({
         "studyID": rec.id.to_string(),
         "type": "study",
-        "status": rec.status.as_str(),
+        "status": status.as_str(),
         "message": message,
         "progress": progress,
         "jobs": counts,
