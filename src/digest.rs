@@ -1,10 +1,8 @@
 //! FNV-1a, 64 bits: a hash fixed by its definition, so a value hashed today hashes the same
 //! on every machine, build, replica and toolchain (the standard library's `DefaultHasher`
 //! promises none of that). Result and asset ETags, asset versions and the packing digest
-//! of the benchmark and the digest guard (`tests/it/digest.rs`) are all this one function.
-//! Not cryptographic.
-
-use crate::packing::{Packing, RestKind};
+//! (`packing::packing_digest`: the benchmark's and the digest guard's, `tests/it/digest.rs`)
+//! are all this one function. Not cryptographic. A leaf: it imports nothing from the crate.
 
 /// The FNV-1a 64-bit offset basis: the hash of no bytes.
 pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
@@ -23,29 +21,6 @@ pub fn stable_hash(parts: &[&[u8]]) -> u64 {
     parts
         .iter()
         .fold(FNV_OFFSET, |h, part| fnv1a(fnv1a(h, part), &(part.len() as u64).to_le_bytes()))
-}
-
-/// The digest of a packing, to check that two builds give the same bed bit for bit: FNV-1a
-/// over, in order, the sphere count, `Lx`, `Ly` (f64 bits), then per sphere the bits of `x, y,
-/// z, radius`, the rest kind's index in [`RestKind::ALL`] (one byte), the three support ids
-/// and the contact count (all little-endian).
-pub fn packing_digest(p: &Packing) -> u64 {
-    let mut h = FNV_OFFSET;
-    h = fnv1a(h, &(p.spheres.len() as u64).to_le_bytes());
-    h = fnv1a(h, &p.lx.to_bits().to_le_bytes());
-    h = fnv1a(h, &p.ly.to_bits().to_le_bytes());
-    for s in &p.spheres {
-        for x in [s.center.x, s.center.y, s.center.z, s.radius] {
-            h = fnv1a(h, &x.to_bits().to_le_bytes());
-        }
-        let kind = RestKind::ALL.iter().position(|&k| k == s.rest).unwrap_or(usize::MAX);
-        h = fnv1a(h, &[kind as u8]);
-        for id in s.supports {
-            h = fnv1a(h, &id.to_le_bytes());
-        }
-        h = fnv1a(h, &s.contacts.to_le_bytes());
-    }
-    h
 }
 
 #[cfg(test)]

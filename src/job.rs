@@ -6,7 +6,7 @@ use crate::budget::Footprint;
 use crate::engine::{EngineError, Observer, RunStats, deposit_on, spread_on};
 use crate::export::Summary;
 use crate::jobspec::{Drop, JobRequest, JobSpec, Limits, SpecError};
-use crate::machine::OutOfMemory;
+use crate::memory::OutOfMemory;
 use crate::packing::Packing;
 use std::time::Instant;
 
@@ -48,9 +48,7 @@ impl From<EngineError> for JobError {
     fn from(e: EngineError) -> Self {
         match e {
             EngineError::Cancelled { placed } => JobError::Cancelled { placed },
-            EngineError::OutOfMemory { what, bytes } => {
-                JobError::OutOfMemory(OutOfMemory { what, bytes })
-            }
+            EngineError::OutOfMemory(e) => JobError::OutOfMemory(e),
         }
     }
 }

@@ -2,6 +2,7 @@
 //! it rests on. Data flows one way: the engine builds a `Packing`, the analysis and the
 //! exports read it.
 
+use crate::digest::{FNV_OFFSET, fnv1a};
 use crate::math::{Real, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -136,4 +137,27 @@ impl Packing {
         }
         c
     }
+}
+
+/// The digest of a packing, to check that two builds give the same bed bit for bit: FNV-1a
+/// over, in order, the sphere count, `Lx`, `Ly` (f64 bits), then per sphere the bits of `x, y,
+/// z, radius`, the rest kind's index in [`RestKind::ALL`] (one byte), the three support ids
+/// and the contact count (all little-endian).
+pub fn packing_digest(p: &Packing) -> u64 {
+    let mut h = FNV_OFFSET;
+    h = fnv1a(h, &(p.spheres.len() as u64).to_le_bytes());
+    h = fnv1a(h, &p.lx.to_bits().to_le_bytes());
+    h = fnv1a(h, &p.ly.to_bits().to_le_bytes());
+    for s in &p.spheres {
+        for x in [s.center.x, s.center.y, s.center.z, s.radius] {
+            h = fnv1a(h, &x.to_bits().to_le_bytes());
+        }
+        let kind = RestKind::ALL.iter().position(|&k| k == s.rest).unwrap_or(usize::MAX);
+        h = fnv1a(h, &[kind as u8]);
+        for id in s.supports {
+            h = fnv1a(h, &id.to_le_bytes());
+        }
+        h = fnv1a(h, &s.contacts.to_le_bytes());
+    }
+    h
 }

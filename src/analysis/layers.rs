@@ -6,7 +6,7 @@
 use super::surface::SurfaceColumns;
 use crate::engine::LayerRaw;
 use crate::jobspec::Spread;
-use crate::machine::OutOfMemory;
+use crate::memory::OutOfMemory;
 use crate::packing::{Boundary, Packing, Sphere, surface_columns};
 use serde::{Deserialize, Serialize};
 

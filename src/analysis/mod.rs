@@ -40,8 +40,8 @@ pub use slab_volume::{ball_volume, cap_volume, sphere_slab_volume};
 pub use surface::Surface;
 
 use crate::jobspec::AnalysisParams;
-use crate::machine::OutOfMemory;
 use crate::math::Real;
+use crate::memory::OutOfMemory;
 use crate::packing::{Boundary, Packing, RestKind};
 use serde::{Deserialize, Serialize};
 

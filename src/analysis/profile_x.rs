@@ -2,7 +2,7 @@
 
 use super::ball_cut::sphere_slab_below_volume;
 use super::bins::{Bins, XBin};
-use crate::machine::{OutOfMemory, try_with_capacity, try_zeroed};
+use crate::memory::{OutOfMemory, try_with_capacity, try_zeroed};
 use crate::packing::{Boundary, Packing, Sphere};
 
 /// The x profile, filled sphere by sphere: bins of width `bin` over `[0, Lx)`, each the box

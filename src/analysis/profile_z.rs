@@ -2,7 +2,7 @@
 
 use super::bins::{Bins, ZBin};
 use super::slab_volume::sphere_slab_volume;
-use crate::machine::{OutOfMemory, try_with_capacity, try_zeroed};
+use crate::memory::{OutOfMemory, try_with_capacity, try_zeroed};
 use crate::packing::Sphere;
 
 /// The z profile, filled sphere by sphere: bins of width `bin` from `z = 0` to the top of the

@@ -3,7 +3,7 @@
 
 use super::bins::XBin;
 use super::slab_volume::ball_volume;
-use crate::machine::{OutOfMemory, try_zeroed};
+use crate::memory::{OutOfMemory, try_zeroed};
 use crate::packing::{Packing, Sphere};
 use serde::{Deserialize, Serialize};
 

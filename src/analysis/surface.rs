@@ -1,6 +1,6 @@
 //! The column surface of a bed (docs/model.md 5): its mean height and roughness.
 
-use crate::machine::{OutOfMemory, try_with_capacity, try_zeroed};
+use crate::memory::{OutOfMemory, try_with_capacity, try_zeroed};
 use crate::packing::{Packing, Sphere};
 use serde::{Deserialize, Serialize};
 

@@ -156,7 +156,7 @@ fn run_case(name: &str, threads: usize) -> ExitCode {
     };
     let secs = start.elapsed().as_secs_f64();
     let n = p.spheres.len() as f64;
-    let rss = crate::machine::peak_rss_bytes().unwrap_or(0);
+    let rss = crate::memory::peak_rss_bytes().unwrap_or(0);
     println!(
         "{}",
         serde_json::json!({
@@ -166,7 +166,7 @@ fn run_case(name: &str, threads: usize) -> ExitCode {
             "events_per_sphere": stats.events as f64 / n, "anomalies": stats.anomalies,
             "tie_breaks": stats.tie_breaks, "threads": threads,
             "recomputed_share": stats.recomputed as f64 / n,
-            "digest": format!("{:#018x}", crate::digest::packing_digest(&p)),
+            "digest": format!("{:#018x}", crate::packing::packing_digest(&p)),
         })
     );
     ExitCode::SUCCESS
@@ -187,7 +187,7 @@ fn run_spread_case(name: &str, spec: &JobSpec, threads: usize) -> ExitCode {
     let drops: u64 = run.layers.iter().map(|l| l.dropped).sum();
     let released: u64 = run.layers.iter().map(|l| l.released).sum();
     let n = drops as f64;
-    let rss = crate::machine::peak_rss_bytes().unwrap_or(0);
+    let rss = crate::memory::peak_rss_bytes().unwrap_or(0);
     println!(
         "{}",
         serde_json::json!({
@@ -197,7 +197,7 @@ fn run_spread_case(name: &str, spec: &JobSpec, threads: usize) -> ExitCode {
             "events_per_sphere": run.stats.events as f64 / n, "anomalies": run.stats.anomalies,
             "tie_breaks": run.stats.tie_breaks, "threads": threads,
             "recomputed_share": run.stats.recomputed as f64 / n,
-            "digest": format!("{:#018x}", crate::digest::packing_digest(&run.packing)),
+            "digest": format!("{:#018x}", crate::packing::packing_digest(&run.packing)),
             "layers": run.layers.len(), "kept": run.packing.spheres.len(), "released": released,
             "pour_s": run.pour_s, "release_s": run.release_s,
             "release_share_of_pour": run.release_s / run.pour_s,

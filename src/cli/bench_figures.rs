@@ -67,7 +67,7 @@ pub fn bench_figures(n: u64) -> ExitCode {
         let bound = crate::budget::Footprint::of(&spec, None).figures_peak_bytes();
         println!(
             "\npeak RSS {:.0} MB; the budget's bound of a figures process {:.0} MB",
-            crate::machine::peak_rss_bytes().unwrap_or(0) as f64 / 1e6,
+            crate::memory::peak_rss_bytes().unwrap_or(0) as f64 / 1e6,
             bound as f64 / 1e6
         );
         Ok(())

@@ -139,7 +139,7 @@ pub fn figures(a: FiguresArgs) -> ExitCode {
     match write_figures(&a.dir, &input, &list, &opts) {
         Ok(files) => {
             let peak =
-                crate::machine::peak_rss_bytes().map_or("n/a".into(), crate::budget::human_bytes);
+                crate::memory::peak_rss_bytes().map_or("n/a".into(), crate::memory::human_bytes);
             eprintln!(
                 "{} files, peak memory {peak} -> {}",
                 files.len(),

@@ -194,7 +194,7 @@ pub fn run(a: RunArgs) -> ExitCode {
     }
     let s = &out.summary;
     let fmt = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.4}"));
-    let peak = crate::machine::peak_rss_bytes().map_or("n/a".into(), crate::budget::human_bytes);
+    let peak = crate::memory::peak_rss_bytes().map_or("n/a".into(), crate::memory::human_bytes);
     eprintln!(
         "{} spheres, seed {}, bulk porosity {}, apparent porosity {}, surface {:.2} +- {:.2} um, {:.0} spheres/s, peak memory {peak} -> {}",
         s.particles,

@@ -8,9 +8,10 @@
 //! [`REFERENCE_SPHERES_PER_S`]); exit 2 with every problem on stderr, one per line as
 //! `/pointer: sentence`, as `powderbed run` prints them.
 
-use crate::budget::{Footprint, human_bytes};
+use crate::budget::Footprint;
 use crate::job::admit_job;
 use crate::jobspec::Limits;
+use crate::memory::human_bytes;
 use crate::preview::REFERENCE_SPHERES_PER_S;
 use std::path::PathBuf;
 use std::process::ExitCode;

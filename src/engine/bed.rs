@@ -5,10 +5,10 @@
 
 use super::descent::Settled;
 use super::grid::{ColumnId, HGrid};
-use super::memory;
 use super::surface::SurfaceTracker;
 use super::{EngineError, Observer, PROGRESS_EVERY, Progress, RunStats};
 use crate::math::{COORDINATION_GAP_REL, Real, Vec3, min_image};
+use crate::memory;
 use crate::packing::Sphere;
 
 /// What the sphere list's allocations are reported as.

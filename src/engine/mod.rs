@@ -8,7 +8,7 @@
 //!
 //! | layer | file | what it holds | what it gives the layers above |
 //! |---|---|---|---|
-//! | 0 | `memory` | fallible allocation ([`EngineError::OutOfMemory`]) | `reserve*`, `map_bytes`, `CellHash` |
+//! | 0 | `cell_hash` | the hasher of the sparse structures' cell keys | `CellHash` |
 //! | 1 | `contact` | contacts and the choice of motion (docs/model.md 3.1) | `Contact`, `Obstacle`, `choose_motion` |
 //! | 1 | `path` | arcs, free fall and their event functions (docs/model.md 3.2) | `Arc`, `Trig`, `fall_hit_height` |
 //! | 1 | `query_record` | a speculative descent's grid queries, as it records them | `Query`, `QueryBox`, `Region`, `Sweep` |
@@ -26,14 +26,15 @@
 //! | tests | `rk4_check` | the closed-form paths against RK4 integration of the paper's equations | |
 //!
 //! `parallel` computes descents speculatively against the bed as it stands, commits them in
-//! drop order and computes again the few whose region a newer sphere entered. Two knots are
-//! left: `memory` and this file's [`EngineError`] name each other (the error prints the
-//! amount, the allocator makes the error), which the crate's one memory leaf is to untie;
-//! and `descent`'s loop calls the methods that `fall` and `arc_events` add to `World` (one
-//! type's operations in three files, not an import).
+//! drop order and computes again the few whose region a newer sphere entered. Fallible
+//! allocation is the crate's leaf (`crate::memory`: `reserve*`, `map_bytes`), whose
+//! [`OutOfMemory`] this file's [`EngineError`] carries. One knot is left: `descent`'s loop
+//! calls the methods that `fall` and `arc_events` add to `World` (one type's operations in
+//! three files, not an import).
 
 mod arc_events;
 mod bed;
+mod cell_hash;
 mod contact;
 mod deposition;
 mod descent;
@@ -41,7 +42,6 @@ mod drops;
 mod fall;
 mod footprint;
 mod grid;
-mod memory;
 mod parallel;
 mod path;
 mod query_record;
@@ -58,6 +58,7 @@ pub use validate::{validate_packing, validate_spread_packing};
 
 #[cfg(test)]
 use crate::math::Real;
+use crate::memory::OutOfMemory;
 
 /// A progress report, sent at least every 1,000 spheres and once at the end.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -93,8 +94,8 @@ pub enum EngineError {
     /// One of the engine's large structures could not be allocated: `what` ("the neighbour
     /// grid", "the sphere list", "the surface height map") would have needed about `bytes`
     /// (`u64::MAX`: more than can be counted).
-    #[error("{what} needs {}", memory::amount(*bytes))]
-    OutOfMemory { what: &'static str, bytes: u64 },
+    #[error("{} needs {}", .0.what, crate::memory::amount(.0.bytes))]
+    OutOfMemory(#[from] OutOfMemory),
 }
 
 /// Statistics of a deposition that are not part of the packing.
@@ -123,4 +124,28 @@ pub const PROGRESS_EVERY: u64 = 1000;
 fn lcg(state: &mut u64) -> Real {
     *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
     (*state >> 11) as Real / (1u64 << 53) as Real
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::memory::reserve_exact;
+
+    #[test]
+    fn an_impossible_request_is_an_error_not_an_abort() {
+        // More bytes than the address space: `try_reserve` refuses (capacity overflow).
+        let mut v: Vec<u64> = Vec::new();
+        let e = EngineError::from(
+            reserve_exact(&mut v, usize::MAX / 16, "the neighbour grid").unwrap_err(),
+        );
+        assert_eq!(
+            e,
+            EngineError::OutOfMemory(OutOfMemory {
+                what: "the neighbour grid",
+                bytes: (usize::MAX / 16) as u64 * std::mem::size_of::<u64>() as u64
+            })
+        );
+        assert_eq!(e.to_string(), "the neighbour grid needs more than 1 EB");
+        assert!(v.capacity() == 0);
+    }
 }

@@ -9,8 +9,9 @@
 //! (in drop order) over the count of all columns.
 
 use super::EngineError;
-use super::memory::{CellHash, map_bytes, reserve_entry, reserve_exact};
+use super::cell_hash::CellHash;
 use crate::math::Real;
+use crate::memory::{map_bytes, reserve_entry, reserve_exact};
 use crate::packing::surface_columns;
 use std::collections::HashMap;
 

@@ -3,7 +3,7 @@
 //! normal of the sphere's visible cap, and the nearest surface wins. Hiding is exact per
 //! pixel (two spheres that interpenetrate on screen meet along their true intersection),
 //! the cost is one pass over the spheres and `O(pixels per sphere)` each, and the memory
-//! is the frame ([`BYTES_PER_SAMPLE`] per sample) and [`BYTES_PER_SPHERE`] per sphere.
+//! is the frame (`footprint::BYTES_PER_SAMPLE` per sample) and `footprint::BYTES_PER_SPHERE` per sphere.
 //!
 //! The frame is rendered at `ss` x `ss` samples per output pixel and box-filtered down
 //! (anti-aliasing). The camera's sines and cosines come from `libm`, so a figure is the same
@@ -11,10 +11,6 @@
 
 use crate::math::portable;
 
-/// Bytes of one sample: depth (`f32`), sphere id (`u32`), shade (`u8`).
-pub const BYTES_PER_SAMPLE: u64 = 9;
-/// Bytes per sphere of the renderer's own list (projected, sorted by tile).
-pub const BYTES_PER_SPHERE: u64 = 32;
 /// No sphere at this sample.
 pub const EMPTY: u32 = u32::MAX;
 /// Side of the screen tiles the spheres are sorted by, samples: splatting in tile order keeps

@@ -13,8 +13,7 @@ pub const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 pub const FONT_FAMILY: &str = "DejaVu Sans";
 
 /// Canvas of every figure, in SVG user units (= PNG pixels).
-pub const WIDTH: u32 = 1600;
-pub const HEIGHT: u32 = 1000;
+pub use super::footprint::{HEIGHT, WIDTH};
 
 /// Font sizes, pixels.
 pub const TITLE_PX: f64 = 30.0;

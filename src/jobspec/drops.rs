@@ -3,8 +3,9 @@
 //! once, located as `/drops/ROW/FIELD` with `ROW` the 0-based data row (the header is not a
 //! row), up to `MAX_REPORTED_PROBLEMS` problems.
 
-use super::validate::{FieldError, Limits, Problems, ValidationErrors};
+use super::validate::{FieldError, Problems, ValidationErrors};
 use super::{Boundary, JobSpec};
+use crate::limits::Limits;
 
 /// One explicit drop (docs/model.md 2): diameter and drop point, micrometres.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

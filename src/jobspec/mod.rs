@@ -23,12 +23,14 @@ mod shape;
 pub(crate) mod tests;
 mod validate;
 
+/// The deployment's limits, which validation checks the counts against (`crate::limits`).
+pub use crate::limits::{DEFAULT_MAX_PARTICLES, Limits};
 pub use drops::{DROPS_HEADER, Drop, MAX_REPORTED_PROBLEMS, job_for_drops, read_drops_csv};
 pub use error::SpecError;
 pub use request::*;
 pub use schema::job_json_schema;
 pub use shape::check_shape;
-pub use validate::{DEFAULT_MAX_PARTICLES, FieldError, Limits, ValidationErrors};
+pub use validate::{FieldError, ValidationErrors};
 
 pub use crate::packing::Boundary;
 use crate::psd::SizeDistribution;

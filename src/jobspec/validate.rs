@@ -8,6 +8,7 @@ use super::{
     Adhesion, AnalysisParams, Boundary, DEFAULT_BOND_THRESHOLD, DEFAULT_DENSITY_KG_M3,
     DEFAULT_GAP_NM, DEFAULT_HAMAKER_J, JobSpec, Spread, estimate_spheres,
 };
+use crate::limits::Limits;
 use crate::math::Brief;
 use crate::psd::{ParamError, SizeDistribution};
 
@@ -23,52 +24,6 @@ pub struct FieldError {
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("{}", render(.0))]
 pub struct ValidationErrors(pub Vec<FieldError>);
-
-/// Limits that depend on the deployment, not the job.
-#[derive(Clone, Copy, Debug)]
-pub struct Limits {
-    /// Largest number of spheres a job may drop or be estimated to need (default
-    /// 5,000,000). It also bounds the analysis's work (`crate::budget`).
-    pub max_particles: u64,
-    /// Largest estimated peak memory of one job, bytes (`crate::budget`; default
-    /// [`crate::machine::default_job_memory_bytes`] for one job at a time).
-    pub max_memory_bytes: u64,
-    /// The setting that sets `max_memory_bytes`, named when a job is refused for it
-    /// (`max_job_memory_mb` in the service, `--max-memory-mb` on the command line).
-    pub memory_setting: &'static str,
-    /// Whether the job's figures may be rendered, so that their process counts against
-    /// `max_memory_bytes` too (the service: always; the command line: with `--figures`).
-    pub figures: bool,
-}
-
-/// The default of [`Limits::max_particles`].
-pub const DEFAULT_MAX_PARTICLES: u64 = 5_000_000;
-
-impl Limits {
-    /// The limits of a command-line run: `max_particles`, and `max_memory_mb` megabytes
-    /// (10^6 bytes; `None`: the default), named `--max-memory-mb` in a refusal; `figures`
-    /// when the run renders them.
-    pub fn from_flags(max_particles: u64, max_memory_mb: Option<u64>, figures: bool) -> Self {
-        let d = Limits::default();
-        Limits {
-            max_particles,
-            max_memory_bytes: max_memory_mb.map_or(d.max_memory_bytes, |mb| mb * 1_000_000),
-            memory_setting: "--max-memory-mb",
-            figures,
-        }
-    }
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Self {
-            max_particles: DEFAULT_MAX_PARTICLES,
-            max_memory_bytes: crate::machine::default_job_memory_bytes(1),
-            memory_setting: "max_job_memory_mb",
-            figures: true,
-        }
-    }
-}
 
 impl std::fmt::Display for FieldError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -8,7 +8,7 @@
 //! the blocks reserved for root do not count), read with `statvfs` on every check (a system
 //! call of microseconds).
 
-use crate::budget::human_bytes;
+use crate::memory::human_bytes;
 use std::io;
 use std::path::{Path, PathBuf};
 

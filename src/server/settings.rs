@@ -184,7 +184,7 @@ impl Settings {
     /// `max_job_memory_mb` in bytes, its default resolved.
     pub fn max_job_memory_bytes(&self) -> u64 {
         if self.max_job_memory_mb == 0 {
-            crate::machine::default_job_memory_bytes(self.worker_count())
+            crate::memory::default_job_memory_bytes(self.worker_count())
         } else {
             self.max_job_memory_mb.saturating_mul(1_000_000)
         }

@@ -5,7 +5,7 @@
 //! the contract did not change, so neither may a single bit of a packing. A digest that
 //! changes is a bug, unless the contract's version changes with it.
 //!
-//! The hash is `powderbed::digest::packing_digest` (FNV-1a, 64-bit, whose published vectors
+//! The hash is `powderbed::packing::packing_digest` (FNV-1a, 64-bit, whose published vectors
 //! that module tests) over, in order: the sphere count, `Lx`, `Ly` (f64 bits), then per
 //! sphere the bits of `x, y, z, radius`, the rest kind's index in `RestKind::ALL`, the three
 //! support ids and the contact count (little-endian bytes).
@@ -19,7 +19,7 @@ use powderbed::packing::Packing;
 
 /// The digest of a packing (module doc).
 fn digest(p: &Packing) -> u64 {
-    powderbed::digest::packing_digest(p)
+    powderbed::packing::packing_digest(p)
 }
 
 fn run(job: &JobSpec, seed: u64, drops: Option<&[Drop]>) -> JobOutput {

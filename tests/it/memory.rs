@@ -66,7 +66,7 @@ fn a_job_past_any_address_space_is_out_of_memory() {
     };
     let e = deposit_with_stats(&job, 1, None, &mut NoObserver).unwrap_err();
     assert!(
-        matches!(e, EngineError::OutOfMemory { what: "the surface height map", bytes } if bytes > 1 << 60),
+        matches!(e, EngineError::OutOfMemory(powderbed::OutOfMemory { what: "the surface height map", bytes }) if bytes > 1 << 60),
         "{e:?}"
     );
     assert_eq!(e.to_string(), "the surface height map needs more than 1 EB");

@@ -3,8 +3,9 @@
 //! reads the candidates of a column as one contiguous run from the top down.
 
 use crate::engine::EngineError;
-use crate::engine::memory::{CellHash, map_bytes, reserve, reserve_entry, reserve_exact};
+use crate::engine::cell_hash::CellHash;
 use crate::math::Real;
+use crate::memory::{map_bytes, reserve, reserve_entry, reserve_exact};
 use std::collections::HashMap;
 
 /// What the grid's allocations are reported as.

@@ -237,7 +237,7 @@ mod tests {
         let mut g = HGrid::new(1e12, 1e12, 1.0, 1.0, true, u64::MAX);
         let e = g.insert(0, Vec3::new(1.0, 1.0, 0.5), 0.5).unwrap_err();
         assert!(
-            matches!(e, EngineError::OutOfMemory { what: "the neighbour grid", bytes } if bytes > 1 << 60),
+            matches!(e, EngineError::OutOfMemory(crate::memory::OutOfMemory { what: "the neighbour grid", bytes }) if bytes > 1 << 60),
             "{e:?}"
         );
     }

@@ -2,8 +2,8 @@
 //! why it ended.
 
 use super::protocol::{CANCEL, EXIT_ORPHANED, Order, Report};
-use crate::budget::human_bytes;
 use crate::engine::{Observer, Progress};
+use crate::memory::human_bytes;
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader, Write};
 use std::path::Path;

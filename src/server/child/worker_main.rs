@@ -116,11 +116,11 @@ fn run(order: &Order, cancel: Arc<AtomicBool>) -> Report {
             reason: format!(
                 "the job ran out of memory: {} needs {} more than its process could get{}",
                 e.what,
-                crate::budget::human_bytes(e.bytes),
+                crate::memory::human_bytes(e.bytes),
                 if order.address_space_bytes > 0 {
                     format!(
                         " (its process may map {}; see max_job_memory_mb)",
-                        crate::budget::human_bytes(order.address_space_bytes)
+                        crate::memory::human_bytes(order.address_space_bytes)
                     )
                 } else {
                     String::new()
