@@ -17,6 +17,7 @@ pub fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
 
 /// FNV-1a of the parts, each followed by its length (as 8 little-endian bytes), so that
 /// moving a byte from one part to the next changes the hash.
+#[cfg(feature = "server")]
 pub fn stable_hash(parts: &[&[u8]]) -> u64 {
     parts
         .iter()
@@ -35,6 +36,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "server")]
     fn parts_are_delimited() {
         assert_ne!(stable_hash(&[b"ab", b"c"]), stable_hash(&[b"a", b"bc"]));
     }

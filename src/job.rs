@@ -15,9 +15,13 @@ use std::time::Instant;
 pub struct JobOutput {
     /// The job as given, with the seed it ran with (the run directory's `job.json`).
     pub job: JobRequest,
+    /// The finished bed.
     pub packing: Packing,
+    /// Its analysis (docs/model.md 5).
     pub analysis: Analysis,
+    /// The figures of `summary.json`.
     pub summary: Summary,
+    /// The engine's statistics (not part of the result).
     pub stats: RunStats,
     /// A spread job's layers, one row each (`layers.csv`, `layers.json`); `None` for a
     /// poured bed.
@@ -38,7 +42,10 @@ pub fn admit_job(bytes: &[u8], limits: &Limits) -> Result<JobSpec, SpecError> {
 pub enum JobError {
     /// The observer asked to stop.
     #[error("cancelled after {placed} spheres")]
-    Cancelled { placed: u64 },
+    Cancelled {
+        /// Spheres placed before the stop.
+        placed: u64,
+    },
     /// The machine refused an allocation the job needed.
     #[error(transparent)]
     OutOfMemory(#[from] OutOfMemory),

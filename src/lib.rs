@@ -32,8 +32,8 @@
 //! (`tests/it`, `tests/server`) and `examples/` use from outside: [`jobspec`], [`engine`],
 //! [`packing`], [`psd`], [`math`], [`analysis`], [`export`], [`figures`], [`budget`], [`job`];
 //! `cli` for the binary and `server` (feature `server`) for the binary and its tests.
-//! `adhesion`, `digest`, `limits`, `memory`, `preview` and `rng` are private: the crate's
-//! own floors.
+//! `adhesion`, `digest`, `limits`, `memory`, `preview` (the service's, feature `server`) and
+//! `rng` are private: the crate's own floors.
 //!
 //! # Floors
 //!
@@ -95,6 +95,7 @@ mod limits;
 pub mod math;
 mod memory;
 pub mod packing;
+#[cfg(feature = "server")]
 mod preview;
 pub mod psd;
 mod rng;

@@ -84,42 +84,52 @@ pub const UM: Real = 1e-6;
 /// `acos`, `atan2`, `sin`, `cos` from `libm`: identical bits on every platform.
 pub mod portable {
     use super::Real;
+    /// Sine, `libm`'s.
     #[inline]
     pub fn sin(x: Real) -> Real {
         libm::sin(x)
     }
+    /// Cosine, `libm`'s.
     #[inline]
     pub fn cos(x: Real) -> Real {
         libm::cos(x)
     }
+    /// Arc cosine of `x` clamped to `[-1, 1]`, `libm`'s.
     #[inline]
     pub fn acos(x: Real) -> Real {
         libm::acos(x.clamp(-1.0, 1.0))
     }
+    /// `atan2(y, x)`, `libm`'s.
     #[inline]
     pub fn atan2(y: Real, x: Real) -> Real {
         libm::atan2(y, x)
     }
+    /// Exponential, `libm`'s.
     #[inline]
     pub fn exp(x: Real) -> Real {
         libm::exp(x)
     }
+    /// Natural logarithm, `libm`'s.
     #[inline]
     pub fn ln(x: Real) -> Real {
         libm::log(x)
     }
+    /// Base-2 logarithm, `libm`'s.
     #[inline]
     pub fn log2(x: Real) -> Real {
         libm::log2(x)
     }
+    /// Error function, `libm`'s.
     #[inline]
     pub fn erf(x: Real) -> Real {
         libm::erf(x)
     }
+    /// Complementary error function, `libm`'s.
     #[inline]
     pub fn erfc(x: Real) -> Real {
         libm::erfc(x)
     }
+    /// `x^y`, `libm`'s.
     #[inline]
     pub fn pow(x: Real, y: Real) -> Real {
         libm::pow(x, y)

@@ -89,10 +89,13 @@ pub fn surface_columns(l: Real, d_max: Real) -> usize {
 pub struct BedGeometry {
     /// Domain size along x and y, micrometres.
     pub lx: Real,
+    /// Domain size along y, micrometres.
     pub ly: Real,
     /// Smallest and largest diameter that can be dropped, micrometres (`0 < d_min <= d_max`).
     pub d_min: Real,
+    /// Largest diameter, micrometres.
     pub d_max: Real,
+    /// The lateral boundary.
     pub boundary: Boundary,
     /// An upper bound of the spheres the job will place.
     pub spheres: u64,
@@ -105,7 +108,9 @@ pub struct BedGeometry {
 pub struct Packing {
     /// Domain size along x and y, micrometres.
     pub lx: Real,
+    /// Domain size along y, micrometres.
     pub ly: Real,
+    /// The lateral boundary.
     pub boundary: Boundary,
     /// Spheres in drop order; `id` is the index.
     pub spheres: Vec<Sphere>,

@@ -106,6 +106,7 @@ impl TieBreakRng {
 /// A fresh seed for a job that named none (recorded with the job so it can be rerun).
 /// Uses the standard library's randomly keyed hasher: no extra dependency, not reproducible
 /// by design.
+#[cfg(feature = "cli")]
 pub fn fresh_seed() -> u64 {
     use std::hash::{BuildHasher, Hasher};
     let mut h = std::collections::hash_map::RandomState::new().build_hasher();

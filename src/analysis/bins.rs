@@ -6,16 +6,22 @@ use serde::{Deserialize, Serialize};
 /// One z bin of a profile: `z_lo_um <= z <= z_hi_um`, its porosity.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ZBin {
+    /// Lower edge, micrometres.
     pub z_lo_um: f64,
+    /// Upper edge, micrometres.
     pub z_hi_um: f64,
+    /// Porosity of the bin, in `[0, 1]` up to round-off.
     pub porosity: f64,
 }
 
 /// One x bin of a profile: `x_lo_um <= x <= x_hi_um`, its porosity.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct XBin {
+    /// Lower edge, micrometres.
     pub x_lo_um: f64,
+    /// Upper edge, micrometres.
     pub x_hi_um: f64,
+    /// Porosity of the bin, in `[0, 1]` up to round-off.
     pub porosity: f64,
 }
 

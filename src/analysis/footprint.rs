@@ -32,14 +32,18 @@ pub struct AnalysisFootprint {
     /// The bin width and the segment edge the estimate assumed (the smallest the job can
     /// take), micrometres.
     pub bin_um: f64,
+    /// The segment cube edge assumed, micrometres.
     pub segment_um: f64,
     /// The upper bound of the mean surface height `H` the cubes were counted under.
     pub height_mean_um: f64,
     /// Upper bounds of the rows the analysis reports: z bins, x bins, segment cubes and the
     /// cubes of the segments' x-profile row (what the porosity files hold).
     pub bins_z: f64,
+    /// Upper bound of the x bins.
     pub bins_x: f64,
+    /// Upper bound of the segment cubes.
     pub cubes: f64,
+    /// Upper bound of the cubes of the segments' x-profile row.
     pub cubes_row: f64,
 }
 

@@ -26,7 +26,9 @@ pub struct LayerRow {
     pub solid_um: f64,
     /// `phi_n = s_n / h_n`.
     pub phi: f64,
+    /// Spheres dropped in the layer.
     pub dropped: u64,
+    /// Spheres the strike-off removed.
     pub removed: u64,
     /// Releases (a sphere released twice counts twice).
     pub released: u64,
@@ -39,11 +41,15 @@ pub struct LayerRow {
     pub roughness_um: f64,
     /// Diameters at 10, 50 and 90 % of the kept spheres' volume; `null` when none is kept.
     pub d10_um: Option<f64>,
+    /// Diameter at 50 % of the kept volume.
     pub d50_um: Option<f64>,
+    /// Diameter at 90 % of the kept volume.
     pub d90_um: Option<f64>,
     /// The same of the layer's drops.
     pub feed_d10_um: Option<f64>,
+    /// Diameter at 50 % of the drops' volume.
     pub feed_d50_um: Option<f64>,
+    /// Diameter at 90 % of the drops' volume.
     pub feed_d90_um: Option<f64>,
 }
 

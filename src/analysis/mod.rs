@@ -58,17 +58,24 @@ pub const DEFAULT_SEGMENT_PER_DMAX: Real = 4.0;
 /// Lateral size of the domain, micrometres.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BoxUm {
+    /// Along x.
     pub x: f64,
+    /// Along y.
     pub y: f64,
 }
 
 /// Number of spheres of each rest kind (docs/model.md 3, 5).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RestCounts {
+    /// Resting on the floor.
     pub floor: u64,
+    /// On three supports (spheres or walls).
     pub three: u64,
+    /// Stuck by adhesion.
     pub stuck: u64,
+    /// On two supports, held by adhesion.
     pub two: u64,
+    /// At the bottom of one sphere, held by adhesion.
     pub hang: u64,
 }
 
@@ -92,10 +99,13 @@ impl RestCounts {
 pub struct Analysis {
     /// Number of spheres.
     pub particles: u64,
+    /// The lateral boundary of the bed.
     pub boundary: Boundary,
+    /// The box, micrometres.
     pub box_um: BoxUm,
     /// Largest and smallest diameter (0 for an empty bed).
     pub d_max_um: f64,
+    /// Smallest diameter (0 for an empty bed).
     pub d_min_um: f64,
     /// Number- and volume-weighted mean diameters.
     #[serde(flatten)]
@@ -106,6 +116,7 @@ pub struct Analysis {
     pub bulk_slab_um: Option<[f64; 2]>,
     /// `1 - phi` in the bulk slab from exact sphere-slab volumes; `None` when the slab is empty.
     pub porosity_bulk: Option<f64>,
+    /// `phi = 1 - porosity_bulk` in the bulk slab; `None` when the slab is empty.
     pub packing_fraction_bulk: Option<f64>,
     /// `1 - phi` over `0 <= z <= H`, exact volumes; `None` when `H = 0` (empty bed).
     pub porosity_apparent: Option<f64>,
@@ -121,6 +132,7 @@ pub struct Analysis {
     /// Coordination numbers from the engine's `contacts` counts.
     #[serde(flatten)]
     pub coordination: Coordination,
+    /// Spheres of each rest kind.
     pub rest_counts: RestCounts,
 }
 

@@ -14,8 +14,11 @@ use serde::{Deserialize, Serialize};
 pub struct Segments {
     /// Cube edge `s`, micrometres.
     pub edge_um: f64,
+    /// Cubes along x.
     pub nx: usize,
+    /// Cubes along y.
     pub ny: usize,
+    /// Cubes along z (whole cubes under `H`).
     pub nz: usize,
     /// Porosity of cube `(ix, iy, iz)` at index `ix + nx (iy + ny iz)`:
     /// `1 - (4/3 pi sum R_j^3) / s^3` over the spheres whose centres lie in it (the paper's
@@ -26,6 +29,7 @@ pub struct Segments {
     pub mean_porosity: Option<f64>,
     /// The `y` of the reported row and that row's index `iy` (`None` with an empty grid).
     pub profile_y_um: f64,
+    /// The reported row's index `iy`; `None` with an empty grid.
     pub profile_iy: Option<usize>,
     /// For the row `iy`, the mean over `iz` of the cubes' porosity at each `ix`.
     pub profile_x: Vec<XBin>,

@@ -9,6 +9,7 @@ pub struct Sizes {
     /// Largest and smallest diameter (reported as `d_max_um`, `d_min_um` on [`super::Analysis`]).
     #[serde(skip)]
     pub d_max: f64,
+    /// Smallest diameter, micrometres (not serialised).
     #[serde(skip)]
     pub d_min: f64,
     /// Number-weighted mean diameter `sum d / N` (`D[1,0]`).

@@ -10,6 +10,7 @@ pub struct Surface {
     /// Columns per axis, `floor(L / d_max)` (at least 1), so a column is at least `d_max`
     /// wide; 1 by 1 for an empty bed.
     pub columns_x: usize,
+    /// Columns along y.
     pub columns_y: usize,
     /// Mean column height `H`, micrometres. A column's height is the highest sphere top
     /// `z + r` among the centres in it, 0 for an empty column.

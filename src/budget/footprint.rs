@@ -20,7 +20,9 @@ pub const CROSSINGS_PER_SPHERE: f64 = 100.0;
 /// The estimate of one job.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Footprint {
+    /// The bed, bounded before it exists: box, sizes, sphere count, height.
     pub bed: BedGeometry,
+    /// Every structure of the job's two processes, with the field that drives it.
     pub parts: Vec<Part>,
     /// Sphere-bin crossings of the profiles.
     pub crossings: f64,

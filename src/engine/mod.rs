@@ -69,6 +69,7 @@ pub struct Progress {
     /// when it names a count (or gives drops); an estimate from the layer height otherwise
     /// (`total_is_estimate`), which the spheres placed may pass.
     pub total: u64,
+    /// Whether `total` is an estimate (from the layer height) rather than a count.
     pub total_is_estimate: bool,
     /// Current mean surface height, micrometres (docs/model.md 5).
     pub mean_height_um: f64,
@@ -76,7 +77,9 @@ pub struct Progress {
 
 /// Receives progress and answers whether to stop. Checked at least every 1,000 spheres.
 pub trait Observer {
+    /// Called with each progress report (by default, ignored).
     fn on_progress(&mut self, _progress: &Progress) {}
+    /// Whether the run should stop; checked at least every [`PROGRESS_EVERY`] spheres (by default, never).
     fn is_cancelled(&self) -> bool {
         false
     }
@@ -89,8 +92,12 @@ impl Observer for NoObserver {}
 /// Why a deposition did not finish.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum EngineError {
+    /// The observer asked to stop.
     #[error("cancelled after {placed} spheres")]
-    Cancelled { placed: u64 },
+    Cancelled {
+        /// Spheres placed before the stop.
+        placed: u64,
+    },
     /// One of the engine's large structures could not be allocated: `what` ("the neighbour
     /// grid", "the sphere list", "the surface height map") would have needed about `bytes`
     /// (`u64::MAX`: more than can be counted).

@@ -33,9 +33,12 @@ pub const F32_RECORD_BYTES: usize = 20;
 /// One field of a record: its name, type and byte offset.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct F32Field {
+    /// The field's name (`x_um`, `y_um`, `z_um`, `radius_um`, `rest`, `contacts`).
     pub name: String,
+    /// Its type (`float32`, `uint8`, `uint16`).
     #[serde(rename = "type")]
     pub ty: String,
+    /// Its byte offset in a record.
     pub offset: u32,
 }
 
@@ -54,11 +57,15 @@ pub struct F32Header {
     pub stride: u64,
     /// `[Lx, Ly, top]`: the box, micrometres, its height the top of the highest sphere.
     pub box_um: [f64; 3],
+    /// The bed's lateral boundary.
     pub boundary: Boundary,
     /// Smallest and largest diameter in the bed, micrometres (0 for an empty bed).
     pub d_min_um: f64,
+    /// Largest diameter.
     pub d_max_um: f64,
+    /// Bytes of one record ([`F32_RECORD_BYTES`]).
     pub record_bytes: u32,
+    /// The record's fields, in order.
     pub fields: Vec<F32Field>,
     /// The rest kinds, in the order of the `rest` byte's values.
     pub rest_kinds: Vec<String>,

@@ -8,7 +8,9 @@ use std::io::{self, BufWriter, Write};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Axis {
+    /// The z profile (`porosity_z.csv`).
     Z,
+    /// The x profile (`porosity_x.csv`).
     X,
 }
 

@@ -17,18 +17,40 @@ use std::path::{Path, PathBuf};
 /// Why a run directory could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
+    /// A file could not be read.
     #[error("cannot read {path}: {source}")]
-    Io { path: PathBuf, source: io::Error },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's reason.
+        source: io::Error,
+    },
+    /// A CSV file holds a bad row.
     #[error("{path}, line {line}: {message}")]
-    Csv { path: PathBuf, line: u64, message: String },
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// The line, from 1.
+        line: u64,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A JSON file is not what the run directory holds.
     #[error("{path}: {message}")]
-    Json { path: PathBuf, message: String },
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
 }
 
 /// A finished run as read from its directory.
 #[derive(Clone, Debug)]
 pub struct RunDir {
+    /// The bed, from `packing.csv`.
     pub packing: Packing,
+    /// The figures, from `summary.json`.
     pub summary: Summary,
     /// The job, from `job.json`; `None` for a directory written before `job.json` existed.
     pub job: Option<JobSpec>,
@@ -85,7 +107,9 @@ pub fn read_run_dir(dir: &Path) -> Result<RunDir, ReadError> {
 
 /// What went wrong on a line of the CSV.
 pub enum CsvProblem {
+    /// The file could not be read.
     Io(io::Error),
+    /// The line is not a valid row; the sentence says why.
     Bad(String),
 }
 

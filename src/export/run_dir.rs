@@ -15,26 +15,34 @@ use std::path::Path;
 /// A file of a run directory: its name and its media type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ResultFile {
+    /// `packing.csv`: every sphere.
     PackingCsv,
     /// The job as given, with the seed it ran with (`JobSpec::to_request`): what makes a run
     /// directory self-describing for `powderbed export` and `powderbed figures`.
     Job,
+    /// `summary.json`: the bed's figures.
     Summary,
+    /// `porosity.json`: both profiles.
     PorosityJson,
+    /// `porosity_z.csv`.
     PorosityZ,
+    /// `porosity_x.csv`.
     PorosityX,
     /// The packing as JSON: written by the service (`write_results`), not by `write_run_dir`.
     PackingJson,
     /// The packing for viewers and simulators (`export::vtp`, `lammps`, `xyz`): written on
     /// request (`powderbed run --format`, `powderbed export`, the service on first request).
     PackingVtp,
+    /// `packing.lammps`: a LAMMPS dump.
     PackingLammps,
+    /// `packing.xyz`: extended XYZ.
     PackingXyz,
     /// The packing as binary float32 records (`export::f32`), for the web page's viewer.
     PackingF32,
     /// A spread job's layers (`export::layers`): written with the run directory when the
     /// job spreads layers.
     LayersCsv,
+    /// `layers.json`.
     LayersJson,
 }
 

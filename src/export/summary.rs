@@ -11,25 +11,39 @@ pub struct Summary {
     pub engine_version: String,
     /// The generator seed the job ran with (as named or as drawn).
     pub seed: u64,
+    /// Number of spheres.
     pub particles: u64,
+    /// The lateral boundary.
     pub boundary: Boundary,
+    /// The box, micrometres.
     pub box_um: BoxUm,
+    /// Largest diameter, micrometres.
     pub d_max_um: f64,
+    /// Smallest diameter, micrometres.
     pub d_min_um: f64,
+    /// Number-weighted mean diameter (`D[1,0]`), micrometres.
     pub d_mean_number_um: f64,
+    /// Volume-weighted mean diameter (`D[4,3]`), micrometres.
     pub d_mean_volume_um: f64,
     /// Bulk figures; `null` when the bulk slab is empty (a layer thinner than `4 d_max + 2 s_H`).
     pub packing_fraction_bulk: Option<f64>,
+    /// `1 - phi` in the bulk slab.
     pub porosity_bulk: Option<f64>,
+    /// The bulk slab `[z_lo, z_hi]`, micrometres.
     pub bulk_slab_um: Option<[f64; 2]>,
     /// Porosity of `0 <= z <= H`; `null` for an empty bed.
     pub porosity_apparent: Option<f64>,
+    /// Mean surface height `H`, micrometres.
     pub surface_height_mean_um: f64,
+    /// Surface roughness `s_H`, micrometres.
     pub surface_roughness_um: f64,
     /// Mean porosity of the paper's segment cubes; `null` when no whole cube fits.
     pub segments_mean_porosity: Option<f64>,
+    /// Mean coordination number over all spheres.
     pub coordination_mean: f64,
+    /// Mean coordination number in the bulk slab; `null` when it is empty.
     pub coordination_bulk: Option<f64>,
+    /// Spheres of each rest kind.
     pub rest_counts: RestCounts,
     /// Wall-clock seconds of the deposition.
     pub elapsed_s: f64,

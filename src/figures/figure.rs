@@ -9,8 +9,10 @@ use crate::packing::Packing;
 /// A figure could not be drawn.
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
+    /// plotters failed to draw the chart.
     #[error("drawing failed: {0}")]
     Draw(String),
+    /// resvg failed to rasterise the SVG.
     #[error("rasterising failed: {0}")]
     Raster(String),
     /// A figure of spread runs asked of a poured bed.
@@ -21,13 +23,21 @@ pub enum FigureError {
 /// Every figure, by name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Figure {
+    /// `psd`: the size distribution.
     Psd,
+    /// `view`: the oblique 3D view.
     View,
+    /// `section`: the vertical section at `y`.
     Section,
+    /// `porosity-x`: segment porosity along x.
     PorosityX,
+    /// `porosity-z`: porosity along z.
     PorosityZ,
+    /// `surface`: the surface's height map.
     Surface,
+    /// `segments`: the cube-segment grid.
     Segments,
+    /// `layers`: a spread run's layers.
     Layers,
 }
 
@@ -69,6 +79,7 @@ impl Figure {
         }
     }
 
+    /// The figure of that name (`Figure::name`), if any.
     pub fn from_name(name: &str) -> Option<Figure> {
         Figure::ALL.into_iter().find(|f| f.name() == name)
     }
@@ -115,8 +126,10 @@ pub enum ViewColor {
 }
 
 impl ViewColor {
+    /// Every colouring.
     pub const ALL: [ViewColor; 3] = [ViewColor::Diameter, ViewColor::Rest, ViewColor::Height];
 
+    /// The name in `color=` options and file names.
     pub fn name(self) -> &'static str {
         match self {
             ViewColor::Diameter => "diameter",
@@ -125,6 +138,7 @@ impl ViewColor {
         }
     }
 
+    /// The colouring of that name, if any.
     pub fn from_name(name: &str) -> Option<ViewColor> {
         ViewColor::ALL.into_iter().find(|c| c.name() == name)
     }
@@ -132,6 +146,7 @@ impl ViewColor {
 
 /// Default view angles, degrees.
 pub const DEFAULT_AZIMUTH_DEG: f64 = 30.0;
+/// Default elevation of the view, degrees.
 pub const DEFAULT_ELEVATION_DEG: f64 = 30.0;
 
 /// The options of the figures that take any (`Figure::options`).
@@ -212,7 +227,9 @@ impl Options {
 /// What every figure draws from.
 #[derive(Clone, Copy)]
 pub struct Input<'a> {
+    /// The bed.
     pub packing: &'a Packing,
+    /// Its analysis.
     pub analysis: &'a Analysis,
     /// The job, when known (a run directory without `job.json` has none): the `psd` figure's
     /// requested distribution and every title's description of the distribution.
@@ -225,7 +242,9 @@ pub struct Input<'a> {
 
 /// A drawn figure.
 pub struct Image {
+    /// The figure as SVG.
     pub svg: String,
+    /// The figure as PNG bytes.
     pub png: Vec<u8>,
 }
 

@@ -69,10 +69,15 @@ impl Camera {
 /// `width` x `height` frame (output pixels; samples are `ss` times finer).
 #[derive(Clone, Copy, Debug)]
 pub struct Viewport {
+    /// Output pixels per screen micrometre.
     pub scale: f64,
+    /// Screen `x` of the frame's left edge, micrometres.
     pub sx0: f64,
+    /// Screen `y` of the frame's top edge, micrometres.
     pub sy1: f64,
+    /// Frame width, output pixels.
     pub width: u32,
+    /// Frame height, output pixels.
     pub height: u32,
 }
 

@@ -13,7 +13,9 @@ use plotters::prelude::*;
 /// What `layers` draws.
 #[derive(Clone, Debug)]
 pub struct LayersLayout {
+    /// The title.
     pub title: String,
+    /// The line below the title: the job (`caption`).
     pub subtitle: String,
     /// `t`, the platform step, micrometres: the job's `layer_um`, else (no job) the blade's
     /// step between the first two layers, else the first gap.

@@ -13,8 +13,11 @@ use plotters::prelude::*;
 /// What `porosity-x` draws.
 #[derive(Clone, Debug)]
 pub struct PorosityXLayout {
+    /// The title.
     pub title: String,
+    /// The line below the title: the job (`caption`).
     pub subtitle: String,
+    /// The x axis: `[0, Lx]`, micrometres.
     pub lx_um: f64,
     /// The row's cubes: `x_lo..x_hi` and porosity.
     pub segments: Vec<XBin>,
@@ -26,6 +29,7 @@ pub struct PorosityXLayout {
     pub range: (f64, f64),
 }
 
+/// The layout of `porosity-x` for the analysis `a`, titled with `subtitle` below.
 pub fn porosity_x_layout(a: &Analysis, subtitle: &str) -> PorosityXLayout {
     let seg = &a.segments;
     let values = seg.profile_x.iter().chain(&a.profile_x).map(|b| b.porosity);

@@ -11,18 +11,25 @@ use plotters::prelude::*;
 /// What `porosity-z` draws.
 #[derive(Clone, Debug)]
 pub struct PorosityZLayout {
+    /// The title.
     pub title: String,
+    /// The line below the title: the job (`caption`).
     pub subtitle: String,
+    /// The profile's bins.
     pub bins: Vec<ZBin>,
     /// `H` and `s_H`, micrometres.
     pub height_um: f64,
+    /// `s_H`, micrometres.
     pub roughness_um: f64,
+    /// The bulk slab, micrometres; `None` when it is empty.
     pub bulk_slab_um: Option<[f64; 2]>,
+    /// The bulk porosity; `None` when the slab is empty.
     pub porosity_bulk: Option<f64>,
     /// The z axis: `[0, top of the profile]` (at least `H + 2 s_H`).
     pub z_max_um: f64,
 }
 
+/// The layout of `porosity-z` for the analysis `a`, titled with `subtitle` below.
 pub fn porosity_z_layout(a: &Analysis, subtitle: &str) -> PorosityZLayout {
     let top = a.profile_z.last().map_or(0.0, |b| b.z_hi_um);
     let h = a.surface.height_mean_um;

@@ -25,13 +25,17 @@ pub struct PsdPanel {
 /// What `psd` draws.
 #[derive(Clone, Debug)]
 pub struct PsdLayout {
+    /// The title.
     pub title: String,
+    /// The line below the title: the job (`caption`).
     pub subtitle: String,
     /// Bin edges, micrometres (`PSD_BINS + 1` of them).
     pub edges: Vec<f64>,
+    /// The number basis and the volume basis.
     pub panels: [PsdPanel; 2],
 }
 
+/// The layout of `psd` for `input`, titled with `subtitle` below.
 pub fn psd_layout(input: &Input<'_>, subtitle: &str) -> PsdLayout {
     let p = input.packing;
     let dist = input.job.map(|j| &j.psd);

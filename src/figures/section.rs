@@ -24,8 +24,11 @@ const MAX_PLOT_H: u32 = 1400;
 pub struct Disc {
     /// The sphere's id (drop order).
     pub id: usize,
+    /// Centre `x`, micrometres.
     pub x_um: f64,
+    /// Centre `z`, micrometres.
     pub z_um: f64,
+    /// Radius of the trace, `sqrt(r^2 - dy^2)`, micrometres.
     pub r_um: f64,
 }
 
@@ -41,13 +44,16 @@ pub struct Level {
 /// What `section` draws.
 #[derive(Clone, Debug)]
 pub struct SectionLayout {
+    /// The title.
     pub title: String,
+    /// The line below the title: the job (`caption`).
     pub subtitle: String,
     /// The plane, micrometres.
     pub y_um: f64,
     /// The plot's extent: `x` over `[0, Lx]`, `z` over `[0, top]` (for a spread bed at
     /// least up to its highest blade).
     pub lx_um: f64,
+    /// The top of the plot, micrometres.
     pub top_um: f64,
     /// A spread bed's substrate and blades, lowest first; empty for a poured bed.
     pub levels: Vec<Level>,

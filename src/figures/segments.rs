@@ -11,11 +11,17 @@ use plotters::prelude::*;
 /// What `segments` draws.
 #[derive(Clone, Debug)]
 pub struct SegmentsLayout {
+    /// The title.
     pub title: String,
+    /// The line below the title: the job (`caption`).
     pub subtitle: String,
+    /// Cube edge, micrometres.
     pub edge_um: f64,
+    /// Cubes along x.
     pub nx: usize,
+    /// Cubes along y.
     pub ny: usize,
+    /// Cubes along z: one panel each.
     pub nz: usize,
     /// Porosity of cube `(ix, iy, iz)` at `ix + nx (iy + ny iz)`.
     pub porosity: Vec<f64>,
@@ -25,6 +31,7 @@ pub struct SegmentsLayout {
     pub grid: (usize, usize),
 }
 
+/// The layout of `segments` for the analysis `a`, titled with `subtitle` below.
 pub fn segments_layout(a: &Analysis, subtitle: &str) -> SegmentsLayout {
     let s = &a.segments;
     let (lo, hi) = s

@@ -16,10 +16,15 @@ const MAX_PLOT_H: u32 = 1200;
 /// What `surface` draws.
 #[derive(Clone, Debug)]
 pub struct SurfaceLayout {
+    /// The title.
     pub title: String,
+    /// The line below the title: the job (`caption`).
     pub subtitle: String,
+    /// The bed along x, micrometres.
     pub lx_um: f64,
+    /// The bed along y, micrometres.
     pub ly_um: f64,
+    /// Whether the bed is periodic.
     pub periodic: bool,
     /// The colour scale: height from 0 to the top of the bed, micrometres.
     pub top_um: f64,
@@ -27,6 +32,7 @@ pub struct SurfaceLayout {
     pub plot_px: (u32, u32),
 }
 
+/// The layout of `surface` for `input`, titled with `subtitle` below.
 pub fn surface_layout(input: &Input<'_>, subtitle: &str) -> SurfaceLayout {
     let p = input.packing;
     let s = &input.analysis.surface;

@@ -33,16 +33,21 @@ pub struct Axis3 {
 /// What `view` draws.
 #[derive(Clone, Debug)]
 pub struct ViewLayout {
+    /// The title.
     pub title: String,
+    /// The line below the title: the job (`caption`).
     pub subtitle: String,
+    /// The camera: azimuth, elevation and projection.
     pub camera: Camera,
     /// The raster's mapping and size (output pixels).
     pub viewport: Viewport,
     /// Where the raster sits on the canvas: x, y, width, height.
     pub image_rect: (f64, f64, f64, f64),
+    /// What colours the spheres.
     pub color: ViewColor,
     /// The colour scale's range (diameter or height, micrometres).
     pub color_range: (f64, f64),
+    /// The box's edges drawn as axes.
     pub axes: Vec<Axis3>,
 }
 

@@ -10,8 +10,11 @@ use crate::limits::Limits;
 /// One explicit drop (docs/model.md 2): diameter and drop point, micrometres.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Drop {
+    /// Diameter, micrometres.
     pub diameter_um: f64,
+    /// Drop point `x`, micrometres.
     pub x_um: f64,
+    /// Drop point `y`, micrometres.
     pub y_um: f64,
 }
 

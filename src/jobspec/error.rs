@@ -11,7 +11,12 @@ pub enum SpecError {
     /// characters). `pointer` locates the value the parser stopped in when it can be told
     /// (`""` otherwise); `message` is serde_json's, with line and column.
     #[error("{}", line(pointer, message))]
-    Malformed { pointer: String, message: String },
+    Malformed {
+        /// The JSON pointer of the value the parser stopped in (`""` when unknown).
+        pointer: String,
+        /// serde_json's message, with line and column.
+        message: String,
+    },
     /// JSON, but not a valid job: every problem of its shape (an unknown or missing field, a
     /// wrong type, a value out of the schema's range) and of its values, at once.
     #[error("{0}")]

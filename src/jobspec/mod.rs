@@ -107,6 +107,7 @@ pub struct Spread {
     pub layers: u32,
     /// `g1`, the first layer's gap above the floor: `> 0` (default `t`).
     pub first_gap_um: f64,
+    /// Which spheres the blade takes off.
     pub strike: Strike,
     /// Consolidate each layer before the next (default `true`).
     pub melt: bool,
@@ -130,16 +131,19 @@ pub struct JobSpec {
     pub psd: SizeDistribution,
     /// Domain size along x and y, micrometres; periodic: each `> 4 d_max`.
     pub lx_um: f64,
+    /// Domain size along y, micrometres.
     pub ly_um: f64,
     /// Stop when the mean surface height reaches this (micrometres), if given.
     pub layer_height_um: Option<f64>,
     /// Stop after this many spheres, if given. At least one of the two stops is set.
     pub particles: Option<u64>,
+    /// The lateral boundary.
     pub boundary: Boundary,
     /// `None`: no adhesion.
     pub adhesion: Option<Adhesion>,
     /// The seed the job named; `None` means draw one and record it.
     pub seed: Option<u64>,
+    /// The analysis's parameters.
     pub analysis: AnalysisParams,
     /// Explicit drops the job carries, in order (each checked against the distribution's
     /// `d_max` and the box); `None`: sample from `psd`. They fix the sphere count.

@@ -88,54 +88,85 @@ fn integer<'de, D: Deserializer<'de>>(de: D) -> Result<Option<u64>, D::Error> {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum PsdRequest {
+    /// Every sphere the same size.
     Monodisperse {
+        /// The diameter, micrometres.
         diameter_um: f64,
+        /// What the fractions, percentiles or density count (default volume).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         basis: Option<Basis>,
     },
+    /// Uniform in diameter between two bounds.
     Uniform {
+        /// Smallest diameter, micrometres.
         min_um: f64,
+        /// Largest diameter, micrometres.
         max_um: f64,
+        /// What the fractions, percentiles or density count (default volume).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         basis: Option<Basis>,
     },
+    /// Normal in diameter, truncated.
     Normal {
+        /// Mean of the untruncated normal, micrometres.
         mean_um: f64,
+        /// Its standard deviation, micrometres.
         std_um: f64,
+        /// Lower truncation, micrometres.
         min_um: f64,
+        /// Upper truncation, micrometres.
         max_um: f64,
+        /// What the fractions, percentiles or density count (default volume).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         basis: Option<Basis>,
     },
+    /// Lognormal in diameter, truncated.
     Lognormal {
+        /// Median of the untruncated lognormal, micrometres.
         median_um: f64,
         /// Standard deviation of `ln d`.
         sigma: f64,
+        /// Lower truncation, micrometres (defaulted when absent).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         min_um: Option<f64>,
+        /// Upper truncation, micrometres (defaulted when absent).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max_um: Option<f64>,
+        /// What the fractions, percentiles or density count (default volume).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         basis: Option<Basis>,
     },
+    /// A lognormal fitted to three percentiles.
     Percentiles {
+        /// Diameter at 10 %, micrometres.
         d10_um: f64,
+        /// Diameter at 50 %, micrometres.
         d50_um: f64,
+        /// Diameter at 90 %, micrometres.
         d90_um: f64,
+        /// Lower truncation, micrometres (defaulted when absent).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         min_um: Option<f64>,
+        /// Upper truncation, micrometres (defaulted when absent).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max_um: Option<f64>,
+        /// What the fractions, percentiles or density count (default volume).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         basis: Option<Basis>,
     },
+    /// A table of bins and their fractions.
     Table {
+        /// The bins, by increasing diameter.
         bins: Vec<Bin>,
+        /// What the fractions, percentiles or density count (default volume).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         basis: Option<Basis>,
     },
+    /// A cumulative curve, piecewise linear.
     Cumulative {
+        /// The curve's points, by increasing diameter.
         points: Vec<CurvePoint>,
+        /// What the fractions, percentiles or density count (default volume).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         basis: Option<Basis>,
     },
@@ -164,7 +195,9 @@ impl PsdRequest {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoxRequest {
+    /// Domain size along x, micrometres.
     pub x_um: f64,
+    /// Domain size along y, micrometres.
     pub y_um: f64,
     /// Layer height to fill (stop when the mean surface height reaches it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -177,6 +210,7 @@ pub struct BoxRequest {
 pub enum AdhesionRequest {
     /// `true`: adhesion with every default; `false`: none.
     Enabled(bool),
+    /// An object of parameters, each optional.
     Params(AdhesionParams),
 }
 
@@ -187,12 +221,16 @@ pub struct AdhesionParams {
     /// Default true: an object switches adhesion on unless it says otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub enabled: Option<bool>,
+    /// Hamaker constant, J.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hamaker_j: Option<f64>,
+    /// Surface gap of the force law, nanometres.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gap_nm: Option<f64>,
+    /// Particle density, kg/m^3.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub density_kg_m3: Option<f64>,
+    /// Sum of Bond numbers at which a sphere sticks.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bond_threshold: Option<f64>,
 }
@@ -226,10 +264,13 @@ impl<'de> Deserialize<'de> for AdhesionRequest {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AnalysisRequest {
+    /// Profile bin width, micrometres (default `d_max / 4`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bin_um: Option<f64>,
+    /// Segment cube edge, micrometres (default `4 d_max`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub segment_um: Option<f64>,
+    /// The `y` of the reported row of segments, micrometres (default `Ly / 2`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub profile_y_um: Option<f64>,
 }

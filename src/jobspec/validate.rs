@@ -15,7 +15,9 @@ use crate::psd::{ParamError, SizeDistribution};
 /// One problem with the job, located by a JSON pointer (RFC 6901).
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct FieldError {
+    /// The field, as a JSON pointer (RFC 6901); empty for the whole job.
     pub pointer: String,
+    /// What is wrong with it, a sentence.
     pub detail: String,
 }
 

@@ -43,6 +43,7 @@ pub fn default_job_memory_bytes(workers: usize) -> u64 {
 }
 
 /// This process's peak resident memory so far (`VmHWM`), bytes; `None` off Linux.
+#[cfg(feature = "cli")]
 pub fn peak_rss_bytes() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;

@@ -32,6 +32,7 @@ pub struct PercentileFit {
     pub sigma: f64,
     /// Truncation bounds used, micrometres (given or defaulted).
     pub min_um: f64,
+    /// Upper truncation bound, micrometres.
     pub max_um: f64,
     /// RMS over the three percentiles of `ln q_p - ln d_p`: about the relative misfit.
     pub residual_ln: f64,

@@ -53,7 +53,9 @@ pub struct LayerRaw {
     /// Spheres dropped, removed by the strike-off and released (a sphere released twice
     /// counts twice) in this layer.
     pub dropped: u64,
+    /// Spheres the strike-off removed.
     pub removed: u64,
+    /// Releases (a sphere released twice counts twice).
     pub released: u64,
     /// The layer's kept spheres, in drop order, in the frame of [`SpreadRun::packing`]
     /// for this layer (`z` from `substrate_um` with melting, from the floor without);
@@ -78,10 +80,12 @@ pub struct SpreadRun {
     /// The job's `particles` ran out before the last layer was covered: the job ended
     /// early, after striking off and releasing the layer it was pouring.
     pub capped: bool,
+    /// Statistics of the pours and releases (not part of the result).
     pub stats: RunStats,
     /// Wall-clock seconds of the pours and of the strike-offs with their releases, over
     /// all layers (`bench --case spread-904L`); not part of the result.
     pub pour_s: f64,
+    /// Wall-clock seconds of the strike-offs and their releases.
     pub release_s: f64,
 }
 
