@@ -55,7 +55,7 @@ impl StudyArgs {
     pub fn limits(&self, threads: usize) -> StudyLimits {
         let mut job = Limits::from_flags(self.max_particles, self.max_memory_mb, false);
         if self.max_memory_mb.is_none() {
-            job.max_memory_bytes = crate::machine::default_job_memory_bytes(threads);
+            job.max_memory_bytes = crate::memory::default_job_memory_bytes(threads);
         }
         StudyLimits { job, max_study_jobs: self.max_study_jobs }
     }

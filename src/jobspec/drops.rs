@@ -3,14 +3,18 @@
 //! once, located as `/drops/ROW/FIELD` with `ROW` the 0-based data row (the header is not a
 //! row), up to `MAX_REPORTED_PROBLEMS` problems.
 
-use super::validate::{FieldError, Limits, Problems, ValidationErrors};
+use super::validate::{FieldError, Problems, ValidationErrors};
 use super::{Boundary, JobSpec};
+use crate::limits::Limits;
 
 /// One explicit drop (docs/model.md 2): diameter and drop point, micrometres.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Drop {
+    /// Diameter, micrometres.
     pub diameter_um: f64,
+    /// Drop point `x`, micrometres.
     pub x_um: f64,
+    /// Drop point `y`, micrometres.
     pub y_um: f64,
 }
 

@@ -23,12 +23,14 @@ mod shape;
 pub(crate) mod tests;
 mod validate;
 
+/// The deployment's limits, which validation checks the counts against (`crate::limits`).
+pub use crate::limits::{DEFAULT_MAX_PARTICLES, Limits};
 pub use drops::{DROPS_HEADER, Drop, MAX_REPORTED_PROBLEMS, job_for_drops, read_drops_csv};
 pub use error::SpecError;
 pub use request::*;
 pub use schema::job_json_schema;
 pub use shape::check_shape;
-pub use validate::{DEFAULT_MAX_PARTICLES, FieldError, Limits, ValidationErrors};
+pub use validate::{FieldError, ValidationErrors};
 
 pub use crate::packing::Boundary;
 use crate::psd::SizeDistribution;
@@ -105,6 +107,7 @@ pub struct Spread {
     pub layers: u32,
     /// `g1`, the first layer's gap above the floor: `> 0` (default `t`).
     pub first_gap_um: f64,
+    /// Which spheres the blade takes off.
     pub strike: Strike,
     /// Consolidate each layer before the next (default `true`).
     pub melt: bool,
@@ -128,16 +131,19 @@ pub struct JobSpec {
     pub psd: SizeDistribution,
     /// Domain size along x and y, micrometres; periodic: each `> 4 d_max`.
     pub lx_um: f64,
+    /// Domain size along y, micrometres.
     pub ly_um: f64,
     /// Stop when the mean surface height reaches this (micrometres), if given.
     pub layer_height_um: Option<f64>,
     /// Stop after this many spheres, if given. At least one of the two stops is set.
     pub particles: Option<u64>,
+    /// The lateral boundary.
     pub boundary: Boundary,
     /// `None`: no adhesion.
     pub adhesion: Option<Adhesion>,
     /// The seed the job named; `None` means draw one and record it.
     pub seed: Option<u64>,
+    /// The analysis's parameters.
     pub analysis: AnalysisParams,
     /// Explicit drops the job carries, in order (each checked against the distribution's
     /// `d_max` and the box); `None`: sample from `psd`. They fix the sphere count.
