@@ -16,14 +16,18 @@ use plotters::prelude::*;
 /// One line of a panel: `(x, mean, std)` at each point with a mean, in table order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StudySeries {
+    /// The legend: the second axis's pointer and value, or the measure's name for one axis.
     pub label: String,
+    /// `(x, mean, std)` per point: the parameter, the seeds' mean and sample standard deviation.
     pub points: Vec<(f64, f64, f64)>,
 }
 
 /// One measure's panel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StudyPanel {
+    /// The measure's name (a `summary.json` key), the panel's y axis.
     pub measure: String,
+    /// One line per value of the second axis (one line for a one-axis study or a fit).
     pub series: Vec<StudySeries>,
     /// A fit's target, on its measure's panel.
     pub target: Option<f64>,
@@ -34,11 +38,15 @@ pub struct StudyPanel {
 /// What `study` draws.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StudyLayout {
+    /// The figure's title.
     pub title: String,
+    /// The line under it: the study's kind, points and seeds.
     pub subtitle: String,
     /// The parameter: the first varied field's pointer.
     pub x_desc: String,
+    /// The x axis's scale (a log axis is drawn in `ln x`, ticks labelled in `x`).
     pub scale: Scale,
+    /// One panel per measure, in the table's order.
     pub panels: Vec<StudyPanel>,
 }
 

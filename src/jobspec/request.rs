@@ -172,8 +172,10 @@ pub enum PsdRequest {
     },
     /// A blend: each component any other kind, its fraction on the mixture's `basis`.
     Mixture {
+        /// The components, at least one, at most `psd::MAX_MIXTURE_COMPONENTS`.
         components: Vec<MixtureComponent>,
         #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// What the fractions are fractions of; `volume` when absent.
         basis: Option<Basis>,
     },
 }
@@ -183,7 +185,9 @@ pub enum PsdRequest {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MixtureComponent {
+    /// The component's share on the mixture's basis, in `[0, 1]`; the shares sum to 1 within 1e-6.
     pub fraction: f64,
+    /// The component's own distribution: any kind but `mixture`.
     pub psd: PsdRequest,
 }
 

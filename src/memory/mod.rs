@@ -20,8 +20,8 @@ mod size;
 pub use alloc::{
     OutOfMemory, map_bytes, reserve, reserve_entry, reserve_exact, try_with_capacity, try_zeroed,
 };
-pub use machine::{FALLBACK_MEMORY_BYTES, default_job_memory_bytes, job_memory_bytes};
 /// The command line's measure of a run (feature `cli`).
 #[cfg(feature = "cli")]
 pub use machine::peak_rss_bytes;
+pub use machine::{FALLBACK_MEMORY_BYTES, default_job_memory_bytes, job_memory_bytes};
 pub use size::{amount, human_bytes};

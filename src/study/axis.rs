@@ -13,7 +13,9 @@ use super::field::Field;
 #[serde(rename_all = "lowercase")]
 pub enum Scale {
     #[default]
+    /// Values evenly spaced in `x`.
     Linear,
+    /// Values evenly spaced in `ln x` (both ends `> 0`).
     Log,
 }
 
@@ -26,6 +28,7 @@ impl Scale {
         }
     }
 
+    /// The scale named `linear` or `log` in a request; `None` for any other name.
     pub fn from_name(name: &str) -> Option<Scale> {
         match name {
             "linear" => Some(Scale::Linear),
@@ -71,8 +74,10 @@ impl Scale {
 /// One axis of a grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Axis {
+    /// The varied field.
     pub field: Field,
     /// The values in the order the table lists them; finite, at least one.
     pub values: Vec<f64>,
+    /// How the values were spaced (the figure's x axis).
     pub scale: Scale,
 }

@@ -35,12 +35,15 @@ pub const FIT_RESOLUTION: f64 = 1e-3;
 /// A validated fit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitSpec {
+    /// The field searched.
     pub field: Field,
     /// `[low, high]`, `low < high` (the request's two ends, in either order).
     pub range: [f64; 2],
+    /// The scale the bracket is refined on (`log`: in `ln x`).
     pub scale: Scale,
     /// The measure's name (one of `MEASURES`).
     pub measure: &'static str,
+    /// The seed-averaged measure's target.
     pub target: f64,
     /// `> 0`: a mean within this of `target` ends the fit.
     pub tolerance: f64,
@@ -76,22 +79,30 @@ pub enum Stop {
 /// The end of a fit: `fit.json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FitOutcome {
+    /// The searched field's pointer.
     pub field: String,
+    /// The measure fitted.
     pub measure: &'static str,
+    /// The target asked for.
     pub target: f64,
+    /// The tolerance asked for.
     pub tolerance: f64,
+    /// The scale of the search.
     pub scale: Scale,
+    /// The range searched, `[low, high]`.
     pub range: [f64; 2],
     /// The evaluated value whose mean is nearest the target; `null` when the target is
     /// outside the range (or the measure undefined).
     pub value: Option<f64>,
     /// The mean and the sample standard deviation over the seeds at `value`.
     pub achieved_mean: Option<f64>,
+    /// The sample standard deviation over the seeds at `value` (0 for one seed).
     pub achieved_std: Option<f64>,
     /// `|achieved_mean - target| <= tolerance`.
     pub reached: bool,
     /// `[lowest, highest]` mean seen over every evaluated point; `null` when none had one.
     pub span: Option<[f64; 2]>,
+    /// Why the fit ended.
     pub stop: Stop,
     /// The evaluated values, in the order evaluated.
     pub evaluations: Vec<f64>,

@@ -22,7 +22,9 @@ use std::collections::BTreeMap;
 /// number) and the index of its seed (`0..k`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct JobKey {
+    /// The point: a grid's index in row order, a fit's evaluation number.
     pub point: u64,
+    /// The seed's index, `0..k`.
     pub seed_index: u64,
 }
 
@@ -32,11 +34,13 @@ pub type Results = BTreeMap<JobKey, Measured>;
 /// A job to run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointJob {
+    /// The point-seed this job is.
     pub key: JobKey,
     /// `pNNN-seedS`: the run directory's name on the command line.
     pub name: String,
     /// The varied fields' values.
     pub values: Vec<f64>,
+    /// The job's seed.
     pub seed: u64,
     /// The job JSON (`expand::point_job`).
     pub job: Value,
@@ -48,7 +52,12 @@ pub enum Step {
     /// Run these jobs (any order, at once), then ask again.
     Run(Vec<PointJob>),
     /// Finished: the table, and a fit's outcome.
-    Done { table: Table, fit: Option<FitOutcome> },
+    Done {
+        /// The study's table, a row a point.
+        table: Table,
+        /// A fit's outcome (`fit.json`); `None` for a grid.
+        fit: Option<FitOutcome>,
+    },
 }
 
 fn name(point: u64, seed: u64) -> String {

@@ -54,7 +54,9 @@ impl Default for StudyLimits {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum SeedPolicy {
     #[default]
+    /// Every point runs the same seeds (the base seed plus `0..k`): differences between points are not seed noise.
     Common,
+    /// Each point runs its own seeds.
     Distinct,
 }
 
@@ -86,7 +88,9 @@ impl Grid {
 /// What a study does.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StudyKind {
+    /// A grid over one or two axes.
     Grid(Grid),
+    /// A search of one field for a measure's target.
     Fit(FitSpec),
 }
 
@@ -99,9 +103,11 @@ pub struct Study {
     pub base_seed: u64,
     /// Seeds a point, `k >= 1`.
     pub seeds: u64,
+    /// How the seeds are chosen.
     pub seed_policy: SeedPolicy,
     /// The measures of the table, in its column order (a fit's first).
     pub measures: Vec<Measure>,
+    /// A grid or a fit.
     pub kind: StudyKind,
     /// The request as validated, the base's seed written in: what a service stores, and
     /// what reruns this very study.

@@ -24,6 +24,7 @@ pub struct Row {
     pub seeds: Vec<u64>,
     /// Per measure, in column order.
     pub means: Vec<Option<f64>>,
+    /// Per measure, the sample standard deviation (`n - 1`; 0 for one seed).
     pub stds: Vec<Option<f64>>,
     /// The jobs, one per seed.
     pub jobs: Vec<String>,
@@ -36,6 +37,7 @@ pub struct Table {
     pub fields: Vec<String>,
     /// The measures' names.
     pub measures: Vec<String>,
+    /// One row per point, in grid order or in the fit's order of evaluation.
     pub rows: Vec<Row>,
 }
 

@@ -5,7 +5,7 @@
 
 use crate::support::runners::Gate;
 use crate::support::{PATIENCE, TestApp, assert_problem, job, poll_until, reference_run};
-use crate::support::{spawn_app, spawn_in, test_settings};
+use crate::support::{Service, spawn_app, spawn_in, test_settings};
 use serde_json::{Value, json};
 use std::time::Duration;
 
