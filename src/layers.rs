@@ -14,6 +14,7 @@ const FLOORS: &[(&str, &[&str])] = &[
     ("figures", &["figures"]),
     ("budget", &["budget"]),
     ("job", &["job"]),
+    ("study", &["study"]),
     ("preview", &["preview"]),
     ("cli", &["cli"]),
     ("server", &["server"]),

@@ -217,7 +217,7 @@ pub fn study(a: StudyArgs) -> ExitCode {
     if let Err(e) = written {
         return fail(1, format_args!("cannot write into {}: {e}", a.out.display()));
     }
-    let figure = crate::figures::study_layout(&study, &table, fit.as_ref());
+    let figure = crate::study::figure_layout(&study, &table, fit.as_ref());
     if let Err(e) = write_figure(&a.out, &figure) {
         return fail(1, e);
     }

@@ -66,6 +66,8 @@ pub use footprint::{HEIGHT, WIDTH, peak_bytes};
 #[cfg(feature = "figures")]
 pub use caption::caption;
 #[cfg(feature = "figures")]
+pub(crate) use caption::short;
+#[cfg(feature = "figures")]
 pub use figure::{
     DEFAULT_AZIMUTH_DEG, DEFAULT_ELEVATION_DEG, Figure, FigureError, Image, Input, Options,
     ViewColor, render, render_svg,
@@ -87,7 +89,7 @@ pub use section::{Disc, Level, SectionLayout, section_layout};
 #[cfg(feature = "figures")]
 pub use segments::{SegmentsLayout, segments_layout};
 #[cfg(feature = "figures")]
-pub use study::{StudyLayout, StudyPanel, StudySeries, draw_study, render_study, study_layout};
+pub use study::{StudyLayout, StudyPanel, StudySeries, draw_study, render_study};
 #[cfg(feature = "figures")]
 pub use style::FONT;
 /// The colour maps, for the page's 3D view (`server::assets` writes them as `palette.js`).

@@ -1,4 +1,5 @@
-//! `study`: a study's measures against its parameter (`crate::study`, `docs/studies.md`).
+//! `study`: a study's measures against its parameter (`docs/studies.md`; the layout is built
+//! from a study's table by `study::figure_layout`, a floor above).
 //! One panel a measure: the seed mean at each point with an error bar of plus or minus one
 //! sample standard deviation; with two axes, one line a value of the second. A log-scale
 //! axis is drawn in `ln x` (evenly spaced as the points were), its ticks labelled in `x`.
@@ -9,8 +10,7 @@ use super::caption::short;
 use super::chart::{self, Doc, MARGIN};
 use super::style::{self, HEIGHT, REST_COLORS, WIDTH};
 use super::{FigureError, Image, svg_to_png};
-use crate::math::Brief;
-use crate::study::{FitOutcome, Scale, Study, StudyKind, Table};
+use crate::math::portable;
 use plotters::prelude::*;
 
 /// One line of a panel: `(x, mean, std)` at each point with a mean, in table order.
@@ -44,88 +44,10 @@ pub struct StudyLayout {
     pub subtitle: String,
     /// The parameter: the first varied field's pointer.
     pub x_desc: String,
-    /// The x axis's scale (a log axis is drawn in `ln x`, ticks labelled in `x`).
-    pub scale: Scale,
+    /// The x axis is logarithmic: drawn in `ln x`, its ticks labelled in `x`.
+    pub log_x: bool,
     /// One panel per measure, in the table's order.
     pub panels: Vec<StudyPanel>,
-}
-
-/// The layout of a finished study's figure.
-pub fn study_layout(study: &Study, table: &Table, fit: Option<&FitOutcome>) -> StudyLayout {
-    let second = table.fields.get(1);
-    let mut keys: Vec<f64> = Vec::new();
-    if second.is_some() {
-        for r in &table.rows {
-            if !keys.contains(&r.values[1]) {
-                keys.push(r.values[1]);
-            }
-        }
-    } else {
-        keys.push(f64::NAN);
-    }
-    let panels = table
-        .measures
-        .iter()
-        .enumerate()
-        .map(|(m, name)| {
-            let series = keys
-                .iter()
-                .map(|&k| StudySeries {
-                    label: second.map_or(name.clone(), |f| format!("{f} = {}", Brief(k))),
-                    points: table
-                        .rows
-                        .iter()
-                        .filter(|r| second.is_none() || r.values[1] == k)
-                        .filter_map(|r| Some((r.values[0], r.means[m]?, r.stds[m].unwrap_or(0.0))))
-                        .collect(),
-                })
-                .collect();
-            let on_fit = fit.filter(|f| f.measure == name);
-            StudyPanel {
-                measure: name.clone(),
-                series,
-                target: on_fit.map(|f| f.target),
-                value: on_fit.and_then(|f| f.value),
-            }
-        })
-        .collect();
-    let seeds = study.seeds;
-    let title = match (&study.kind, fit) {
-        (StudyKind::Fit(_), Some(f)) => match (f.value, f.achieved_mean) {
-            (Some(v), Some(m)) => format!(
-                "Fit: {} = {} gives {} = {} (target {}{})",
-                f.field,
-                short(v),
-                f.measure,
-                short(m),
-                short(f.target),
-                if f.reached { "" } else { ", not reached" }
-            ),
-            _ => format!(
-                "Fit of {}: target {} = {} outside the range{}",
-                f.field,
-                f.measure,
-                short(f.target),
-                f.span.map_or(String::new(), |[l, h]| format!(
-                    " (means {} to {})",
-                    short(l),
-                    short(h)
-                ))
-            ),
-        },
-        _ => format!("Study: {} points over {}", table.rows.len(), table.fields.join(" x ")),
-    };
-    StudyLayout {
-        title,
-        subtitle: format!(
-            "{seeds} seed{} a point (base seed {}), mean +- sample std",
-            if seeds == 1 { "" } else { "s" },
-            study.base_seed
-        ),
-        x_desc: table.fields.first().cloned().unwrap_or_default(),
-        scale: study.scale(),
-        panels,
-    }
 }
 
 /// `[lo, hi]` of `vals` widened so a flat or single value still spans a range.
@@ -146,13 +68,10 @@ pub fn draw_study(l: &StudyLayout) -> Result<String, FigureError> {
         let cols = n.min(3);
         let rows = n.div_ceil(cols);
         let cells = area.split_evenly((rows, cols));
-        let u = |x: f64| l.scale.to_u(x);
-        let x_desc = match l.scale {
-            Scale::Linear => l.x_desc.clone(),
-            Scale::Log => format!("{} (log scale)", l.x_desc),
-        };
-        let scale = l.scale;
-        let tick = move |v: &f64| short(scale.from_u(*v));
+        let log_x = l.log_x;
+        let u = move |x: f64| if log_x { portable::ln(x) } else { x };
+        let x_desc = if log_x { format!("{} (log scale)", l.x_desc) } else { l.x_desc.clone() };
+        let tick = move |v: &f64| short(if log_x { portable::exp(*v) } else { *v });
         // One x range for every panel: each point's value, and a fit's.
         let (x0, x1) = span(
             l.panels

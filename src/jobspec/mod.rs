@@ -15,6 +15,8 @@
 
 mod drops;
 mod error;
+#[cfg(test)]
+mod mixture_tests;
 mod record;
 mod request;
 mod schema;

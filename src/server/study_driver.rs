@@ -315,7 +315,7 @@ pub fn write_results(
     if let Some(f) = fit {
         json(&dir.join("fit.json"), &serde_json::json!(f))?;
     }
-    let layout = crate::figures::study_layout(study, table, fit);
+    let layout = crate::study::figure_layout(study, table, fit);
     let img = crate::figures::render_study(&layout).map_err(|e| format!("study figure: {e}"))?;
     for (ext, bytes) in [("svg", img.svg.as_bytes()), ("png", img.png.as_slice())] {
         let path = figures.join(format!("study.{ext}"));

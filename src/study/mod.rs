@@ -22,6 +22,8 @@
 mod axis;
 mod expand;
 mod field;
+#[cfg(feature = "figures")]
+mod figure;
 mod fit;
 mod measure;
 mod plan;
@@ -33,6 +35,8 @@ mod tests;
 pub use axis::{Axis, Scale};
 pub use expand::point_job;
 pub use field::Field;
+#[cfg(feature = "figures")]
+pub use figure::figure_layout;
 pub use fit::{FIT_RESOLUTION, FitOutcome, FitSpec, Stop};
 pub use measure::{DEFAULT_MEASURES, MEASURES, Measure, Measured};
 pub use plan::{JobKey, PointJob, Results, Step, next_step};

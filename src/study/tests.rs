@@ -213,8 +213,8 @@ fn the_figure_draws_one_line_a_value_of_the_second_axis() {
                  {"field": "/box/x_um", "values": [50, 70]}]}))
     .unwrap();
     let (t, _, _) = drive(&s, |j| j.values[0] * j.values[1] + j.seed as f64);
-    let l = crate::figures::study_layout(&s, &t, None);
-    assert_eq!(l.scale, Scale::Log);
+    let l = crate::study::figure_layout(&s, &t, None);
+    assert!(l.log_x);
     assert_eq!(l.x_desc, "/adhesion/gap_nm");
     assert_eq!(l.panels.len(), 2);
     let p = &l.panels[0];
