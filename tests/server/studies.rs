@@ -309,11 +309,14 @@ async fn a_study_across_two_replicas_survives_one_killed_mid_study() {
     use crate::support::postgres::TestPostgres;
     use crate::support::replica::Replica;
     let Some(pg) = TestPostgres::start() else { return };
-    // Jobs of seconds (a 1 mm square bed), so the kill lands while points run.
+    // Jobs of a second or more (10^5 spheres and more in a 1 mm square bed), so that both
+    // replicas are seen running points at once and the kill lands while points run (beds
+    // of a few thousand spheres end in milliseconds on an idle machine: the two were never
+    // seen running together).
     let base = json!({"psd": {"kind": "monodisperse", "diameter_um": 10},
-                      "box": {"x_um": 1000, "y_um": 1000}, "particles": 3000, "seed": 11});
+                      "box": {"x_um": 1000, "y_um": 1000}, "particles": 150000, "seed": 11});
     let study = json!({"base": base, "seeds": 2,
-                       "vary": [{"field": "/particles", "values": [2000, 3000]}],
+                       "vary": [{"field": "/particles", "values": [150000, 200000]}],
                        "measures": ["porosity_apparent", "coordination_mean"]});
     let app = spawn_app().await;
     let id = submit(&app, &study).await;
