@@ -15,7 +15,7 @@
 //!
 //! Files: `field` (a varied field: its pointer into the job, the mixture's complement),
 //! `axis` (values of an axis, linear or log), `measure` (the names a study can measure, from
-//! `summary.json`), `spec` (the request, validated), `expand` (a point-seed's job and its
+//! `summary.json`), `spec` (the request, validated), `read` (its parts, read one at a time), `expand` (a point-seed's job and its
 //! admission), `plan` (the planner), `fit` (the bracketing root finder), `table` (rows,
 //! CSV and JSON writers).
 
@@ -27,6 +27,7 @@ mod figure;
 mod fit;
 mod measure;
 mod plan;
+mod read;
 mod spec;
 mod table;
 #[cfg(test)]
