@@ -60,7 +60,7 @@ paths:
     get:
       tags: [discovery]
       operationId: processes
-      summary: The processes offered (one, `deposition`)
+      summary: The processes offered (`deposition`, one job; `study`, a family of jobs or a fit)
       responses:
         "200":
           description: The process list.
@@ -82,6 +82,51 @@ paths:
               schema: {$ref: "#/components/schemas/Process"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "406": {$ref: "#/components/responses/NotAcceptable"}
+  /processes/study:
+    get:
+      tags: [discovery]
+      operationId: studyProcessDescription
+      summary: The study process, its inputs described by JSON Schema
+      responses:
+        "200":
+          description: |
+            The process description; `studySchema` is the JSON Schema of a study request
+            (`Study`), `jobSchema` that of its `base` job.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Process"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "406": {$ref: "#/components/responses/NotAcceptable"}
+  /processes/study/execution:
+    post:
+      tags: [studies]
+      operationId: executeStudy
+      summary: Create a study (OGC execute request, always asynchronous)
+      description: |
+        `{"inputs": STUDY}`: answered as `POST /studies` is, the problems located under
+        `/inputs`. Other members of the request (OWSLib's `"response": "document"`) are
+        ignored, as is `Prefer`: a study always runs asynchronously.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/StudyExecute"}
+      responses:
+        "201":
+          description: The study is stored and its first jobs queued.
+          headers:
+            Location:
+              description: "`/studies/{studyId}`"
+              schema: {type: string}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/StudyStatus"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "413": {$ref: "#/components/responses/PayloadTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "422": {$ref: "#/components/responses/InvalidStudy"}
+        "507": {$ref: "#/components/responses/InsufficientStorage"}
   /processes/deposition/execution:
     post:
       tags: [jobs]
@@ -612,7 +657,7 @@ paths:
         required: true
         content:
           application/json:
-            schema: {type: object}
+            schema: {$ref: "#/components/schemas/Study"}
       responses:
         "201":
           description: The study is stored and its first jobs queued.
@@ -628,6 +673,7 @@ paths:
         "413": {$ref: "#/components/responses/PayloadTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/InvalidStudy"}
+        "507": {$ref: "#/components/responses/InsufficientStorage"}
   /studies/{studyId}:
     parameters:
       - $ref: "#/components/parameters/StudyId"
@@ -2060,12 +2106,181 @@ components:
       required: [inputs]
       properties:
         inputs: {$ref: "#/components/schemas/Job"}
+    StudyExecute:
+      type: object
+      required: [inputs]
+      properties:
+        inputs: {$ref: "#/components/schemas/Study"}
+    # BEGIN generated: study::study_json_schema() (tests/server/openapi.rs checks it;
+    # POWDERBED_BLESS=1 cargo test --test api openapi rewrites it)
+    Study:
+      additionalProperties: false
+      description: 'A family of jobs over one or two numeric fields of `base` (`vary`: a grid), or the search of one field for a target (`fit`). Every point-seed runs as an ordinary job; a study runs at most `max_study_jobs` jobs (1000 by default).'
+      oneOf:
+      - required:
+        - vary
+      - required:
+        - fit
+      properties:
+        base:
+          $ref: '#/components/schemas/Job'
+          description: The job every point starts from; its seed is the study's base seed.
+        fit:
+          additionalProperties: false
+          description: Finds the value of `field` in `range` at which the seed-averaged `measure` meets `target` within `tolerance` (Illinois bracketing; docs/studies.md).
+          properties:
+            field:
+              description: A JSON pointer to a numeric field of the base job, e.g. `/adhesion/gap_nm`; the second fraction of a two-component mixture follows the first (1 minus it).
+              examples:
+              - /adhesion/gap_nm
+              - /box/layer_height_um
+              - /psd/components/0/fraction
+              pattern: ^/
+              type: string
+            max_evaluations:
+              default: 12
+              minimum: 2
+              type: integer
+            measure:
+              enum:
+              - particles
+              - d_max_um
+              - d_min_um
+              - d_mean_number_um
+              - d_mean_volume_um
+              - packing_fraction_bulk
+              - porosity_bulk
+              - porosity_apparent
+              - surface_height_mean_um
+              - surface_roughness_um
+              - segments_mean_porosity
+              - coordination_mean
+              - coordination_bulk
+              - substrate_um
+              - spread.phi_last
+              - spread.gap_last_um
+              - spread.gap_limit_um
+              - spread.layers_to_95pct
+            range:
+              items:
+                type: number
+              maxItems: 2
+              minItems: 2
+              type: array
+            scale:
+              default: linear
+              description: How the values are spaced (a range) and how the figure's x axis is drawn.
+              enum:
+              - linear
+              - log
+            seeds:
+              default: 1
+              minimum: 1
+              type: integer
+            target:
+              type: number
+            tolerance:
+              exclusiveMinimum: 0
+              type: number
+          required:
+          - field
+          - range
+          - measure
+          - target
+          - tolerance
+          title: Fit
+          type: object
+        measures:
+          items:
+            enum:
+            - particles
+            - d_max_um
+            - d_min_um
+            - d_mean_number_um
+            - d_mean_volume_um
+            - packing_fraction_bulk
+            - porosity_bulk
+            - porosity_apparent
+            - surface_height_mean_um
+            - surface_roughness_um
+            - segments_mean_porosity
+            - coordination_mean
+            - coordination_bulk
+            - substrate_um
+            - spread.phi_last
+            - spread.gap_last_um
+            - spread.gap_limit_um
+            - spread.layers_to_95pct
+          minItems: 1
+          type: array
+          uniqueItems: true
+        seed_policy:
+          default: common
+          enum:
+          - common
+          - distinct
+        seeds:
+          default: 1
+          description: 'Seeds a point: the base seed plus 0..k-1 (`common`).'
+          minimum: 1
+          type: integer
+        vary:
+          items:
+            additionalProperties: false
+            description: 'A varied field: its values, or a range of `steps` values from `from` to `to`.'
+            oneOf:
+            - required:
+              - values
+            - required:
+              - from
+              - to
+              - steps
+            properties:
+              field:
+                description: A JSON pointer to a numeric field of the base job, e.g. `/adhesion/gap_nm`; the second fraction of a two-component mixture follows the first (1 minus it).
+                examples:
+                - /adhesion/gap_nm
+                - /box/layer_height_um
+                - /psd/components/0/fraction
+                pattern: ^/
+                type: string
+              from:
+                type: number
+              scale:
+                default: linear
+                description: How the values are spaced (a range) and how the figure's x axis is drawn.
+                enum:
+                - linear
+                - log
+              steps:
+                minimum: 2
+                type: integer
+              to:
+                type: number
+              values:
+                items:
+                  type: number
+                minItems: 1
+                type: array
+            required:
+            - field
+            title: Axis
+            type: object
+          maxItems: 2
+          minItems: 1
+          type: array
+      required:
+      - base
+      title: Study
+      type: object
+    # END generated
 
     StudyStatus:
       type: object
-      required: [studyID, type, status, message, progress, jobs, created, updated, links]
+      required: [studyID, processID, type, status, message, progress, jobs, created, updated, links]
       properties:
         studyID: {type: string}
+        processID: {type: string, const: study}
         type: {type: string, enum: [study]}
         status: {type: string, enum: [accepted, running, successful, failed, dismissed]}
         message: {type: string}
@@ -2309,6 +2524,7 @@ components:
                   maxOccurs: {type: integer}
             outputs: {type: object}
             jobSchema: {type: object, description: JSON Schema of a job.}
+            studySchema: {type: object, description: "The study process's: JSON Schema of a study request."}
 
     PageShell:
       type: string

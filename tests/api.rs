@@ -72,6 +72,8 @@ mod lifecycle;
 mod limits;
 #[path = "server/load.rs"]
 mod load;
+#[path = "server/ogc_study.rs"]
+mod ogc_study;
 #[path = "server/openapi.rs"]
 mod openapi;
 #[path = "server/page.rs"]

@@ -14,13 +14,13 @@
 //! fails or a file cannot be written.
 
 use crate::engine::NoObserver;
-use crate::export::{Summary, write_atomic, write_run_dir};
+use crate::export::{Summary, write_run_dir};
 use crate::job::{admit_job, run_job};
 use crate::jobspec::{JobRequest, Limits};
 use crate::rng::fresh_seed;
 use crate::study::{Measured, PointJob, Results, Step, Study, StudyLimits, next_step};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Mutex;
@@ -142,19 +142,6 @@ fn run_batch(
     Ok(())
 }
 
-/// Draws `DIR/figures/study.svg` and `study.png`.
-fn write_figure(out: &Path, layout: &crate::figures::StudyLayout) -> Result<(), String> {
-    let dir = out.join("figures");
-    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let img = crate::figures::render_study(layout).map_err(|e| format!("study figure: {e}"))?;
-    for (ext, bytes) in [("svg", img.svg.as_bytes()), ("png", img.png.as_slice())] {
-        let path = dir.join(format!("study.{ext}"));
-        write_atomic(&path, |w| w.write_all(bytes))
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    }
-    Ok(())
-}
-
 /// Runs the command; see the module doc for exit statuses.
 pub fn study(a: StudyArgs) -> ExitCode {
     let threads = super::run::threads_or_all(a.threads);
@@ -199,26 +186,7 @@ pub fn study(a: StudyArgs) -> ExitCode {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let mut doc = table.to_json();
-    if let Some(m) = doc.as_object_mut() {
-        m.insert("request".into(), study.request.clone());
-    }
-    let write_json = |name: &str, v: &serde_json::Value| {
-        write_atomic(&a.out.join(name), |w| {
-            serde_json::to_writer_pretty(&mut *w, v)?;
-            w.write_all(b"\n")
-        })
-    };
-    let mut written = write_atomic(&a.out.join("study.csv"), |w| table.write_csv(w))
-        .and_then(|()| write_json("study.json", &doc));
-    if let Some(f) = &fit {
-        written = written.and_then(|()| write_json("fit.json", &serde_json::json!(f)));
-    }
-    if let Err(e) = written {
-        return fail(1, format_args!("cannot write into {}: {e}", a.out.display()));
-    }
-    let figure = crate::study::figure_layout(&study, &table, fit.as_ref());
-    if let Err(e) = write_figure(&a.out, &figure) {
+    if let Err(e) = crate::study::write_results(&a.out, &study, &table, fit.as_ref()) {
         return fail(1, e);
     }
     eprintln!(

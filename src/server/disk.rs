@@ -69,13 +69,18 @@ impl DiskGuard {
 
     /// Why a job whose results take about `need` bytes cannot be accepted now, or `None`.
     pub fn refuse(&self, need: u64) -> Option<String> {
+        self.refuse_for(need, "the job's")
+    }
+
+    /// [`Self::refuse`] for results of `whose` (`the job's`, `the study's jobs'`).
+    pub fn refuse_for(&self, need: u64, whose: &str) -> Option<String> {
         if let Some(why) = self.short() {
             return Some(why);
         }
         let free = free_bytes(&self.dir).ok()?;
         (free < need).then(|| {
             format!(
-                "free disk {} below the job's estimated results of {}",
+                "free disk {} below {whose} estimated results of {}",
                 human_bytes(free),
                 human_bytes(need)
             )

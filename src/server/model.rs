@@ -7,8 +7,12 @@ use time::OffsetDateTime;
 use time::format_description::well_known::Rfc3339;
 use uuid::Uuid;
 
-/// The only process this service offers.
+/// The process of one job: a bed deposited, analysed and written.
 pub const PROCESS_ID: &str = "deposition";
+
+/// The process of a study: a family of `deposition` jobs over a field of a job, or a fit
+/// (`routes::studies`).
+pub const STUDY_PROCESS_ID: &str = "study";
 
 /// OGC API - Processes 1.0 job status.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]

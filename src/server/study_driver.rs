@@ -22,12 +22,8 @@ use crate::server::library;
 use crate::server::model::{JobRecord, JobStatus, now};
 use crate::server::store::{NewJob, StoreResult, StudyJob};
 use crate::server::worker::{VERSION_GAP, WorkerCtx};
-use crate::study::{
-    FitOutcome, JobKey, Measured, PointJob, Results, Step, Study, StudyLimits, Table,
-};
+use crate::study::{JobKey, Measured, PointJob, Results, Step, Study, StudyLimits};
 use std::collections::HashMap;
-use std::io::Write;
-use std::path::Path;
 use std::sync::Arc;
 use std::time::Duration;
 use tokio_util::sync::CancellationToken;
@@ -51,12 +47,6 @@ impl Memo {
             self.measured.remove(&j.snap.rec.id);
         }
     }
-}
-
-/// The name of point-seed `key` (the planner's, `pNNN-seedS`; the command line's run
-/// directory), by which the table names its jobs before they are replaced by job ids.
-fn point_name(study: &Study, key: JobKey) -> String {
-    format!("p{:03}-seed{}", key.point, study.seed(key.point as usize, key.seed_index))
 }
 
 /// `point 3 (/adhesion/gap_nm = 0.4, seed 7)` for a grid, `evaluation 3 (seed 7)` for a fit.
@@ -255,7 +245,7 @@ pub async fn advance(
         }
         Step::Done { mut table, fit } => {
             let names: HashMap<String, String> =
-                stored.iter().map(|(k, j)| (point_name(&study, *k), j.to_string())).collect();
+                stored.iter().map(|(k, j)| (study.point_name(*k), j.to_string())).collect();
             for row in &mut table.rows {
                 for j in &mut row.jobs {
                     if let Some(id) = names.get(j) {
@@ -265,11 +255,12 @@ pub async fn advance(
             }
             let dir = ctx.data.study_dir(id);
             let s = study.clone();
-            let written =
-                tokio::task::spawn_blocking(move || write_results(&dir, &s, &table, fit.as_ref()))
-                    .await
-                    .map_err(|e| e.to_string())
-                    .and_then(|r| r);
+            let written = tokio::task::spawn_blocking(move || {
+                crate::study::write_results(&dir, &s, &table, fit.as_ref())
+            })
+            .await
+            .map_err(|e| e.to_string())
+            .and_then(|r| r);
             match written {
                 Ok(()) => {
                     if ctx.store.set_study_status(id, JobStatus::Successful, None, now()).await? {
@@ -282,44 +273,6 @@ pub async fn advance(
                 }
             }
         }
-    }
-    Ok(())
-}
-
-/// Writes the table (`study.csv`, `study.json` with the resolved request), a fit's
-/// `fit.json` and `figures/study.svg|png` into `dir`, each file atomically: the command
-/// line's files, but for the `jobs` column (job ids here).
-pub fn write_results(
-    dir: &Path,
-    study: &Study,
-    table: &Table,
-    fit: Option<&FitOutcome>,
-) -> Result<(), String> {
-    let figures = dir.join("figures");
-    std::fs::create_dir_all(&figures).map_err(|e| format!("{}: {e}", figures.display()))?;
-    let io = |path: &Path, e: std::io::Error| format!("{}: {e}", path.display());
-    let json = |path: &Path, v: &serde_json::Value| {
-        crate::export::write_atomic(path, |w| {
-            serde_json::to_writer_pretty(&mut *w, v)?;
-            w.write_all(b"\n")
-        })
-        .map_err(|e| io(path, e))
-    };
-    let csv = dir.join("study.csv");
-    crate::export::write_atomic(&csv, |w| table.write_csv(w)).map_err(|e| io(&csv, e))?;
-    let mut doc = table.to_json();
-    if let Some(m) = doc.as_object_mut() {
-        m.insert("request".into(), study.request.clone());
-    }
-    json(&dir.join("study.json"), &doc)?;
-    if let Some(f) = fit {
-        json(&dir.join("fit.json"), &serde_json::json!(f))?;
-    }
-    let layout = crate::study::figure_layout(study, table, fit);
-    let img = crate::figures::render_study(&layout).map_err(|e| format!("study figure: {e}"))?;
-    for (ext, bytes) in [("svg", img.svg.as_bytes()), ("png", img.png.as_slice())] {
-        let path = figures.join(format!("study.{ext}"));
-        crate::export::write_atomic(&path, |w| w.write_all(bytes)).map_err(|e| io(&path, e))?;
     }
     Ok(())
 }

@@ -94,3 +94,28 @@ pub(crate) fn check_points(study: &Study, limits: &Limits) -> Vec<FieldError> {
     }
     out
 }
+
+/// An upper bound of the bytes the results of every job of the study may hold (each job's
+/// `budget::Footprint::disk_bytes` with the files a service makes on request): a grid's
+/// points times their seeds; a fit's `max_evaluations` times its seeds at the larger of its
+/// two ends (its interior points lie between them). Points that are not valid jobs count
+/// nothing: [`check_points`] has refused the study already.
+pub fn disk_bytes(study: &Study, limits: &Limits) -> u64 {
+    let at = |values: &[f64]| {
+        let job = point_job(study, values, study.seed(0, 0));
+        let bytes = serde_json::to_vec(&job).unwrap_or_default();
+        crate::job::admit_job(&bytes, limits).map_or(0, |spec| {
+            crate::budget::Footprint::of(&spec, spec.drops.as_deref()).disk_bytes(true)
+        })
+    };
+    match &study.kind {
+        StudyKind::Grid(g) => (0..g.points())
+            .map(|p| at(&g.point(p)))
+            .fold(0u64, u64::saturating_add)
+            .saturating_mul(study.seeds),
+        StudyKind::Fit(f) => at(&[f.range[0]])
+            .max(at(&[f.range[1]]))
+            .saturating_mul(f.max_evaluations)
+            .saturating_mul(study.seeds),
+    }
+}

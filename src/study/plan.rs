@@ -60,8 +60,12 @@ pub enum Step {
     },
 }
 
-fn name(point: u64, seed: u64) -> String {
-    format!("p{point:03}-seed{seed}")
+impl Study {
+    /// `pNNN-seedS`, the name of point-seed `key`: the command line's run directory, and the
+    /// table's name for a job before a service replaces it by the job's id.
+    pub fn point_name(&self, key: JobKey) -> String {
+        format!("p{:03}-seed{}", key.point, self.seed(key.point as usize, key.seed_index))
+    }
 }
 
 /// The jobs of point `p` at `values` that `results` lacks.
@@ -72,7 +76,7 @@ fn missing(study: &Study, p: u64, values: &[f64], results: &Results) -> Vec<Poin
             let seed = study.seed(p as usize, i);
             (!results.contains_key(&key)).then(|| PointJob {
                 key,
-                name: name(p, seed),
+                name: study.point_name(key),
                 values: values.to_vec(),
                 seed,
                 job: point_job(study, values, seed),
@@ -96,7 +100,9 @@ fn row(study: &Study, p: u64, values: &[f64], results: &Results) -> Row {
     }
     Row {
         values: values.to_vec(),
-        jobs: seeds.iter().map(|&s| name(p, s)).collect(),
+        jobs: (0..study.seeds)
+            .map(|i| study.point_name(JobKey { point: p, seed_index: i }))
+            .collect(),
         seeds,
         means,
         stds,

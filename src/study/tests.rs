@@ -255,3 +255,26 @@ fn only_the_first_fraction_of_a_two_component_mixture_has_a_complement() {
             .contains("no `/psd/components/2`")
     );
 }
+
+#[test]
+fn the_disk_estimate_is_every_job_of_the_study() {
+    let limits = StudyLimits::default();
+    let one = |n: u64| {
+        let mut job = base();
+        job["particles"] = json!(n);
+        let spec = crate::job::admit_job(job.to_string().as_bytes(), &limits.job).unwrap();
+        crate::budget::Footprint::of(&spec, None).disk_bytes(true)
+    };
+    let (small, large) = (one(100), one(400));
+    assert!(large > small && small > 0, "{small} {large}");
+    let grid = read(json!({"base": base(), "seeds": 3,
+        "vary": [{"field": "/particles", "values": [100, 400]}]}))
+    .unwrap();
+    assert_eq!(disk_bytes(&grid, &limits.job), 3 * (small + large));
+    // A fit: its cap on evaluations, each at the larger end.
+    let fit = read(json!({"base": base(), "fit": {"field": "/particles", "range": [400, 100],
+        "measure": "porosity_apparent", "target": 0.5, "tolerance": 0.01, "seeds": 2,
+        "max_evaluations": 5}}))
+    .unwrap();
+    assert_eq!(disk_bytes(&fit, &limits.job), 5 * 2 * large);
+}

@@ -53,31 +53,53 @@ fn job_schema_for_openapi() -> Value {
     s
 }
 
-/// `openapi.yaml`'s `Job` is `jobspec::job_json_schema()`, the schema the shape check
-/// interprets, so the two cannot drift. `POWDERBED_BLESS=1` rewrites the generated region.
-#[test]
-fn the_job_schema_of_openapi_yaml_is_the_one_enforced() {
-    let want = job_schema_for_openapi();
-    if openapi()["components"]["schemas"]["Job"] == want {
-        return;
+/// The `Study` schema of `openapi.yaml`: the study's JSON Schema, its `base` the `Job`.
+fn study_schema_for_openapi() -> Value {
+    let mut s = powderbed::study::study_json_schema(serde_json::json!({
+        "$ref": "#/components/schemas/Job",
+        "description": "The job every point starts from; its seed is the study's base seed.",
+    }));
+    s.as_object_mut().unwrap().remove("$schema");
+    s
+}
+
+/// Whether the generated region `marker` of `openapi.yaml` holds `key: want`; with
+/// `POWDERBED_BLESS=1`, rewrites the region when it does not.
+fn generated_region_holds(marker: &str, key: &str, want: &Value) -> bool {
+    if openapi()["components"]["schemas"][key] == *want {
+        return true;
     }
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml");
     let text = std::fs::read_to_string(path).unwrap();
-    let begin =
-        text.find("    # BEGIN generated: jobspec::job_json_schema()").expect("the BEGIN marker");
+    let begin = text.find(&format!("    # BEGIN generated: {marker}")).expect("the BEGIN marker");
     let end = text[begin..].find("    # END generated").expect("the END marker") + begin;
-    let head_end = text[begin..].find("\n    Job:").expect("the Job key") + begin + 1;
-    let yaml = serde_yaml_ng::to_string(&serde_json::json!({"Job": want})).unwrap();
+    let head_end = text[begin..].find(&format!("\n    {key}:")).expect("the key") + begin + 1;
+    let yaml = serde_yaml_ng::to_string(&serde_json::json!({key: want})).unwrap();
     let indented: String = yaml.lines().map(|l| format!("    {l}\n")).collect();
     let blessed = format!("{}{indented}{}", &text[..head_end], &text[end..]);
     if std::env::var_os("POWDERBED_BLESS").is_some() {
         std::fs::write(path, &blessed).unwrap();
-        return;
+        return true;
     }
-    panic!(
-        "openapi.yaml's Job schema is not jobspec::job_json_schema(); run \
-         `POWDERBED_BLESS=1 cargo test --test api openapi` to regenerate it"
-    );
+    false
+}
+
+/// `openapi.yaml`'s `Job` is `jobspec::job_json_schema()`, the schema the shape check
+/// interprets, and its `Study` is `study::study_json_schema()`, so neither can drift.
+/// `POWDERBED_BLESS=1` rewrites the generated regions (one test, so the two rewrites of the
+/// file do not race).
+#[test]
+fn the_generated_schemas_of_openapi_yaml_are_the_ones_served() {
+    for (marker, key, want) in [
+        ("jobspec::job_json_schema()", "Job", job_schema_for_openapi()),
+        ("study::study_json_schema()", "Study", study_schema_for_openapi()),
+    ] {
+        assert!(
+            generated_region_holds(marker, key, &want),
+            "openapi.yaml's {key} schema is not {marker}; run \
+             `POWDERBED_BLESS=1 cargo test --test api openapi` to regenerate it"
+        );
+    }
 }
 
 /// Every example of the schema validates against `openapi.yaml` and the service accepts it:

@@ -60,6 +60,14 @@ async fn below_min_free_disk_mb_a_job_is_refused_with_507_and_ready_says_why() {
         .unwrap();
     assert!(r.headers().contains_key("retry-after"));
     assert_problem(r, 507, "insufficient-storage").await;
+    // A study, either way it is submitted, before any of its jobs is stored.
+    let study = json!({"base": job(50, 1), "vary": [{"field": "/particles", "values": [50, 60]}]});
+    let r = app.post_json("/studies", &study).await;
+    assert!(r.headers().contains_key("retry-after"));
+    let p = assert_problem(r, 507, "insufficient-storage").await;
+    assert!(p["detail"].as_str().unwrap().contains("below min_free_disk_mb"), "{p}");
+    let r = app.post_json("/processes/study/execution", &json!({"inputs": study})).await;
+    assert_problem(r, 507, "insufficient-storage").await;
     let listed: Value = app.get("/jobs").await.json().await.unwrap();
     assert_eq!(listed["jobs"].as_array().unwrap().len(), 0, "{listed}");
     let p = assert_problem(app.get("/ready").await, 503, "not-ready").await;

@@ -51,27 +51,35 @@ pub async fn execute(
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
     let body = checked_body(&st, &headers, body)?;
+    let job = execute_inputs(&body, "an execute request carries the job as `inputs`")?;
+    // The problems of the job, located in the request sent: under `/inputs`.
+    submit(&st, &headers, job).await.map_err(|e| match e {
+        ApiError::Invalid(errs) => ApiError::Invalid(under_inputs(errs)),
+        e => e,
+    })
+}
+
+/// The `inputs` of an OGC execute request `body`, as JSON bytes; `missing` is the problem
+/// when it has none.
+pub(super) fn execute_inputs(body: &[u8], missing: &str) -> Result<Vec<u8>, ApiError> {
     let v: Value =
-        serde_json::from_slice(&body).map_err(|e| ApiError::MalformedJson(e.to_string()))?;
+        serde_json::from_slice(body).map_err(|e| ApiError::MalformedJson(e.to_string()))?;
     let Some(inputs) = v.get("inputs") else {
         return Err(ApiError::Invalid(vec![crate::jobspec::FieldError {
             pointer: "/inputs".into(),
-            detail: "an execute request carries the job as `inputs`".into(),
+            detail: missing.into(),
         }]));
     };
-    let job = serde_json::to_vec(inputs).map_err(|e| ApiError::Internal(e.to_string()))?;
-    // The problems of the job, located in the request sent: under `/inputs`.
-    submit(&st, &headers, job).await.map_err(|e| match e {
-        ApiError::Invalid(errs) => ApiError::Invalid(
-            errs.into_iter()
-                .map(|f| crate::jobspec::FieldError {
-                    pointer: format!("/inputs{}", f.pointer),
-                    ..f
-                })
-                .collect(),
-        ),
-        e => e,
-    })
+    serde_json::to_vec(inputs).map_err(|e| ApiError::Internal(e.to_string()))
+}
+
+/// Problems of an execute request's `inputs`, located in the request sent (`/inputs/...`).
+pub(super) fn under_inputs(
+    errs: Vec<crate::jobspec::FieldError>,
+) -> Vec<crate::jobspec::FieldError> {
+    errs.into_iter()
+        .map(|f| crate::jobspec::FieldError { pointer: format!("/inputs{}", f.pointer), ..f })
+        .collect()
 }
 
 /// Content type and size checks shared by both submissions.

@@ -44,6 +44,8 @@ pub const ROUTES: &[(&str, &str)] = &[
     ("get", "/processes"),
     ("get", "/processes/deposition"),
     ("post", "/processes/deposition/execution"),
+    ("get", "/processes/study"),
+    ("post", "/processes/study/execution"),
     ("get", "/jobs"),
     ("post", "/jobs"),
     ("get", "/jobs/{jobId}"),
@@ -82,6 +84,8 @@ pub fn router(st: AppState) -> Router {
         .route("/processes/deposition", get(ogc::process))
         .route("/processes/deposition/execution", axum::routing::post(jobs::execute))
         .route("/processes/deposition/preview", axum::routing::post(preview::preview))
+        .route("/processes/study", get(ogc::study_process))
+        .route("/processes/study/execution", axum::routing::post(studies::execute))
         .route("/jobs", get(jobs::list).post(jobs::create))
         .route("/jobs/{id}", get(jobs::get).delete(jobs::dismiss))
         .route("/jobs/{id}/events", get(events::events))

@@ -11,7 +11,7 @@
 use super::stored_file::{Served, serve};
 use crate::server::accept::{self, Offer};
 use crate::server::error::ApiError;
-use crate::server::model::{JobStatus, now, rfc3339};
+use crate::server::model::{JobStatus, STUDY_PROCESS_ID, now, rfc3339};
 use crate::server::state::AppState;
 use crate::server::store::{StudyJob, StudyRecord};
 use crate::server::study_driver;
@@ -109,6 +109,7 @@ fn status_doc(rec: &StudyRecord, jobs: &[StudyJob]) -> Value {
     });
     json!({
         "studyID": rec.id.to_string(),
+        "processID": STUDY_PROCESS_ID,
         "type": "study",
         "status": status.as_str(),
         "message": message,
@@ -138,11 +139,45 @@ pub async fn create(
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
     let body = super::jobs::checked_body(&st, &headers, body)?;
+    submit(&st, &body).await
+}
+
+/// `POST /processes/study/execution`: the OGC API - Processes execute request, the study as
+/// its `inputs` (`{"inputs": STUDY}`; other members, such as OWSLib's `"response":
+/// "document"`, are ignored). Answered as `POST /studies` is (201, `Location:
+/// /studies/{id}`, the study's status), the problems located under `/inputs`.
+pub async fn execute(
+    State(st): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let body = super::jobs::checked_body(&st, &headers, body)?;
+    let inputs =
+        super::jobs::execute_inputs(&body, "an execute request carries the study as `inputs`")
+            .map_err(|e| match e {
+                ApiError::Invalid(errs) => ApiError::InvalidStudy(errs),
+                e => e,
+            })?;
+    submit(&st, &inputs).await.map_err(|e| match e {
+        ApiError::InvalidStudy(errs) => ApiError::InvalidStudy(super::jobs::under_inputs(errs)),
+        e => e,
+    })
+}
+
+/// Admits and stores the study `body` (its JSON) and answers its status (201).
+async fn submit(st: &AppState, body: &[u8]) -> Result<Response, ApiError> {
     let limits = st.settings.study_limits(&st.workers.limits);
-    let study = Study::from_json(&body, &limits, crate::rng::fresh_seed).map_err(|e| match e {
+    let study = Study::from_json(body, &limits, crate::rng::fresh_seed).map_err(|e| match e {
         crate::jobspec::SpecError::Invalid(v) => ApiError::InvalidStudy(v.0),
         e => ApiError::from(e),
     })?;
+    // Refused before it runs, as a job is: every job's results must fit, above the floor.
+    let need = crate::study::disk_bytes(&study, &limits.job);
+    if let Some(why) = st.workers.disk.refuse_for(need, "the study's jobs'") {
+        metrics::counter!("powderbed_studies_rejected_total", "reason" => "disk").increment(1);
+        tracing::warn!(reason = %why, "study refused: insufficient storage");
+        return Err(ApiError::InsufficientStorage(why));
+    }
     let t = now();
     let rec = StudyRecord {
         id: Uuid::now_v7(),
@@ -156,7 +191,7 @@ pub async fn create(
         tracing::warn!(study = %id, reason = %why, "study failed at submission");
     }
     tracing::info!(study = %id, jobs_at_most = study.max_jobs(), "study accepted");
-    let (rec, jobs) = load(&st, id).await?;
+    let (rec, jobs) = load(st, id).await?;
     let mut resp =
         status_response(status_doc(&rec, &jobs), StatusCode::CREATED, rec.status.is_terminal());
     if let Ok(v) = HeaderValue::from_str(&format!("/studies/{id}")) {
