@@ -55,7 +55,8 @@ async fn load(st: &AppState, id: Uuid) -> Result<(StudyRecord, Vec<StudyJob>), A
 
 /// The status document of a study: its status, its progress over all its jobs stored so
 /// far (a grid stores them all at once; a fit one evaluation at a time), the count of its
-/// jobs by status, and links to its jobs and results.
+/// jobs by status, and links to its jobs (each with its status and progress, for the
+/// page's table of points) and results.
 ///
 /// An accepted study one of whose jobs has started is shown `running` at once (the planner
 /// stores that within [`crate::server::study_driver::PLAN_EVERY`]).
@@ -95,7 +96,8 @@ fn status_doc(rec: &StudyRecord, jobs: &[StudyJob]) -> Value {
         };
         links.push(json!({"href": format!("/jobs/{}", j.snap.rec.id), "rel": "item",
                           "type": "application/json", "title": title,
-                          "status": j.snap.rec.status.as_str()}));
+                          "status": j.snap.rec.status.as_str(),
+                          "progress": j.snap.progress()}));
     }
     let message = rec.message.clone().unwrap_or_else(|| {
         match status {
