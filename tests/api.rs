@@ -30,6 +30,9 @@
 //! - `browser`: the page in headless Chromium over WebDriver (`support::browser`): the 904L
 //!   preset from the form to its figures and 3D view, a wrong field, cancel, tokens; no
 //!   console errors. Skipped, loudly, without the Debian chromium and chromium-driver.
+//! - `browser_study`: a study from the page in the same browser: the form's study mode over a
+//!   preset's field, a refused study at its field, the study page's progress per point, its
+//!   table (equal to `study.json`), plot and job links; Cancel dismisses every point.
 //! - `spread`: a spread job's layers as JSON and as the CLI's `layers.csv` (`results/layers`),
 //!   the summary's `spread`; a poured job's layers 404; a spread job with a height 422.
 //! - `replicas`: several processes of the built binary sharing one PostgreSQL queue (a
@@ -52,6 +55,8 @@ mod auth;
 mod binary;
 #[path = "server/browser.rs"]
 mod browser;
+#[path = "server/browser_study.rs"]
+mod browser_study;
 #[path = "server/caching.rs"]
 mod caching;
 #[path = "server/cancel.rs"]

@@ -1,13 +1,15 @@
-// The page's entry: one shell for `/`, `/jobs` and `/jobs/{id}` (the server answers it to a
-// browser by content negotiation); this module reads the path and draws the view from the
-// API's JSON. Views: the new-job form with the latest jobs (`/`), the jobs list (`/jobs`),
-// one job (`/jobs/{id}`).
+// The page's entry: one shell for `/`, `/jobs`, `/jobs/{id}` and `/studies/{id}` (the
+// server answers it to a browser by content negotiation); this module reads the path and
+// draws the view from the API's JSON. Views: the new-job form (or study: its "Run a study"
+// mode) with the latest jobs (`/`), the jobs list (`/jobs`), one job (`/jobs/{id}`), one
+// study (`/studies/{id}`).
 
 import {onUnauthorized, setToken, token} from './api.js';
 import {h, problemBlock, replace} from './dom.js';
 import {renderForm} from './form.js';
 import {renderJob} from './job.js';
 import {renderJobs} from './jobs.js';
+import {renderStudy} from './study.js';
 
 const main = document.getElementById('main');
 
@@ -62,10 +64,12 @@ function route() {
   showAuthState();
   const path = location.pathname.replace(/\/+$/, '') || '/';
   const m = path.match(/^\/jobs\/([^/]+)$/);
+  const s = path.match(/^\/studies\/([^/]+)$/);
   let view;
   if (path === '/') view = renderHome();
   else if (path === '/jobs') view = renderJobs(main, {title: 'Jobs'});
   else if (m) view = renderJob(main, decodeURIComponent(m[1]));
+  else if (s) view = renderStudy(main, decodeURIComponent(s[1]));
   else view = Promise.resolve(replace(main, h('p', {}, 'No such page. '), h('a', {href: '/'}, 'Start a job')));
   view.catch((e) => {
     if (e && e.status === 401) return; // askToken has drawn its form

@@ -2,7 +2,8 @@
 // Schema; box.js; spread.js, from the schema too; adhesion.js; analysis.js), the presets of configs/jobs/, a live preview
 // from the server (preview.js), and submission. Every input is named by the JSON pointer of
 // its field (`data-pointer`), so each problem the server reports (a 422's `errors`, or the
-// preview's `problems`) is shown beside its field.
+// preview's `problems`) is shown beside its field. In study mode (study-form.js) the job
+// is the base of a study over one of its fields, POSTed to /studies.
 
 import {adhesionFieldset} from './adhesion.js';
 import {analysisFieldset} from './analysis.js';
@@ -12,6 +13,7 @@ import {h, problemBlock, replace} from './dom.js';
 import {drawPreview} from './preview.js';
 import {psdFieldset} from './psd.js';
 import {spreadFieldset} from './spread.js';
+import {onTheForm, studyFieldset} from './study-form.js';
 
 export async function renderForm(root) {
   const [presets, process] = await Promise.all([
@@ -26,15 +28,19 @@ export async function renderForm(root) {
 
   const formProblems = h('div', {id: 'form-problems', 'aria-live': 'polite'});
   const submit = h('button', {type: 'submit', id: 'submit', class: 'primary'}, 'Run this job');
+  const study = studyFieldset(root, (on) => {
+    submit.textContent = on ? 'Run this study' : 'Run this job';
+    if (on) study.refresh(JSON.parse(jobText()));
+  });
   const form = h('form', {id: 'job-form', novalidate: true, 'aria-labelledby': 'new-job-title'},
-    fieldsets.map((f) => f.element), formProblems, h('div', {class: 'actions'}, submit));
+    fieldsets.map((f) => f.element), study.element, formProblems, h('div', {class: 'actions'}, submit));
   const presetButtons = h('div', {class: 'presets', role: 'group', 'aria-label': 'Presets'},
     h('span', {}, 'Start from a preset: '),
     presets.map((p) => h('button', {type: 'button', class: 'preset', 'data-preset': p.name, title: p.title,
       onclick: () => { fill(p.job); changed(); }}, p.title)));
   const preview = h('aside', {class: 'preview', id: 'preview', 'aria-label': 'Preview', 'aria-live': 'polite'});
   replace(root, h('section', {class: 'new-job'},
-    h('h1', {id: 'new-job-title'}, 'New job'), presetButtons,
+    h('h1', {id: 'new-job-title'}, 'New job'), presetButtons, study.modeSwitch,
     h('div', {class: 'form-grid'}, form, preview)));
 
   /** Fills the form with `job` (a preset). */
@@ -54,10 +60,12 @@ export async function renderForm(root) {
   }
 
   /** Shows each problem beside its field (the field named by the longest pointer prefix
-   * that has one), the rest above the button. */
-  function markProblems(problems, {focus} = {}) {
-    for (const el of root.querySelectorAll('[data-error-for]')) el.textContent = '';
-    for (const el of root.querySelectorAll('[aria-invalid]')) el.removeAttribute('aria-invalid');
+   * that has one), the rest above the button. The preview's (`jobOnly`) are the job's: they
+   * leave the study fields' marks, which only a submission sets. */
+  function markProblems(problems, {focus, jobOnly} = {}) {
+    const mine = (el) => !(jobOnly && el.closest('#fs-study'));
+    for (const el of root.querySelectorAll('[data-error-for]')) if (mine(el)) el.textContent = '';
+    for (const el of root.querySelectorAll('[aria-invalid]')) if (mine(el)) el.removeAttribute('aria-invalid');
     const loose = [];
     let first = null;
     for (const p of problems) {
@@ -89,6 +97,7 @@ export async function renderForm(root) {
   let timer = null;
   let inflight = null;
   function changed() {
+    if (study.active()) study.refresh(JSON.parse(jobText()));
     clearTimeout(timer);
     timer = setTimeout(runPreview, 250);
   }
@@ -103,7 +112,7 @@ export async function renderForm(root) {
       if (e instanceof Problem && e.status !== 401) replace(preview, problemBlock(e.doc));
       return;
     }
-    markProblems(p.problems);
+    markProblems(p.problems, {jobOnly: true});
     drawPreview(preview, p);
   }
   form.addEventListener('input', changed);
@@ -113,6 +122,11 @@ export async function renderForm(root) {
     ev.preventDefault();
     submit.disabled = true;
     try {
+      if (study.active()) {
+        const r = await api('/studies', {method: 'POST', body: study.bodyText(jobText())});
+        location.assign(`/studies/${(await r.json()).studyID}`);
+        return;
+      }
       const r = await api('/jobs', {method: 'POST', body: jobText()});
       const doc = await r.json();
       location.assign(`/jobs/${doc.jobID}`);
@@ -123,7 +137,7 @@ export async function renderForm(root) {
       const d = e.doc;
       // A 422 lists every problem; a 400 for the wrong shape names one field in its detail.
       const problems = d.errors || [{pointer: pointerOf(d.detail), detail: d.detail}];
-      markProblems(problems, {focus: true});
+      markProblems(study.active() ? onTheForm(problems) : problems, {focus: true});
       if (!d.errors && !pointerOf(d.detail)) replace(formProblems, problemBlock(d));
     }
   });

@@ -42,6 +42,8 @@ const FILES: &[(&str, &[u8])] = &[
     ("psd.js", include_bytes!("../../web/psd.js")),
     ("rows.js", include_bytes!("../../web/rows.js")),
     ("spread.js", include_bytes!("../../web/spread.js")),
+    ("study-form.js", include_bytes!("../../web/study-form.js")),
+    ("study.js", include_bytes!("../../web/study.js")),
     ("viewer.js", include_bytes!("../../web/viewer.js")),
     ("style.css", include_bytes!("../../web/style.css")),
     ("vendor/three/three.module.js", include_bytes!("../../web/vendor/three/three.module.js")),

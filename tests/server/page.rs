@@ -77,6 +77,14 @@ async fn browsers_get_the_page_and_api_clients_json() {
     assert_problem(get("/jobs?after=not-a-uuid".into(), "*/*").await.unwrap(), 400, "bad-request")
         .await;
     assert_problem(get(unknown.into(), "*/*").await.unwrap(), 404, "no-such-job").await;
+    // A study's page likewise (`/studies/{id}`; its events and results are not pages).
+    let unknown = "/studies/0193a000-0000-7000-8000-000000000000";
+    let r = get(unknown.into(), CHROMIUM_ACCEPT).await.unwrap();
+    assert_eq!(r.status(), 404);
+    assert_eq!(r.headers()["content-type"], "text/html; charset=utf-8");
+    assert_problem(get(unknown.into(), "*/*").await.unwrap(), 404, "no-such-study").await;
+    let r = get(format!("{unknown}/results"), CHROMIUM_ACCEPT).await.unwrap();
+    assert_ne!(r.headers()["content-type"], "text/html; charset=utf-8");
     // Other resources are not negotiated: DELETE, results and discovery stay JSON.
     let r = get("/processes".into(), CHROMIUM_ACCEPT).await.unwrap();
     assert_eq!(r.headers()["content-type"], "application/json");

@@ -1,9 +1,9 @@
-//! The web page: one resource, two representations. `GET /`, `/jobs` and `/jobs/{id}`
-//! answer the page to a browser and JSON to everyone else; the page is a static HTML shell
+//! The web page: one resource, two representations. `GET /`, `/jobs`, `/jobs/{id}` and
+//! `/studies/{id}` answer the page to a browser and JSON to everyone else; the page is a static HTML shell
 //! whose ES modules then read the very JSON documents the API serves (with the user's token,
 //! if tokens are configured), so there is no second API.
 //!
-//! Negotiation (`negotiate`, a middleware on those three paths, by `accept::preferred`):
+//! Negotiation (`negotiate`, a middleware on those paths, by `accept::preferred`):
 //! `?f=html` or `?f=json` decide; any other `f` is a 400. Otherwise the page only when
 //! `Accept` names `text/html` (or `application/xhtml+xml`) with a higher weight than it
 //! gives `application/json`: browsers list `text/html` first; `*/*` or `text/*` (curl,
@@ -42,11 +42,13 @@ enum Want {
     Json,
 }
 
-/// `/`, `/jobs` or `/jobs/{id}`: the paths with a page.
+/// `/`, `/jobs`, `/jobs/{id}` or `/studies/{id}`: the paths with a page.
 fn is_page(path: &str) -> bool {
+    let one_segment = |id: &str| !id.is_empty() && !id.contains('/');
     path == "/"
         || path == "/jobs"
-        || path.strip_prefix("/jobs/").is_some_and(|id| !id.is_empty() && !id.contains('/'))
+        || path.strip_prefix("/jobs/").is_some_and(one_segment)
+        || path.strip_prefix("/studies/").is_some_and(one_segment)
 }
 
 /// The page's representations: JSON first (a tie, `*/*` or no `Accept` is the API's),
@@ -205,10 +207,12 @@ mod tests {
 
     #[test]
     fn page_paths_and_the_query_without_f() {
-        for p in ["/", "/jobs", "/jobs/0193a000-0000-7000-8000-000000000000", "/jobs/x"] {
+        let ids = ["/jobs/0193a000-0000-7000-8000-000000000000", "/jobs/x", "/studies/x"];
+        for p in ["/", "/jobs"].into_iter().chain(ids) {
             assert!(is_page(p), "{p}");
         }
-        for p in ["/jobs/", "/jobs/x/events", "/processes", "/assets/v/app.js", "/health"] {
+        let not = ["/jobs/", "/jobs/x/events", "/studies", "/studies/", "/studies/x/results"];
+        for p in not.into_iter().chain(["/processes", "/assets/v/app.js", "/health"]) {
             assert!(!is_page(p), "{p}");
         }
         let uri: Uri = "/jobs?f=json&status=running".parse().unwrap();
