@@ -182,7 +182,8 @@ function fitBlock(fit) {
   const span = Array.isArray(fit.span) ? `${fmtNum(fit.span[0], 4)} to ${fmtNum(fit.span[1], 4)}` : '–';
   return h('section', {id: 'study-fit'}, h('h2', {}, 'Fit'),
     h('dl', {class: 'facts'},
-      h('dt', {}, 'Value'), h('dd', {}, fit.value === null ? 'none: the target is outside what the range reaches' : String(fit.value)),
+      h('dt', {}, 'Value'), h('dd', {id: 'fit-value', 'data-value': String(fit.value)},
+        fit.value === null ? 'none: the target is outside what the range reaches' : fmtNum(fit.value, 6)),
       h('dt', {}, 'Achieved'), h('dd', {}, fit.achieved_mean === null ? '–' : `${fmtNum(fit.achieved_mean, 4)} ± ${fmtNum(fit.achieved_std, 2)}`),
       h('dt', {}, 'Reached'), h('dd', {class: fit.reached ? 'ok' : 'bad'}, fit.reached ? 'yes' : 'no'),
       h('dt', {}, 'Means seen'), h('dd', {}, span),
