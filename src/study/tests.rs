@@ -207,6 +207,7 @@ fn table_columns_and_csv() {
 }
 
 #[test]
+#[cfg(feature = "figures")]
 fn the_figure_draws_one_line_a_value_of_the_second_axis() {
     let s = read(json!({"base": base(), "seeds": 2, "measures": ["particles", "porosity_bulk"],
         "vary": [{"field": "/adhesion/gap_nm", "from": 10, "to": 1000, "steps": 3, "scale": "log"},
