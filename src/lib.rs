@@ -73,8 +73,7 @@
 //! `Cargo.toml`'s `[lints]`: `unsafe_code` is denied (not forbidden): a kernel that needs it
 //! (a prefetch intrinsic in the engine's inner loop, say) takes a targeted
 //! `#[allow(unsafe_code)]` on the smallest item, with a `// SAFETY:` comment saying why it
-//! holds. `missing_docs` warns on the public surface; the service's module, an application
-//! whose `pub` items serve its own tests, is exempt.
+//! holds. `missing_docs` warns on the public surface, the service's module included.
 
 #[cfg(test)]
 mod layers;
@@ -100,7 +99,6 @@ mod preview;
 pub mod psd;
 mod rng;
 #[cfg(feature = "server")]
-#[allow(missing_docs)]
 pub mod server;
 pub mod study;
 

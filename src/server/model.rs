@@ -18,14 +18,20 @@ pub const STUDY_PROCESS_ID: &str = "study";
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum JobStatus {
+    /// Stored and queued; no worker has claimed it.
     Accepted,
+    /// A worker holds its lease and runs it.
     Running,
+    /// Finished; its results are published.
     Successful,
+    /// Ended with an error (`message` says which); no results.
     Failed,
+    /// Cancelled by `DELETE` (or with its study) before it finished.
     Dismissed,
 }
 
 impl JobStatus {
+    /// Every status, in the order of the lifecycle.
     pub const ALL: [JobStatus; 5] = [
         JobStatus::Accepted,
         JobStatus::Running,
@@ -34,6 +40,7 @@ impl JobStatus {
         JobStatus::Dismissed,
     ];
 
+    /// The name in the API and the store (`accepted`, ...).
     pub fn as_str(self) -> &'static str {
         match self {
             JobStatus::Accepted => "accepted",
@@ -66,18 +73,27 @@ impl JobStatus {
 /// A stored job, without its specification (kept apart: it can be 64 KiB).
 #[derive(Clone, Debug, PartialEq)]
 pub struct JobRecord {
+    /// The job's id (a UUID v7: ordered by creation).
     pub id: Uuid,
+    /// Where it is in its lifecycle.
     pub status: JobStatus,
     /// Human-readable state; for a failed job, the error.
     pub message: Option<String>,
     /// The effective seed (named by the job or drawn at submission).
     pub seed: u64,
+    /// Spheres placed so far (the last progress stored).
     pub placed: u64,
+    /// Spheres the job will drop: its count, or the layer height's estimate.
     pub total: u64,
+    /// Whether `total` is an estimate (a job stopped by its layer height).
     pub total_is_estimate: bool,
+    /// When it was accepted.
     pub created: OffsetDateTime,
+    /// When its current (last) run started; `None` before the first.
     pub started: Option<OffsetDateTime>,
+    /// When it ended, whichever way; `None` while unfinished.
     pub finished: Option<OffsetDateTime>,
+    /// When the record last changed.
     pub updated: OffsetDateTime,
     /// Bumped on every change of the status document; the weak ETag and the SSE `id:`.
     pub version: u64,
@@ -126,6 +142,7 @@ impl JobRecord {
 /// A record plus what only the running worker knows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Snapshot {
+    /// The stored record (with the live `placed` of a job running here).
     pub rec: JobRecord,
     /// Current mean surface height, micrometres (running jobs only).
     pub mean_height_um: Option<f64>,
@@ -134,6 +151,7 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
+    /// The snapshot of a record alone: nothing live.
     pub fn of(rec: JobRecord) -> Self {
         Self { rec, mean_height_um: None, spheres_per_s: None }
     }

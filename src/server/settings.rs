@@ -54,7 +54,9 @@ pub const ADDRESS_SPACE_PER_THREAD_BYTES: u64 = 72 << 20;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LogFormat {
+    /// One human-readable line an event.
     Text,
+    /// One JSON object an event (for a log collector).
     Json,
 }
 
@@ -62,12 +64,17 @@ pub enum LogFormat {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Settings {
+    /// The listen address (`127.0.0.1:8080`; port 0: any free port).
     pub bind: SocketAddr,
+    /// Where the results (and the SQLite database) live.
     pub data_dir: PathBuf,
     /// 0: one per core.
     pub workers: usize,
+    /// Jobs waiting for a worker in the whole queue before `POST /jobs` answers 503.
     pub max_queued: usize,
+    /// Largest request body, bytes (413 beyond).
     pub body_limit_bytes: usize,
+    /// Largest job, in spheres dropped or estimated (422 beyond).
     pub max_particles: u64,
     /// Largest estimated peak memory of one job, MB (10^6 bytes); 0: three quarters of the
     /// machine's memory divided by the workers.
@@ -82,9 +89,13 @@ pub struct Settings {
     /// Address-space limit of each job's process, MB; 0: from `max_job_memory_mb` with
     /// headroom. Set lower only to exercise the containment.
     pub job_address_space_mb: u64,
+    /// Seconds a shutdown waits for running jobs to finish before it stops them (they are
+    /// requeued and rerun at the next start).
     pub shutdown_deadline_s: u64,
+    /// Bearer tokens the API accepts; empty: no authentication.
     #[serde(deserialize_with = "list_or_csv")]
     pub auth_tokens: Vec<String>,
+    /// How the log is written.
     pub log_format: LogFormat,
     /// The powderbed executable that runs work in child processes (jobs, figures); empty:
     /// this executable. Tests point it at the built binary (their own executable is the
@@ -118,10 +129,13 @@ pub struct Settings {
 /// Overrides given as flags.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Overrides {
+    /// `--bind ADDR`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bind: Option<SocketAddr>,
+    /// `--data-dir DIR`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub data_dir: Option<PathBuf>,
+    /// `--database-url URL`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub database_url: Option<String>,
 }

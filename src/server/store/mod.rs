@@ -143,6 +143,7 @@ impl From<sqlx::Error> for StoreError {
     }
 }
 
+/// What every store operation returns.
 pub type StoreResult<T> = Result<T, StoreError>;
 
 /// A `u64` column value (both dialects store signed 64-bit integers).
@@ -156,9 +157,11 @@ pub type JobWithSpec = (JobRecord, Vec<u8>);
 /// A job to insert.
 #[derive(Clone, Debug)]
 pub struct NewJob {
+    /// The job's record as accepted.
     pub rec: JobRecord,
     /// The request body as sent, re-parsed when the job runs (also after a restart).
     pub spec: Vec<u8>,
+    /// The request's `Idempotency-Key`, unique in the store when given.
     pub idempotency_key: Option<String>,
     /// Refuse the job if this many jobs are already waiting (accepted) in the whole store.
     pub max_queued: usize,
@@ -167,6 +170,7 @@ pub struct NewJob {
 /// What an insert did.
 #[derive(Debug)]
 pub enum Inserted {
+    /// Stored and queued.
     Created(JobRecord),
     /// The idempotency key was taken: the job it names, and its stored request.
     Existing(JobRecord, Vec<u8>),
@@ -190,8 +194,11 @@ pub struct Claim {
 /// A running job's lease renewal, with its progress (what other replicas show).
 #[derive(Clone, Debug)]
 pub struct Heartbeat {
+    /// The job's progress now (saved with the renewal).
     pub snap: Snapshot,
+    /// The claim the worker holds ([`Claim::token`]).
     pub token: Uuid,
+    /// How long the renewed lease lasts.
     pub lease: Duration,
 }
 
@@ -207,6 +214,7 @@ pub struct Recovered {
 /// A job whose lease expired, and what became of it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Reaped {
+    /// The job.
     pub id: Uuid,
     /// The dead claim (its partial results directory is stale).
     pub token: Option<Uuid>,
@@ -221,9 +229,11 @@ pub struct Reaped {
 /// while the results of those kept total more than `max_bytes` (`max_results_mb`).
 #[derive(Clone, Debug)]
 pub struct Expiry {
+    /// Jobs finished at or before this are expired by age; `None`: no age limit.
     pub finished_before: Option<OffsetDateTime>,
     /// Why, for the jobs expired by age (the setting and its value).
     pub age_reason: String,
+    /// The quota on the kept jobs' results, bytes; `None`: no quota.
     pub max_bytes: Option<u64>,
     /// Why, for the jobs expired by the quota.
     pub quota_reason: String,
@@ -236,6 +246,7 @@ pub struct Expiry {
 pub struct ListQuery {
     /// Empty: every status.
     pub statuses: Vec<JobStatus>,
+    /// Most jobs on the page.
     pub limit: u32,
     /// Newest first; continue after this job.
     pub after: Option<Uuid>,
@@ -259,7 +270,9 @@ pub trait JobStore: Send + Sync + 'static {
     fn snapshot(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Snapshot>>>;
     /// The job stored under an idempotency key, with its request.
     fn by_idempotency_key(&self, key: String) -> BoxFuture<'_, StoreResult<Option<JobWithSpec>>>;
+    /// The request a job was created from (its JSON bytes).
     fn get_spec(&self, id: Uuid) -> BoxFuture<'_, StoreResult<Option<Vec<u8>>>>;
+    /// A page of jobs, newest first ([`ListQuery`]).
     fn list(&self, q: ListQuery) -> BoxFuture<'_, StoreResult<Vec<Snapshot>>>;
     /// The oldest accepted job -> running under `claim`, counting one more attempt (recorded
     /// before the job starts); `None` if no job is waiting.
@@ -320,6 +333,7 @@ pub trait JobStore: Send + Sync + 'static {
     fn unmeasured(&self) -> BoxFuture<'_, StoreResult<Vec<Uuid>>>;
     /// Removes a job; false if there was none.
     fn delete(&self, id: Uuid) -> BoxFuture<'_, StoreResult<bool>>;
+    /// How many jobs each status has (`/metrics`, `/ready`: the whole store's).
     fn count_by_status(&self) -> BoxFuture<'_, StoreResult<Vec<(JobStatus, u64)>>>;
     /// The store answers.
     fn ping(&self) -> BoxFuture<'_, StoreResult<()>>;

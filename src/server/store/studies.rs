@@ -21,20 +21,25 @@ use uuid::Uuid;
 /// A stored study, without its request.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StudyRecord {
+    /// The study's id (a UUID v7).
     pub id: Uuid,
     /// The jobs' vocabulary: accepted (no job started yet), running, successful, failed,
     /// dismissed.
     pub status: JobStatus,
     /// For a failed study, the error (which point, and its job's).
     pub message: Option<String>,
+    /// When it was accepted.
     pub created: OffsetDateTime,
+    /// When its status or message last changed.
     pub updated: OffsetDateTime,
 }
 
 /// A job of a study: the planner's key (JSON) and the job.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StudyJob {
+    /// The planner's `study::JobKey` as JSON (`{"point": p, "seed_index": i}`).
     pub key: String,
+    /// The job, as stored.
     pub snap: Snapshot,
 }
 
