@@ -109,7 +109,8 @@ export function downloadLink(a, path, filename) {
   return a;
 }
 
-const TERMINAL = new Set(['successful', 'failed', 'dismissed']);
+/** The statuses after which a job or a study changes no more. */
+export const TERMINAL = new Set(['successful', 'failed', 'dismissed']);
 
 /**
  * Reads the Server-Sent Events of `path`, calling `onEvent({event, data, id})` for each

@@ -3,13 +3,12 @@
 // figures (figures.js), a spread job's layer table (layers.js), every download, the 3D view and the job's JSON with the curl lines
 // that fetch and rerun it.
 
-import {api, downloadLink, getBytes, getJson, Problem, streamEvents, token} from './api.js';
+import {api, downloadLink, getBytes, getJson, Problem, streamEvents, TERMINAL, token} from './api.js';
 import {fmtInt, fmtNum, fmtPct, fmtSeconds, fmtTime, h, problemBlock, replace} from './dom.js';
 import {showFigures} from './figures.js';
 import {showLayers} from './layers.js';
 import {statusBadge} from './jobs.js';
 
-const TERMINAL = new Set(['successful', 'failed', 'dismissed']);
 /** Most spheres the viewer asks for by default: a bed beyond it comes as a uniform subset. */
 const DEFAULT_VIEW_MAX = 1_000_000;
 

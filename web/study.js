@@ -4,11 +4,9 @@
 // `study.json` (its columns as given), the plot `figures/study.svg`, a fit's outcome and the
 // downloads. Failed or dismissed: the study's message.
 
-import {api, blobUrl, downloadLink, getJson, streamEvents} from './api.js';
+import {api, blobUrl, downloadLink, getJson, streamEvents, TERMINAL} from './api.js';
 import {fmtNum, fmtTime, h, problemBlock, replace} from './dom.js';
 import {statusBadge} from './jobs.js';
-
-const TERMINAL = new Set(['successful', 'failed', 'dismissed']);
 
 /** The item links of a study's status document grouped by point: [{point, jobs: [{id,
  * href, title, seed, status, progress}]}], by point then seed (each numbered from 0, as

@@ -23,6 +23,17 @@ pub fn point_job(study: &Study, values: &[f64], seed: u64) -> Value {
     job
 }
 
+/// A point's job admitted as a job is (`job::admit_job`), with the first seed (the seed
+/// changes neither its validity nor its budget).
+fn admit(
+    study: &Study,
+    values: &[f64],
+    limits: &Limits,
+) -> Result<crate::jobspec::JobSpec, SpecError> {
+    let job = point_job(study, values, study.seed(0, 0));
+    crate::job::admit_job(&serde_json::to_vec(&job).unwrap_or_default(), limits)
+}
+
 /// The problems of a point's job, as `at: at FIELD = x: /inner/pointer: detail`; `at` is
 /// `axis_at(i)` for the field whose pointer the inner problem names, else `fallback`.
 fn admit_point(
@@ -32,9 +43,7 @@ fn admit_point(
     axis_at: &dyn Fn(usize) -> String,
     fallback: &str,
 ) -> Vec<FieldError> {
-    let job = point_job(study, values, study.seed(0, 0));
-    let bytes = serde_json::to_vec(&job).unwrap_or_default();
-    let problems = match crate::job::admit_job(&bytes, limits) {
+    let problems = match admit(study, values, limits) {
         Ok(_) => return Vec::new(),
         Err(SpecError::Invalid(e)) => e.0,
         Err(SpecError::Malformed { pointer, message }) => {
@@ -102,9 +111,7 @@ pub(crate) fn check_points(study: &Study, limits: &Limits) -> Vec<FieldError> {
 /// nothing: [`check_points`] has refused the study already.
 pub fn disk_bytes(study: &Study, limits: &Limits) -> u64 {
     let at = |values: &[f64]| {
-        let job = point_job(study, values, study.seed(0, 0));
-        let bytes = serde_json::to_vec(&job).unwrap_or_default();
-        crate::job::admit_job(&bytes, limits).map_or(0, |spec| {
+        admit(study, values, limits).map_or(0, |spec| {
             crate::budget::Footprint::of(&spec, spec.drops.as_deref()).disk_bytes(true)
         })
     };

@@ -2,6 +2,7 @@
 //! study's JSON Schema, executed as `POST /studies` is (the same rows for the same request,
 //! the problems under `/inputs`), and run end to end by OWSLib, the OGC client library.
 
+use crate::studies::{rows, wait_finished, without_jobs};
 use crate::support::schema::assert_valid;
 use crate::support::{Service, TestApp, assert_problem, job, missing_fixture, spawn_app};
 use serde_json::{Value, json};
@@ -22,28 +23,10 @@ async fn execute(app: &TestApp, body: &Value) -> reqwest::Response {
         .unwrap()
 }
 
+/// The rows of a finished study, without `jobs` (which names job ids).
 async fn finished_rows(app: &TestApp, id: &str) -> Vec<Value> {
-    let path = format!("/studies/{id}");
-    let doc = crate::support::poll_until(
-        || app.get_json(&path),
-        std::time::Duration::from_millis(100),
-        crate::support::has_ended,
-        |d| format!("study {id} never ended; last: {d}"),
-    )
-    .await;
-    assert_eq!(doc["status"], "successful", "{doc}");
-    let table: Value =
-        app.get(&format!("/studies/{id}/results/study.json")).await.json().await.unwrap();
-    table["rows"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| {
-            let mut r = r.clone();
-            r.as_object_mut().unwrap().remove("jobs");
-            r
-        })
-        .collect()
+    assert_eq!(wait_finished(app, id).await["status"], "successful");
+    without_jobs(&rows(app, id).await)
 }
 
 /// The study's JSON Schema as the service serves it.

@@ -49,12 +49,12 @@ async fn wait_study(app: &TestApp, id: &str, done: impl Fn(&Value) -> bool) -> V
     .await
 }
 
-async fn wait_finished(app: &TestApp, id: &str) -> Value {
+pub(crate) async fn wait_finished(app: &TestApp, id: &str) -> Value {
     wait_study(app, id, crate::support::has_ended).await
 }
 
 /// The rows of `study.json`.
-async fn rows(app: &TestApp, id: &str) -> Vec<Value> {
+pub(crate) async fn rows(app: &TestApp, id: &str) -> Vec<Value> {
     let r = app.get(&format!("/studies/{id}/results/study.json")).await;
     assert_eq!(r.status(), 200);
     let doc: Value = r.json().await.unwrap();
@@ -62,7 +62,7 @@ async fn rows(app: &TestApp, id: &str) -> Vec<Value> {
 }
 
 /// `rows` without the `jobs` column (which names job ids).
-fn without_jobs(rows: &[Value]) -> Vec<Value> {
+pub(crate) fn without_jobs(rows: &[Value]) -> Vec<Value> {
     rows.iter()
         .map(|r| {
             let mut r = r.clone();
